@@ -1,0 +1,268 @@
+//! The contact law every pair and wall contact goes through: a normal law
+//! (Hertz or linear) plus the effects a scene switches on, chosen at compile
+//! time so a disabled effect costs nothing per contact.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::rolling::rolling_torque;
+use crate::dem::material::{LawKind, PairParams};
+
+/// Normal force and tangent stiffnesses at an overlap.
+#[derive(Debug, Clone, Copy)]
+pub struct Stiffness {
+    /// Elastic normal force, N.
+    pub elastic_force: f64,
+    /// Tangent normal stiffness dF/dδ, N/m (sets the dashpot).
+    pub normal: f64,
+    /// Tangential stiffness, N/m.
+    pub tangential: f64,
+}
+
+/// A normal force law.
+pub trait NormalLaw {
+    /// Force and stiffnesses at `overlap` (> 0) with effective radius `r_star`.
+    fn stiffness(p: &PairParams, overlap: f64, r_star: f64) -> Stiffness;
+    /// Elastic energy stored at `overlap`, J.
+    fn elastic_energy(p: &PairParams, overlap: f64, r_star: f64) -> f64;
+    /// ∫₀^δ c(s) ds of the normal dashpot c = 2 β_n √(m* k_n(s)), N·s.
+    fn dashpot_integral(p: &PairParams, overlap: f64, r_star: f64, m_star: f64) -> f64;
+}
+
+/// Per-pair choice, for scenes that mix laws.
+pub struct MixedLaw;
+
+impl NormalLaw for MixedLaw {
+    #[inline(always)]
+    fn stiffness(p: &PairParams, overlap: f64, r_star: f64) -> Stiffness {
+        match p.kind {
+            LawKind::Hertz => super::hertz::HertzLaw::stiffness(p, overlap, r_star),
+            LawKind::Linear => super::linear::LinearLaw::stiffness(p, overlap, r_star),
+        }
+    }
+
+    #[inline(always)]
+    fn elastic_energy(p: &PairParams, overlap: f64, r_star: f64) -> f64 {
+        match p.kind {
+            LawKind::Hertz => super::hertz::HertzLaw::elastic_energy(p, overlap, r_star),
+            LawKind::Linear => super::linear::LinearLaw::elastic_energy(p, overlap, r_star),
+        }
+    }
+
+    #[inline(always)]
+    fn dashpot_integral(p: &PairParams, overlap: f64, r_star: f64, m_star: f64) -> f64 {
+        match p.kind {
+            LawKind::Hertz => super::hertz::HertzLaw::dashpot_integral(p, overlap, r_star, m_star),
+            LawKind::Linear => super::linear::LinearLaw::dashpot_integral(p, overlap, r_star, m_star),
+        }
+    }
+}
+
+/// Geometry and kinematics of one touching contact.
+#[derive(Debug, Clone, Copy)]
+pub struct ContactGeom {
+    /// Unit normal from the first body towards its partner.
+    pub normal: DVec3,
+    /// Overlap δ > 0, m.
+    pub overlap: f64,
+    /// Velocity of the partner minus that of the first body at the contact point,
+    /// at mid-step (so v·dt is exactly the step's displacement), m/s.
+    pub rel_vel: DVec3,
+    /// ω_first − ω_partner, rad/s.
+    pub rel_omega: DVec3,
+    /// Effective radius R*, m.
+    pub r_star: f64,
+    /// Effective mass m*, kg.
+    pub m_star: f64,
+}
+
+/// What a contact does to its first body.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactForce {
+    /// Force on the first body, N.
+    pub force: DVec3,
+    /// Rolling-resistance torque on the first body, N·m.
+    pub rolling: DVec3,
+    /// Normal force magnitude, N.
+    pub normal_force: f64,
+    /// Tangent normal stiffness, N/m (servo gain).
+    pub normal_stiffness: f64,
+}
+
+/// Rotates a stored tangential vector into the current tangent plane, keeping its length.
+#[inline(always)]
+pub fn rotate_into_plane(v: DVec3, normal: DVec3) -> DVec3 {
+    let len2 = v.length_squared();
+    if len2 == 0.0 {
+        return v;
+    }
+    let projected = v - normal * v.dot(normal);
+    let p2 = projected.length_squared();
+    if p2 == 0.0 {
+        DVec3::ZERO
+    } else {
+        projected * (len2 / p2).sqrt()
+    }
+}
+
+/// Normal force magnitude before the clamp (elastic + dashpot, positive = repulsive).
+///
+/// In velocity Verlet the force at an instant stands for the step window centred
+/// on it, so the force here is that window's impulse divided by dt:
+/// - the dashpot impulse is ∫ c(δ) dδ between the overlaps half a step before
+///   and after (with the overlap rate at the end of the step predicted
+///   implicitly from this contact's own force: half a step of lag biases e by
+///   several percent);
+/// - the windows of successive steps tile the contact; the first reaches back
+///   to where the overlap was zero and the last ends there, and on those two
+///   the elastic impulse is ∫ F dδ / δ̇ too, so a contact that starts or ends
+///   part-way through a step acts for exactly the part it lasted;
+/// - a damped contact releases where the force reaches zero: in that window
+///   the impulse of max(0, F) is taken instead of clamping at the centre.
+///
+/// With this the restitution of a binary impact converges at second order and
+/// is within 1 % of the requested one at the automatic time step.
+#[inline(always)]
+fn normal_force<L: NormalLaw, E: Effects>(p: &PairParams, g: &ContactGeom, k: &Stiffness, dt: f64) -> f64 {
+    let rate_mid = -g.rel_vel.dot(g.normal);
+    let c = if E::DAMPING {
+        2.0 * p.beta_normal * (g.m_star * k.normal).sqrt()
+    } else {
+        0.0
+    };
+    if dt <= 0.0 {
+        return k.elastic_force + c * rate_mid;
+    }
+    let h = 0.5 * dt / g.m_star;
+    let rate_end = (rate_mid - h * k.elastic_force) / (1.0 + c * h);
+    let half = 0.5 * rate_end * dt;
+    // δ − δ̇_mid·dt is exactly the overlap at the start of the step
+    let starts = g.overlap - rate_mid * dt <= 0.0 && rate_end > 0.0;
+    let ends = g.overlap + 2.0 * half <= 0.0 && rate_end < 0.0;
+    let before = if starts { 0.0 } else { g.overlap - half };
+    let after = if ends { 0.0 } else { g.overlap + half };
+    let elastic = if starts || ends {
+        let u = |x| L::elastic_energy(p, x, g.r_star);
+        (u(after) - u(before)) / (rate_end * dt)
+    } else {
+        k.elastic_force
+    };
+    if !E::DAMPING {
+        return elastic;
+    }
+    let d = |x| L::dashpot_integral(p, x, g.r_star, g.m_star);
+    if starts || ends {
+        elastic + (d(after) - d(before)) / dt
+    } else {
+        elastic + c * rate_end
+    }
+}
+
+/// Which optional effects a kernel applies; fixed per step, so each
+/// combination is its own compiled loop.
+pub trait Effects {
+    /// Coulomb friction with tangential spring history.
+    const FRICTION: bool;
+    /// Rolling resistance.
+    const ROLLING: bool;
+    /// Viscous dashpots.
+    const DAMPING: bool;
+}
+
+/// Evaluates one touching contact, updating its shear and rolling histories.
+#[inline(always)]
+pub fn evaluate<L: NormalLaw, E: Effects>(
+    p: &PairParams,
+    g: &ContactGeom,
+    shear: &mut DVec3,
+    rolling: &mut DVec3,
+    dt: f64,
+) -> ContactForce {
+    let k = L::stiffness(p, g.overlap, g.r_star);
+    let f_n = normal_force::<L, E>(p, g, &k, dt).max(0.0);
+    let mut force = g.normal * -f_n;
+    if E::FRICTION {
+        let v_t = g.rel_vel - g.normal * g.rel_vel.dot(g.normal);
+        let mut spring = rotate_into_plane(*shear, g.normal) + v_t * (k.tangential * dt);
+        let cap = p.friction * f_n;
+        let s2 = spring.length_squared();
+        let tangential = if s2 > cap * cap {
+            // gross sliding: spring at the Coulomb limit, no shear dashpot
+            spring *= cap / s2.sqrt();
+            spring
+        } else if E::DAMPING {
+            let total = spring + v_t * (2.0 * p.beta_shear * (g.m_star * k.tangential).sqrt());
+            let t2 = total.length_squared();
+            if t2 > cap * cap {
+                total * (cap / t2.sqrt())
+            } else {
+                total
+            }
+        } else {
+            spring
+        };
+        *shear = spring;
+        force += tangential;
+    }
+    let rolling_moment = if E::ROLLING {
+        rolling_torque(rolling, g, k.tangential, p.rolling_friction, f_n, dt)
+    } else {
+        DVec3::ZERO
+    };
+    ContactForce {
+        force,
+        rolling: rolling_moment,
+        normal_force: f_n,
+        normal_stiffness: k.normal,
+    }
+}
+
+/// A set of effects as a type.
+pub struct With<const FRICTION: bool, const ROLLING: bool, const DAMPING: bool>;
+
+impl<const F: bool, const R: bool, const D: bool> Effects for With<F, R, D> {
+    const FRICTION: bool = F;
+    const ROLLING: bool = R;
+    const DAMPING: bool = D;
+}
+
+/// The normal laws a world uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LawSet {
+    /// Every pair is Hertz.
+    Hertz,
+    /// Every pair is linear.
+    Linear,
+    /// Both occur.
+    Mixed,
+}
+
+/// Something to run with one compiled combination of law and effects.
+pub trait KernelVisitor {
+    /// Result.
+    type Output;
+    /// Runs the work with law `L` and effects `E`.
+    fn visit<L: NormalLaw, E: Effects>(self) -> Self::Output;
+}
+
+/// Picks the compiled kernel once per step from the world's laws and effects.
+pub fn dispatch<V: KernelVisitor>(laws: LawSet, friction: bool, rolling: bool, damping: bool, v: V) -> V::Output {
+    match laws {
+        LawSet::Hertz => with_friction::<super::hertz::HertzLaw, V>(friction, rolling, damping, v),
+        LawSet::Linear => with_friction::<super::linear::LinearLaw, V>(friction, rolling, damping, v),
+        LawSet::Mixed => with_friction::<MixedLaw, V>(friction, rolling, damping, v),
+    }
+}
+
+fn with_friction<L: NormalLaw, V: KernelVisitor>(friction: bool, rolling: bool, damping: bool, v: V) -> V::Output {
+    match (friction, rolling, damping) {
+        (false, false, false) => v.visit::<L, With<false, false, false>>(),
+        (false, false, true) => v.visit::<L, With<false, false, true>>(),
+        (false, true, false) => v.visit::<L, With<false, true, false>>(),
+        (false, true, true) => v.visit::<L, With<false, true, true>>(),
+        (true, false, false) => v.visit::<L, With<true, false, false>>(),
+        (true, false, true) => v.visit::<L, With<true, false, true>>(),
+        (true, true, false) => v.visit::<L, With<true, true, false>>(),
+        (true, true, true) => v.visit::<L, With<true, true, true>>(),
+    }
+}

@@ -1,0 +1,29 @@
+//! Linear spring–dashpot (thesis eq. 3.1–3.8): constant normal and shear stiffness.
+
+use super::law::{NormalLaw, Stiffness};
+use crate::dem::material::PairParams;
+
+/// F_n = k_n δ with constant k_n; shear stiffness k_s.
+pub struct LinearLaw;
+
+impl NormalLaw for LinearLaw {
+    #[inline(always)]
+    fn stiffness(p: &PairParams, overlap: f64, _r_star: f64) -> Stiffness {
+        Stiffness {
+            elastic_force: p.normal * overlap,
+            normal: p.normal,
+            tangential: p.tangential,
+        }
+    }
+
+    #[inline(always)]
+    fn elastic_energy(p: &PairParams, overlap: f64, _r_star: f64) -> f64 {
+        0.5 * p.normal * overlap * overlap
+    }
+
+    /// Constant c = 2β √(m* k_n), so ∫ c = c δ.
+    #[inline(always)]
+    fn dashpot_integral(p: &PairParams, overlap: f64, _r_star: f64, m_star: f64) -> f64 {
+        2.0 * p.beta_normal * (m_star * p.normal).sqrt() * overlap
+    }
+}

@@ -1,0 +1,11 @@
+//! Contacts: the law (geometry → pair parameters → force), one file per model,
+//! the pair and wall stages, and the store that owns contact history.
+
+pub mod hertz;
+pub mod law;
+pub mod linear;
+pub mod pairs;
+pub mod restitution;
+pub mod rolling;
+pub mod store;
+pub mod walls;

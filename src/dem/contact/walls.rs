@@ -1,0 +1,398 @@
+//! Sphere–wall stage: planes and triangle meshes.
+//!
+//! Candidates (body, wall, nearby triangles) are listed when the Verlet list is
+//! rebuilt. Each step a mesh candidate turns its touching triangles into
+//! contacts so that one physical contact gives one force: closest points on
+//! shared edges and vertices are merged, and an edge or vertex point lying on a
+//! triangle that already has a face contact is dropped (the ghost contacts of
+//! flat plates). A plate of many triangles therefore acts exactly like a plane.
+
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::law::{evaluate, ContactGeom, Effects, KernelVisitor, NormalLaw};
+use crate::dem::material::PairParams;
+use crate::dem::mesh::{closest_point_on_triangle, Feature, TriMesh};
+use crate::dem::wall::{Wall, WallShape};
+
+/// Most simultaneous contacts one sphere keeps with one mesh.
+pub const MAX_MESH_CONTACTS: usize = 4;
+
+/// Most touching triangles examined per sphere and mesh in one step.
+const MAX_TOUCHING_TRIANGLES: usize = 32;
+
+/// A body near a wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WallSlot {
+    /// Body index.
+    pub body: u32,
+    /// Wall index.
+    pub wall: u32,
+    /// Candidate triangles `triangles[start..end]` (meshes only).
+    pub start: u32,
+    /// End of the candidate range.
+    pub end: u32,
+}
+
+/// Contact histories of one slot, matched step to step by contact normal.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallHistory {
+    /// Number of live contacts.
+    pub count: u8,
+    /// Their normals (body towards wall).
+    pub normal: [DVec3; MAX_MESH_CONTACTS],
+    /// Their shear springs, N.
+    pub shear: [DVec3; MAX_MESH_CONTACTS],
+    /// Their rolling torques, N·m.
+    pub rolling: [DVec3; MAX_MESH_CONTACTS],
+}
+
+/// What one slot did this step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallOutput {
+    /// Force on the body, N.
+    pub force: DVec3,
+    /// Torque on the body, N·m.
+    pub torque: DVec3,
+    /// Moment on the wall about its current pivot, N·m.
+    pub wall_moment: DVec3,
+    /// Sum of normal stiffnesses, N/m.
+    pub stiffness: f64,
+    /// Deepest overlap, m.
+    pub overlap: f64,
+    /// Number of contacts.
+    pub contacts: u8,
+}
+
+/// Body–wall candidates with histories, sorted by (body, wall).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallStore {
+    /// Candidates.
+    pub slots: Vec<WallSlot>,
+    /// Candidate triangle indices of mesh slots.
+    pub triangles: Vec<u32>,
+    /// History per slot.
+    pub history: Vec<WallHistory>,
+    /// Output per slot.
+    pub out: Vec<WallOutput>,
+    /// Slots of body b: `body_start[b]..body_start[b + 1]`.
+    body_start: Vec<u32>,
+}
+
+impl WallStore {
+    /// Lists candidates within `skin` of each wall and carries histories over.
+    pub fn rebuild(&mut self, position: &[DVec3], radius: &[f64], walls: &[Wall], skin: f64) {
+        const CHUNK: usize = 512;
+        let n = position.len();
+        let bounds: Vec<Option<(DVec3, DVec3)>> = walls
+            .iter()
+            .map(|w| match &w.shape {
+                WallShape::Mesh(m) => Some(m.world_bounds()),
+                WallShape::Plane { .. } => None,
+            })
+            .collect();
+        let pieces: Vec<(Vec<WallSlot>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut slots = Vec::new();
+                let mut tris = Vec::new();
+                for b in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let (x, reach) = (position[b], radius[b] + skin);
+                    for (w, wall) in walls.iter().enumerate() {
+                        match &wall.shape {
+                            WallShape::Plane { .. } => {
+                                let (p, nrm) = wall.plane().expect("plane");
+                                if (x - p).dot(nrm) < reach {
+                                    slots.push(WallSlot {
+                                        body: b as u32,
+                                        wall: w as u32,
+                                        start: 0,
+                                        end: 0,
+                                    });
+                                }
+                            }
+                            WallShape::Mesh(mesh) => {
+                                let (lo, hi) = bounds[w].expect("mesh bounds");
+                                if (x.clamp(lo, hi) - x).length_squared() >= reach * reach {
+                                    continue;
+                                }
+                                let start = tris.len() as u32;
+                                for t in 0..mesh.triangles.len() {
+                                    let [a, bb, cc] = mesh.corners(t);
+                                    let (q, _) = closest_point_on_triangle(x, a, bb, cc);
+                                    if (q - x).length_squared() < reach * reach {
+                                        tris.push(t as u32);
+                                    }
+                                }
+                                if tris.len() as u32 > start {
+                                    slots.push(WallSlot {
+                                        body: b as u32,
+                                        wall: w as u32,
+                                        start,
+                                        end: tris.len() as u32,
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+                (slots, tris)
+            })
+            .collect();
+        let mut slots = Vec::new();
+        let mut triangles = Vec::new();
+        for (mut s, t) in pieces {
+            let offset = triangles.len() as u32;
+            for slot in &mut s {
+                if slot.end > slot.start {
+                    slot.start += offset;
+                    slot.end += offset;
+                }
+            }
+            slots.extend(s);
+            triangles.extend(t);
+        }
+        let mut history = vec![WallHistory::default(); slots.len()];
+        let mut k = 0;
+        for (h, s) in history.iter_mut().zip(&slots) {
+            let key = (s.body, s.wall);
+            while k < self.slots.len() && (self.slots[k].body, self.slots[k].wall) < key {
+                k += 1;
+            }
+            if k < self.slots.len() && (self.slots[k].body, self.slots[k].wall) == key {
+                *h = self.history[k];
+            }
+        }
+        self.body_start = vec![0; n + 1];
+        for s in &slots {
+            self.body_start[s.body as usize + 1] += 1;
+        }
+        for b in 0..n {
+            self.body_start[b + 1] += self.body_start[b];
+        }
+        self.out = vec![WallOutput::default(); slots.len()];
+        self.slots = slots;
+        self.triangles = triangles;
+        self.history = history;
+    }
+
+    /// Sum of wall forces and torques on body `b`.
+    #[inline]
+    pub fn gather(&self, b: usize) -> (DVec3, DVec3) {
+        let range = self.body_start[b] as usize..self.body_start[b + 1] as usize;
+        self.out[range]
+            .iter()
+            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| (f + o.force, t + o.torque))
+    }
+
+    /// Heap bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        self.slots.capacity() * std::mem::size_of::<WallSlot>()
+            + self.triangles.capacity() * 4
+            + self.history.capacity() * std::mem::size_of::<WallHistory>()
+            + self.out.capacity() * std::mem::size_of::<WallOutput>()
+            + self.body_start.capacity() * 4
+    }
+}
+
+/// A touching point between a sphere and a wall, before the law.
+#[derive(Debug, Clone, Copy)]
+struct Touch {
+    point: DVec3,
+    normal: DVec3,
+    lever: f64,
+    triangle: u32,
+    face: bool,
+}
+
+/// The contacts of sphere (x, r) with the candidate triangles of a mesh, one per
+/// physical contact, deepest first.
+fn mesh_touches(mesh: &TriMesh, candidates: &[u32], x: DVec3, r: f64) -> ([Touch; MAX_MESH_CONTACTS], usize) {
+    const NONE: Touch = Touch {
+        point: DVec3::ZERO,
+        normal: DVec3::ZERO,
+        lever: 0.0,
+        triangle: 0,
+        face: false,
+    };
+    // Fixed storage: no allocation per body per step. More touching triangles
+    // than this (a fan around one vertex) share few distinct points anyway.
+    let mut found = [NONE; MAX_TOUCHING_TRIANGLES];
+    let mut n_found = 0;
+    for &t in candidates {
+        if n_found == MAX_TOUCHING_TRIANGLES {
+            break;
+        }
+        let [a, b, c] = mesh.corners(t as usize);
+        let (q, feature) = closest_point_on_triangle(x, a, b, c);
+        let d = q - x;
+        let dist2 = d.length_squared();
+        if dist2 >= r * r {
+            continue;
+        }
+        let dist = dist2.sqrt();
+        let normal = if dist > 0.0 {
+            d / dist
+        } else {
+            let n = (b - a).cross(c - a).normalize();
+            -n
+        };
+        found[n_found] = Touch {
+            point: q,
+            normal,
+            lever: dist,
+            triangle: t,
+            face: feature == Feature::Face,
+        };
+        n_found += 1;
+    }
+    // Faces first, then deeper first; ties by triangle index keep it deterministic.
+    found[..n_found].sort_unstable_by(|p, q| {
+        q.face
+            .cmp(&p.face)
+            .then(p.lever.total_cmp(&q.lever))
+            .then(p.triangle.cmp(&q.triangle))
+    });
+    let tol = 1e-9 * r.max(1e-300);
+    let mut kept = [NONE; MAX_MESH_CONTACTS];
+    let mut count = 0;
+    for &t in &found[..n_found] {
+        if count == MAX_MESH_CONTACTS {
+            break;
+        }
+        let same_point = kept[..count].iter().any(|k| k.point.distance_squared(t.point) <= tol * tol);
+        let on_touched_face = !t.face
+            && kept[..count].iter().filter(|k| k.face).any(|k| {
+                let [a, b, c] = mesh.corners(k.triangle as usize);
+                closest_point_on_triangle(t.point, a, b, c).0.distance_squared(t.point) <= tol * tol
+            });
+        if !same_point && !on_touched_face {
+            kept[count] = t;
+            count += 1;
+        }
+    }
+    (kept, count)
+}
+
+/// Read-only inputs of the wall stage.
+pub struct WallInputs<'a> {
+    /// Body centres, m.
+    pub position: &'a [DVec3],
+    /// Half-step velocities, m/s.
+    pub velocity: &'a [DVec3],
+    /// Half-step angular velocities, rad/s.
+    pub angular_velocity: &'a [DVec3],
+    /// Radii, m.
+    pub radius: &'a [f64],
+    /// Masses, kg.
+    pub mass: &'a [f64],
+    /// Materials.
+    pub material: &'a [u16],
+    /// Walls at their new pose.
+    pub walls: &'a [Wall],
+    /// Pair parameters, row-major `n_materials²`.
+    pub table: &'a [Option<PairParams>],
+    /// Number of materials.
+    pub n_materials: usize,
+    /// Time step, s.
+    pub dt: f64,
+}
+
+/// The wall stage as a kernel visitor.
+pub struct WallStage<'a, 'b> {
+    /// Inputs.
+    pub inputs: &'b WallInputs<'a>,
+    /// Candidates.
+    pub slots: &'b [WallSlot],
+    /// Candidate triangles.
+    pub triangles: &'b [u32],
+    /// Previous histories.
+    pub history_old: &'b [WallHistory],
+    /// New histories.
+    pub history_new: &'b mut [WallHistory],
+    /// Outputs.
+    pub out: &'b mut [WallOutput],
+}
+
+impl KernelVisitor for WallStage<'_, '_> {
+    type Output = ();
+
+    fn visit<L: NormalLaw, E: Effects>(self) {
+        let inp = self.inputs;
+        let (slots, triangles, old) = (self.slots, self.triangles, self.history_old);
+        self.out
+            .par_iter_mut()
+            .zip(self.history_new.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(s, (out, hist))| {
+                let slot = slots[s];
+                let (b, wall) = (slot.body as usize, &inp.walls[slot.wall as usize]);
+                let (x, r) = (inp.position[b], inp.radius[b]);
+                let (touches, count) = match &wall.shape {
+                    WallShape::Plane { .. } => {
+                        let (p, n) = wall.plane().expect("plane");
+                        let h = (x - p).dot(n);
+                        let t = Touch {
+                            point: x - n * h,
+                            normal: -n,
+                            lever: h,
+                            triangle: 0,
+                            face: true,
+                        };
+                        ([t; MAX_MESH_CONTACTS], usize::from(h < r))
+                    }
+                    WallShape::Mesh(mesh) => {
+                        mesh_touches(mesh, &triangles[slot.start as usize..slot.end as usize], x, r)
+                    }
+                };
+                let params = inp.table[inp.material[b] as usize * inp.n_materials + wall.material as usize]
+                    .as_ref()
+                    .expect("pair table checked at build");
+                let prev = &old[s];
+                let mut used = [false; MAX_MESH_CONTACTS];
+                let mut next = WallHistory::default();
+                let mut o = WallOutput::default();
+                let (v, w) = (inp.velocity[b], inp.angular_velocity[b]);
+                let pivot = wall.pivot + wall.pose.offset;
+                for t in &touches[..count] {
+                    let mut shear = DVec3::ZERO;
+                    let mut rolling = DVec3::ZERO;
+                    if E::FRICTION || E::ROLLING {
+                        let matched = (0..prev.count as usize)
+                            .filter(|&k| !used[k])
+                            .max_by(|&a, &c| t.normal.dot(prev.normal[a]).total_cmp(&t.normal.dot(prev.normal[c])))
+                            .filter(|&k| t.normal.dot(prev.normal[k]) > 0.9);
+                        if let Some(k) = matched {
+                            used[k] = true;
+                            shear = prev.shear[k];
+                            rolling = prev.rolling[k];
+                        }
+                    }
+                    let geom = ContactGeom {
+                        normal: t.normal,
+                        overlap: r - t.lever,
+                        rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
+                        rel_omega: w - wall.angular_velocity,
+                        r_star: r,
+                        m_star: inp.mass[b],
+                    };
+                    let f = evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt);
+                    let c = next.count as usize;
+                    next.normal[c] = t.normal;
+                    next.shear[c] = shear;
+                    next.rolling[c] = rolling;
+                    next.count += 1;
+                    o.force += f.force;
+                    o.torque += (t.normal * t.lever).cross(f.force) + f.rolling;
+                    o.wall_moment += (t.point - pivot).cross(-f.force) - f.rolling;
+                    o.stiffness += f.normal_stiffness;
+                    o.overlap = o.overlap.max(geom.overlap);
+                    o.contacts += 1;
+                }
+                *hist = next;
+                *out = o;
+            });
+    }
+}

@@ -1,0 +1,63 @@
+//! Errors the engine reports: bad parameters, an unsafe time step, a blow-up.
+
+use thiserror::Error;
+
+/// Everything that can go wrong building or stepping a [`super::World`].
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DemError {
+    /// A parameter is outside its physical or allowed range.
+    #[error("{what} = {value} is not allowed (allowed: {allowed})")]
+    InvalidParameter {
+        /// Which parameter.
+        what: String,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: String,
+    },
+    /// Two materials meet but no interaction was given for them.
+    #[error("no interaction is defined between materials '{a}' and '{b}'; add one for this pair")]
+    MissingInteraction {
+        /// First material.
+        a: String,
+        /// Second material.
+        b: String,
+    },
+    /// A user time step above the critical estimate, without `force`.
+    #[error(
+        "time step {given:e} s is above the critical estimate {critical:e} s \
+         (safety {safety} × {limit}); use dt <= {critical:e} s or force it"
+    )]
+    TimeStepTooLarge {
+        /// Time step asked for, s.
+        given: f64,
+        /// Critical estimate times safety, s.
+        critical: f64,
+        /// Safety factor used.
+        safety: f64,
+        /// Which estimate limits it.
+        limit: String,
+    },
+    /// A non-finite or runaway value appeared; the world keeps its last good state.
+    #[error("step {step} blew up at body {body}: {cause}; the world was left at its last good state (step {last_good})")]
+    BlowUp {
+        /// Step that failed.
+        step: u64,
+        /// Last completed step (the state the world holds).
+        last_good: u64,
+        /// Body index (scene order).
+        body: usize,
+        /// What went wrong, with the value.
+        cause: String,
+    },
+    /// A periodic cell is too short for the interaction range.
+    #[error("periodic axis {axis} has length {length} m, which must be at least twice the interaction range {range} m")]
+    PeriodTooShort {
+        /// Axis 0, 1 or 2.
+        axis: usize,
+        /// Period length, m.
+        length: f64,
+        /// Largest contact diameter plus skin, m.
+        range: f64,
+    },
+}

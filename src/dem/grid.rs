@@ -1,0 +1,222 @@
+//! Broad phase: a uniform cell grid that lists every pair of spheres closer than
+//! their contact distance plus a skin (the Verlet list).
+//!
+//! The grid is sized from where the bodies actually are, so a body that wandered
+//! outside the domain on a non-periodic axis is still binned, never dropped.
+//! Neighbour cells are found per axis (with wrap-around on periodic axes, each
+//! distinct cell once), never by linear index offsets, so non-cubic and very
+//! flat grids are handled exactly.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::domain::Domain;
+use super::error::DemError;
+
+/// Bodies per parallel work item; fixed so the output never depends on thread count.
+const CHUNK: usize = 512;
+
+/// Multiplies a separation by 1/L on periodic axes and by 0 elsewhere, so the
+/// minimum image costs no branch in the hot loops.
+#[derive(Debug, Clone, Copy)]
+pub struct Periodicity {
+    size: DVec3,
+    inv_size: DVec3,
+}
+
+impl Periodicity {
+    /// Periodicity of a domain.
+    pub fn of(domain: &Domain) -> Self {
+        let size = domain.size();
+        let mut inv = DVec3::ZERO;
+        for axis in 0..3 {
+            if domain.periodic[axis] {
+                inv[axis] = 1.0 / size[axis];
+            }
+        }
+        Periodicity { size, inv_size: inv }
+    }
+
+    /// Minimum-image separation.
+    #[inline(always)]
+    pub fn min_image(&self, d: DVec3) -> DVec3 {
+        d - self.size * (d * self.inv_size).round()
+    }
+}
+
+/// Lists all pairs (i < j) with centre distance below R_i + R_j + skin, sorted by (i, j).
+///
+/// Positions must already be wrapped into the domain on periodic axes.
+pub fn build_pairs(positions: &[DVec3], radii: &[f64], domain: &Domain, skin: f64) -> Result<Vec<[u32; 2]>, DemError> {
+    let n = positions.len();
+    if n < 2 {
+        return Ok(Vec::new());
+    }
+    let r_max = radii.iter().copied().fold(0.0, f64::max);
+    let range = 2.0 * r_max + skin;
+    for axis in 0..3 {
+        let length = domain.size()[axis];
+        if domain.periodic[axis] && length < 2.0 * range {
+            return Err(DemError::PeriodTooShort { axis, length, range });
+        }
+    }
+    let grid = Grid::new(positions, domain, range);
+    let (cell_start, cell_bodies) = grid.bin(positions);
+    let period = Periodicity::of(domain);
+
+    let chunks = n.div_ceil(CHUNK);
+    let pieces: Vec<Vec<[u32; 2]>> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut out = Vec::new();
+            let mut row: Vec<u32> = Vec::new();
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                row.clear();
+                let pi = positions[i];
+                let ri = radii[i];
+                let cell = grid.cell_of(pi);
+                let around = grid.neighbour_cells(cell);
+                for &ix in around[0].as_slice() {
+                    for &iy in around[1].as_slice() {
+                        for &iz in around[2].as_slice() {
+                            let k = grid.flat([ix, iy, iz]);
+                            for &j in &cell_bodies[cell_start[k] as usize..cell_start[k + 1] as usize] {
+                                if (j as usize) <= i {
+                                    continue;
+                                }
+                                let d = period.min_image(positions[j as usize] - pi);
+                                let reach = ri + radii[j as usize] + skin;
+                                if d.length_squared() < reach * reach {
+                                    row.push(j);
+                                }
+                            }
+                        }
+                    }
+                }
+                row.sort_unstable();
+                out.extend(row.iter().map(|&j| [i as u32, j]));
+            }
+            out
+        })
+        .collect();
+    Ok(pieces.concat())
+}
+
+/// Up to three distinct cell indices along one axis.
+#[derive(Debug, Clone, Copy)]
+struct AxisCells {
+    idx: [usize; 3],
+    len: usize,
+}
+
+impl AxisCells {
+    fn as_slice(&self) -> &[usize] {
+        &self.idx[..self.len]
+    }
+}
+
+/// Cell geometry covering the periodic cell and every body on the other axes.
+struct Grid {
+    origin: DVec3,
+    inv_cell: DVec3,
+    dims: [usize; 3],
+    periodic: [bool; 3],
+}
+
+impl Grid {
+    fn new(positions: &[DVec3], domain: &Domain, range: f64) -> Self {
+        let (lo, hi) = positions
+            .iter()
+            .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            });
+        // Never more cells than a few per body: a runaway body must not make the grid huge.
+        let max_cells = (4 * positions.len()).max(64) as f64;
+        let mut cell_min = range;
+        loop {
+            let mut origin = DVec3::ZERO;
+            let mut cell = DVec3::ZERO;
+            let mut dims = [1usize; 3];
+            for axis in 0..3 {
+                if domain.periodic[axis] {
+                    let length = domain.size()[axis];
+                    dims[axis] = ((length / cell_min).floor() as usize).max(1);
+                    origin[axis] = domain.min[axis];
+                    cell[axis] = length / dims[axis] as f64;
+                } else {
+                    let extent = hi[axis] - lo[axis];
+                    dims[axis] = (extent / cell_min).floor() as usize + 1;
+                    origin[axis] = lo[axis];
+                    cell[axis] = cell_min;
+                }
+            }
+            let total = dims.iter().map(|&d| d as f64).product::<f64>();
+            if total <= max_cells {
+                return Grid {
+                    origin,
+                    inv_cell: DVec3::ONE / cell,
+                    dims,
+                    periodic: domain.periodic,
+                };
+            }
+            cell_min *= (total / max_cells).cbrt() * 1.01;
+        }
+    }
+
+    fn cell_of(&self, p: DVec3) -> [usize; 3] {
+        let rel = (p - self.origin) * self.inv_cell;
+        let mut c = [0usize; 3];
+        for axis in 0..3 {
+            let k = rel[axis].floor();
+            c[axis] = if k <= 0.0 { 0 } else { (k as usize).min(self.dims[axis] - 1) };
+        }
+        c
+    }
+
+    fn flat(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn neighbour_cells(&self, c: [usize; 3]) -> [AxisCells; 3] {
+        let mut out = [AxisCells { idx: [0; 3], len: 0 }; 3];
+        for axis in 0..3 {
+            let n = self.dims[axis];
+            let cells = &mut out[axis];
+            for offset in [-1i64, 0, 1] {
+                let k = c[axis] as i64 + offset;
+                let k = if self.periodic[axis] {
+                    k.rem_euclid(n as i64)
+                } else if k < 0 || k >= n as i64 {
+                    continue;
+                } else {
+                    k
+                } as usize;
+                if !cells.as_slice().contains(&k) {
+                    cells.idx[cells.len] = k;
+                    cells.len += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// Counting sort of bodies into cells; within a cell bodies keep index order.
+    fn bin(&self, positions: &[DVec3]) -> (Vec<u32>, Vec<u32>) {
+        let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
+        let cells: Vec<usize> = positions.par_iter().map(|p| self.flat(self.cell_of(*p))).collect();
+        let mut start = vec![0u32; n_cells + 1];
+        for &k in &cells {
+            start[k + 1] += 1;
+        }
+        for k in 0..n_cells {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut bodies = vec![0u32; positions.len()];
+        for (i, &k) in cells.iter().enumerate() {
+            bodies[fill[k] as usize] = i as u32;
+            fill[k] += 1;
+        }
+        (start, bodies)
+    }
+}

@@ -1,0 +1,110 @@
+//! Velocity Verlet for translation and rotation of spheres, with optional local
+//! (Cundall) damping. Spheres have isotropic inertia, so ω̇ = T / I exactly.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Bodies per parallel work item.
+const CHUNK: usize = 2048;
+
+/// Per-body quantities the kicks read.
+pub struct KickInputs<'a> {
+    /// 1 / mass.
+    pub inv_mass: &'a [f64],
+    /// 1 / moment of inertia.
+    pub inv_inertia: &'a [f64],
+    /// Gravity, m/s².
+    pub gravity: DVec3,
+    /// Local damping α (0 = off).
+    pub local_damping: f64,
+}
+
+/// Reduces each component of `f` by α|f| against the velocity component.
+#[inline(always)]
+fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
+    let damp = |f: f64, v: f64| {
+        if v == 0.0 {
+            f
+        } else {
+            f - alpha * f.abs() * v.signum()
+        }
+    };
+    DVec3::new(damp(f.x, v.x), damp(f.y, v.y), damp(f.z, v.z))
+}
+
+#[inline(always)]
+fn accelerations(inp: &KickInputs, i: usize, f: DVec3, t: DVec3, v: DVec3, w: DVec3, local: bool) -> (DVec3, DVec3) {
+    let f = f + inp.gravity / inp.inv_mass[i];
+    if local {
+        let a = inp.local_damping;
+        (locally_damped(f, v, a) * inp.inv_mass[i], locally_damped(t, w, a) * inp.inv_inertia[i])
+    } else {
+        (f * inp.inv_mass[i], t * inp.inv_inertia[i])
+    }
+}
+
+/// State of the bodies at the start of a step.
+pub struct StepStart<'a> {
+    /// Positions.
+    pub position: &'a [DVec3],
+    /// Velocities.
+    pub velocity: &'a [DVec3],
+    /// Angular velocities.
+    pub angular_velocity: &'a [DVec3],
+    /// Contact forces.
+    pub force: &'a [DVec3],
+    /// Contact torques.
+    pub torque: &'a [DVec3],
+}
+
+/// What the first half of a step writes.
+pub struct Drifted<'a> {
+    /// x(t+dt).
+    pub position: &'a mut [DVec3],
+    /// v(t+dt/2).
+    pub velocity: &'a mut [DVec3],
+    /// ω(t+dt/2).
+    pub angular_velocity: &'a mut [DVec3],
+}
+
+/// First half kick and drift.
+pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) {
+    let local = inp.local_damping > 0.0;
+    out.position
+        .par_chunks_mut(CHUNK)
+        .zip(out.velocity.par_chunks_mut(CHUNK))
+        .zip(out.angular_velocity.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, ((x, v), w))| {
+            for k in 0..x.len() {
+                let i = c * CHUNK + k;
+                let (a, alpha) = accelerations(inp, i, s.force[i], s.torque[i], s.velocity[i], s.angular_velocity[i], local);
+                v[k] = s.velocity[i] + a * (0.5 * dt);
+                w[k] = s.angular_velocity[i] + alpha * (0.5 * dt);
+                x[k] = s.position[i] + v[k] * dt;
+            }
+        });
+}
+/// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces.
+pub fn kick(
+    inp: &KickInputs,
+    force: &[DVec3],
+    torque: &[DVec3],
+    dt: f64,
+    velocity: &mut [DVec3],
+    angular_velocity: &mut [DVec3],
+) {
+    let local = inp.local_damping > 0.0;
+    velocity
+        .par_chunks_mut(CHUNK)
+        .zip(angular_velocity.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, (v, w))| {
+            for k in 0..v.len() {
+                let i = c * CHUNK + k;
+                let (a, alpha) = accelerations(inp, i, force[i], torque[i], v[k], w[k], local);
+                v[k] += a * (0.5 * dt);
+                w[k] += alpha * (0.5 * dt);
+            }
+        });
+}

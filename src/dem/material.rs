@@ -1,0 +1,278 @@
+//! Materials and the per-pair interaction laws chosen for them.
+//!
+//! A material is what a body is made of; an interaction says which contact law
+//! acts between two materials and with which friction and damping. The engine
+//! turns every used pair into [`PairParams`] once, so the hot loop never looks
+//! anything up by name.
+
+use serde::{Deserialize, Serialize};
+
+use super::contact::restitution::{damping_ratio_for_restitution, LawShape};
+use super::error::DemError;
+
+/// An elastic solid a body or wall is made of.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    /// Name used by scenes and error messages.
+    pub name: String,
+    /// Density, kg/m³ (walls may use any positive value: they have no mass from it).
+    pub density: f64,
+    /// Young's modulus E, Pa.
+    pub youngs_modulus: f64,
+    /// Poisson ratio ν, in [0, 0.5).
+    pub poisson: f64,
+}
+
+impl Material {
+    /// Shear modulus G = E / (2 (1 + ν)), Pa.
+    pub fn shear_modulus(&self) -> f64 {
+        self.youngs_modulus / (2.0 * (1.0 + self.poisson))
+    }
+
+    /// Checks every value is physical, naming the first one that is not.
+    pub fn validate(&self) -> Result<(), DemError> {
+        let bad = |what: &str, value: f64, allowed: &str| DemError::InvalidParameter {
+            what: format!("material '{}': {what}", self.name),
+            value,
+            allowed: allowed.to_string(),
+        };
+        if !(self.density > 0.0 && self.density.is_finite()) {
+            return Err(bad("density", self.density, "> 0 kg/m³"));
+        }
+        if !(self.youngs_modulus > 0.0 && self.youngs_modulus.is_finite()) {
+            return Err(bad("youngs_modulus", self.youngs_modulus, "> 0 Pa"));
+        }
+        if !(0.0..0.5).contains(&self.poisson) {
+            return Err(bad("poisson", self.poisson, "0 <= poisson < 0.5"));
+        }
+        Ok(())
+    }
+}
+
+/// How the Hertz normal stiffness combines the two materials.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum HertzStiffness {
+    /// Textbook effective moduli E* and G* (the default).
+    #[default]
+    Textbook,
+    /// PFC3D's averaging of G and ν of the two bodies (thesis eq. 3.17–3.19).
+    Pfc,
+}
+
+/// The normal/tangential contact law of a material pair.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum ContactModel {
+    /// Hertz–Mindlin with incremental Mindlin no-slip tangential spring.
+    Hertz {
+        /// Stiffness averaging convention.
+        stiffness: HertzStiffness,
+    },
+    /// Linear spring–dashpot with constant stiffnesses.
+    Linear {
+        /// Normal stiffness k_n, N/m.
+        normal_stiffness: f64,
+        /// Shear stiffness k_s, N/m.
+        shear_stiffness: f64,
+    },
+}
+
+/// Viscous damping of a contact, given directly or through a restitution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Damping {
+    /// Coefficient of restitution e of a binary normal impact, in (0, 1].
+    Restitution(f64),
+    /// Critical damping ratios β (normal, shear), each in [0, ∞).
+    Ratio {
+        /// Normal damping ratio.
+        normal: f64,
+        /// Shear damping ratio.
+        shear: f64,
+    },
+}
+
+/// Linear contact bond strengths (thesis eq. 3.9), forces in N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BondStrength {
+    /// Tensile normal force at which the bond breaks, N.
+    pub tensile: f64,
+    /// Shear force at which the bond breaks, N.
+    pub shear: f64,
+    /// Bodies whose gap is below this distance when bonds are created get bonded, m.
+    pub creation_gap: f64,
+}
+
+/// What acts between two materials.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Interaction {
+    /// Contact law.
+    pub model: ContactModel,
+    /// Coulomb friction coefficient μ, ≥ 0.
+    pub friction: f64,
+    /// Viscous damping.
+    pub damping: Damping,
+    /// Rolling friction coefficient μ_r (0 = no rolling resistance), ≥ 0.
+    pub rolling_friction: f64,
+    /// Contact bond, when this pair is bonded (linear model only).
+    pub bond: Option<BondStrength>,
+}
+
+impl Interaction {
+    /// Hertz–Mindlin with friction μ and restitution e, no rolling resistance.
+    pub fn hertz(friction: f64, restitution: f64) -> Self {
+        Interaction {
+            model: ContactModel::Hertz {
+                stiffness: HertzStiffness::Textbook,
+            },
+            friction,
+            damping: Damping::Restitution(restitution),
+            rolling_friction: 0.0,
+            bond: None,
+        }
+    }
+
+    /// Linear spring–dashpot with stiffnesses k_n, k_s, friction μ and restitution e.
+    pub fn linear(normal_stiffness: f64, shear_stiffness: f64, friction: f64, restitution: f64) -> Self {
+        Interaction {
+            model: ContactModel::Linear {
+                normal_stiffness,
+                shear_stiffness,
+            },
+            friction,
+            damping: Damping::Restitution(restitution),
+            rolling_friction: 0.0,
+            bond: None,
+        }
+    }
+
+    /// Checks every value is in range, naming the first one that is not.
+    pub fn validate(&self, between: &str) -> Result<(), DemError> {
+        let bad = |what: &str, value: f64, allowed: &str| DemError::InvalidParameter {
+            what: format!("interaction {between}: {what}"),
+            value,
+            allowed: allowed.to_string(),
+        };
+        if !(self.friction >= 0.0 && self.friction.is_finite()) {
+            return Err(bad("friction", self.friction, ">= 0"));
+        }
+        if !(self.rolling_friction >= 0.0 && self.rolling_friction.is_finite()) {
+            return Err(bad("rolling_friction", self.rolling_friction, ">= 0"));
+        }
+        match self.damping {
+            Damping::Restitution(e) if !(e > 0.0 && e <= 1.0) => {
+                return Err(bad("restitution", e, "0 < restitution <= 1"))
+            }
+            Damping::Ratio { normal, shear } => {
+                if !(normal >= 0.0 && normal.is_finite()) {
+                    return Err(bad("damping_normal", normal, ">= 0"));
+                }
+                if !(shear >= 0.0 && shear.is_finite()) {
+                    return Err(bad("damping_shear", shear, ">= 0"));
+                }
+            }
+            _ => {}
+        }
+        if let ContactModel::Linear {
+            normal_stiffness,
+            shear_stiffness,
+        } = self.model
+        {
+            if !(normal_stiffness > 0.0 && normal_stiffness.is_finite()) {
+                return Err(bad("normal_stiffness", normal_stiffness, "> 0 N/m"));
+            }
+            if !(shear_stiffness >= 0.0 && shear_stiffness.is_finite()) {
+                return Err(bad("shear_stiffness", shear_stiffness, ">= 0 N/m"));
+            }
+        }
+        if let Some(b) = self.bond {
+            if !matches!(self.model, ContactModel::Linear { .. }) {
+                return Err(DemError::InvalidParameter {
+                    what: format!("interaction {between}: bond"),
+                    value: b.tensile,
+                    allowed: "bonds only with model = \"linear\"".into(),
+                });
+            }
+            if !(b.tensile >= 0.0 && b.shear >= 0.0 && b.creation_gap >= 0.0) {
+                return Err(bad("bond strength", b.tensile.min(b.shear), ">= 0 N"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Which normal law a pair uses, as the kernels see it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LawKind {
+    /// Hertz–Mindlin.
+    Hertz,
+    /// Linear spring–dashpot.
+    Linear,
+}
+
+/// Everything the contact kernels need about a material pair, computed once.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PairParams {
+    /// Normal law.
+    pub kind: LawKind,
+    /// Hertz: effective modulus in F = 4/3 · e_eff · √R* δ^{3/2} (E* or PFC's Ḡ/(1−ν̄)), Pa.
+    /// Linear: the normal stiffness k_n, N/m.
+    pub normal: f64,
+    /// Hertz: ratio k_t / k_n. Linear: the shear stiffness k_s, N/m.
+    pub tangential: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+    /// Normal critical damping ratio β_n.
+    pub beta_normal: f64,
+    /// Shear critical damping ratio β_t.
+    pub beta_shear: f64,
+    /// Rolling friction coefficient μ_r.
+    pub rolling_friction: f64,
+    /// Bond strengths, when bonded.
+    pub bond: Option<BondStrength>,
+}
+
+impl PairParams {
+    /// Combines two materials under an interaction law.
+    pub fn new(a: &Material, b: &Material, law: &Interaction) -> Self {
+        let (kind, normal, tangential, shape) = match law.model {
+            ContactModel::Hertz { stiffness } => {
+                let (e_eff, ratio) = match stiffness {
+                    HertzStiffness::Textbook => {
+                        let inv_e = (1.0 - a.poisson.powi(2)) / a.youngs_modulus
+                            + (1.0 - b.poisson.powi(2)) / b.youngs_modulus;
+                        let inv_g = 2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs_modulus
+                            + 2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs_modulus;
+                        // k_t / k_n = 8 G* / (2 E*)
+                        (1.0 / inv_e, 4.0 * inv_e / inv_g)
+                    }
+                    HertzStiffness::Pfc => {
+                        let g = 0.5 * (a.shear_modulus() + b.shear_modulus());
+                        let nu = 0.5 * (a.poisson + b.poisson);
+                        (g / (1.0 - nu), 2.0 * (1.0 - nu) / (2.0 - nu))
+                    }
+                };
+                (LawKind::Hertz, e_eff, ratio, LawShape::Hertz)
+            }
+            ContactModel::Linear {
+                normal_stiffness,
+                shear_stiffness,
+            } => (LawKind::Linear, normal_stiffness, shear_stiffness, LawShape::Linear),
+        };
+        let (beta_normal, beta_shear) = match law.damping {
+            Damping::Restitution(e) => {
+                let beta = damping_ratio_for_restitution(shape, e);
+                (beta, beta)
+            }
+            Damping::Ratio { normal, shear } => (normal, shear),
+        };
+        PairParams {
+            kind,
+            normal,
+            tangential,
+            friction: law.friction,
+            beta_normal,
+            beta_shear,
+            rolling_friction: law.rolling_friction,
+            bond: law.bond,
+        }
+    }
+}

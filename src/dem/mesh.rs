@@ -1,0 +1,200 @@
+//! Triangle meshes built for contact: welded vertices, no degenerate triangles,
+//! closest-point queries that know whether they hit a face, an edge or a vertex.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::error::DemError;
+
+/// Which part of a triangle a closest point lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feature {
+    /// Strictly inside the face.
+    Face,
+    /// On an edge (not at a vertex).
+    Edge,
+    /// At a vertex.
+    Vertex,
+}
+
+/// A triangle mesh in its reference frame plus its current world-frame vertices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TriMesh {
+    /// Welded vertices, reference frame, m.
+    pub vertices: Vec<DVec3>,
+    /// Vertex indices of each triangle.
+    pub triangles: Vec<[u32; 3]>,
+    /// Vertices at the wall's current pose, m.
+    pub world: Vec<DVec3>,
+}
+
+impl TriMesh {
+    /// Builds a mesh from a triangle soup, welding vertices closer than
+    /// `weld_tolerance` (m) and dropping triangles of (near) zero area.
+    pub fn from_soup(soup: &[[DVec3; 3]], weld_tolerance: f64) -> Result<Self, DemError> {
+        let mut welder = Welder {
+            vertices: Vec::new(),
+            lookup: std::collections::HashMap::new(),
+            cell: weld_tolerance.max(1e-12) * 4.0,
+            tolerance: weld_tolerance,
+        };
+        let mut triangles = Vec::with_capacity(soup.len());
+        for tri in soup {
+            if tri.iter().any(|p| !p.is_finite()) {
+                return Err(DemError::InvalidParameter {
+                    what: "mesh vertex".into(),
+                    value: f64::NAN,
+                    allowed: "finite coordinates".into(),
+                });
+            }
+            let ids = [welder.weld(tri[0]), welder.weld(tri[1]), welder.weld(tri[2])];
+            if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
+                continue;
+            }
+            let [a, b, c] = ids.map(|i| welder.vertices[i as usize]);
+            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+            if (b - a).cross(c - a).length() <= 1e-12 * longest * longest {
+                continue;
+            }
+            triangles.push(ids);
+        }
+        if triangles.is_empty() {
+            return Err(DemError::InvalidParameter {
+                what: "mesh triangles".into(),
+                value: soup.len() as f64,
+                allowed: "at least one non-degenerate triangle".into(),
+            });
+        }
+        let vertices = welder.vertices;
+        Ok(TriMesh {
+            world: vertices.clone(),
+            vertices,
+            triangles,
+        })
+    }
+
+    /// Corner positions of triangle `t` at the current pose.
+    #[inline]
+    pub fn corners(&self, t: usize) -> [DVec3; 3] {
+        let [a, b, c] = self.triangles[t];
+        [self.world[a as usize], self.world[b as usize], self.world[c as usize]]
+    }
+
+    /// Largest distance of a reference vertex from `pivot`, m.
+    pub fn reach_from(&self, pivot: DVec3) -> f64 {
+        self.vertices.iter().map(|v| v.distance(pivot)).fold(0.0, f64::max)
+    }
+
+    /// Axis-aligned bounds of the current vertices.
+    pub fn world_bounds(&self) -> (DVec3, DVec3) {
+        self.world.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        )
+    }
+}
+
+/// Merges vertices closer than a tolerance, through a hash of coarse cells.
+struct Welder {
+    vertices: Vec<DVec3>,
+    lookup: std::collections::HashMap<[i64; 3], Vec<u32>>,
+    cell: f64,
+    tolerance: f64,
+}
+
+impl Welder {
+    fn weld(&mut self, p: DVec3) -> u32 {
+        let k = (p / self.cell).floor();
+        let k = [k.x as i64, k.y as i64, k.z as i64];
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = self.lookup.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
+                        if let Some(&v) = list.iter().find(|&&v| self.vertices[v as usize].distance(p) <= self.tolerance) {
+                            return v;
+                        }
+                    }
+                }
+            }
+        }
+        let id = self.vertices.len() as u32;
+        self.vertices.push(p);
+        self.lookup.entry(k).or_default().push(id);
+        id
+    }
+}
+
+/// Closest point of triangle (a, b, c) to `p` and the feature it lies on
+/// (Ericson, Real-Time Collision Detection, 5.1.5).
+pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, Feature) {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (a, Feature::Vertex);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (b, Feature::Vertex);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v, Feature::Edge);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (c, Feature::Vertex);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w, Feature::Edge);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, Feature::Edge);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (a + ab * v + ac * w, Feature::Face)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closest_point_regions() {
+        let (a, b, c) = (DVec3::ZERO, DVec3::X, DVec3::Y);
+        let (q, f) = closest_point_on_triangle(DVec3::new(0.2, 0.2, 1.0), a, b, c);
+        assert_eq!(f, Feature::Face);
+        assert!((q - DVec3::new(0.2, 0.2, 0.0)).length() < 1e-15);
+        let (q, f) = closest_point_on_triangle(DVec3::new(0.5, -1.0, 0.3), a, b, c);
+        assert_eq!(f, Feature::Edge);
+        assert!((q - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
+        let (q, f) = closest_point_on_triangle(DVec3::new(-1.0, -1.0, 0.0), a, b, c);
+        assert_eq!(f, Feature::Vertex);
+        assert_eq!(q, a);
+    }
+
+    #[test]
+    fn welding_merges_shared_corners_and_drops_slivers() {
+        let soup = [
+            [DVec3::ZERO, DVec3::X, DVec3::Y],
+            [DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y + DVec3::splat(1e-12)],
+            [DVec3::ZERO, DVec3::X, DVec3::X * 2.0],
+        ];
+        let m = TriMesh::from_soup(&soup, 1e-9).unwrap();
+        assert_eq!(m.vertices.len(), 5, "the sliver keeps its own far vertex");
+        assert_eq!(m.triangles.len(), 2);
+    }
+}

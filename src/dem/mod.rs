@@ -1,0 +1,25 @@
+//! The discrete element engine: bodies, walls, contact laws, neighbour search
+//! and time integration. No files, no GUI, no threads beyond rayon.
+
+pub mod body;
+pub mod contact;
+pub mod domain;
+pub mod effects;
+pub mod error;
+pub mod grid;
+pub mod integrate;
+pub mod material;
+pub mod mesh;
+pub mod timers;
+pub mod timestep;
+pub mod wall;
+pub mod world;
+
+pub use body::{Bodies, SphereSpec};
+pub use domain::Domain;
+pub use effects::EffectSwitches;
+pub use error::DemError;
+pub use material::{BondStrength, ContactModel, Damping, HertzStiffness, Interaction, Material};
+pub use mesh::TriMesh;
+pub use wall::{Motion, Path, Pose, RigidWall, Servo, Wall, WallShape};
+pub use world::{Energy, TimeStep, World, WorldBuilder, WorldConfig};

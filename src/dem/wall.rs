@@ -1,0 +1,393 @@
+//! Walls: infinite planes and triangle meshes, and how they move.
+//!
+//! A wall has a reference geometry and a pose: world point = pivot + offset +
+//! rotation·(reference − pivot). Its motion is one of: static, a prescribed path
+//! of time, a velocity set through the API (how `tamping` drives tines), a servo
+//! holding a target force, or a rigid body with mass moving under gravity,
+//! contacts and an applied force (the sleeper).
+
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+use super::mesh::TriMesh;
+
+/// Reference geometry of a wall.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum WallShape {
+    /// Infinite plane through `point` with unit `normal` pointing towards the bodies.
+    Plane {
+        /// A point on the plane, m.
+        point: DVec3,
+        /// Unit normal towards the bodies.
+        normal: DVec3,
+    },
+    /// Triangle mesh (both sides are solid to a sphere's centre).
+    Mesh(TriMesh),
+}
+
+/// Position and orientation of a wall relative to its reference geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// Translation, m.
+    pub offset: DVec3,
+    /// Rotation about the wall's pivot.
+    pub rotation: DQuat,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Pose {
+            offset: DVec3::ZERO,
+            rotation: DQuat::IDENTITY,
+        }
+    }
+}
+
+/// A motion given as a function of time, relative to the pose it started from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Path {
+    /// Constant velocity, m/s.
+    Translate {
+        /// Velocity, m/s.
+        velocity: DVec3,
+    },
+    /// Constant rotation about the pivot.
+    Rotate {
+        /// Unit axis.
+        axis: DVec3,
+        /// Angular speed, rad/s.
+        rate: f64,
+    },
+    /// Sinusoidal translation x(t) = A sin(2π f t + φ) along `direction`.
+    Vibrate {
+        /// Unit direction.
+        direction: DVec3,
+        /// Amplitude, m.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: f64,
+        /// Phase, rad.
+        phase: f64,
+    },
+    /// Sinusoidal rotation θ(t) = A sin(2π f t + φ) about `axis` through the pivot.
+    Twist {
+        /// Unit axis.
+        axis: DVec3,
+        /// Amplitude, rad.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: f64,
+        /// Phase, rad.
+        phase: f64,
+    },
+    /// Any translation as a function of time, sampled: piecewise linear through
+    /// `(time, offset)` points, held at the ends.
+    Samples {
+        /// Sample times, s, increasing.
+        times: Vec<f64>,
+        /// Offsets at those times, m.
+        offsets: Vec<DVec3>,
+    },
+    /// Several paths superposed (offsets add, rotations compose in order).
+    Sum(Vec<Path>),
+}
+
+/// Pose and rates of a path at a time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathState {
+    /// Pose relative to the start pose.
+    pub pose: Pose,
+    /// Linear velocity of the pivot, m/s.
+    pub velocity: DVec3,
+    /// Angular velocity, rad/s.
+    pub angular_velocity: DVec3,
+}
+
+impl Path {
+    /// Pose and rates at time `t` since the path started.
+    pub fn at(&self, t: f64) -> PathState {
+        use std::f64::consts::TAU;
+        let still = PathState {
+            pose: Pose::default(),
+            velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+        };
+        match self {
+            Path::Translate { velocity } => PathState {
+                pose: Pose {
+                    offset: *velocity * t,
+                    ..Pose::default()
+                },
+                velocity: *velocity,
+                ..still
+            },
+            Path::Rotate { axis, rate } => PathState {
+                pose: Pose {
+                    rotation: DQuat::from_axis_angle(*axis, rate * t),
+                    ..Pose::default()
+                },
+                angular_velocity: *axis * *rate,
+                ..still
+            },
+            Path::Vibrate {
+                direction,
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                let arg = TAU * frequency * t + phase;
+                PathState {
+                    pose: Pose {
+                        offset: *direction * (amplitude * arg.sin()),
+                        ..Pose::default()
+                    },
+                    velocity: *direction * (amplitude * TAU * frequency * arg.cos()),
+                    ..still
+                }
+            }
+            Path::Twist {
+                axis,
+                amplitude,
+                frequency,
+                phase,
+            } => {
+                let arg = TAU * frequency * t + phase;
+                PathState {
+                    pose: Pose {
+                        rotation: DQuat::from_axis_angle(*axis, amplitude * arg.sin()),
+                        ..Pose::default()
+                    },
+                    angular_velocity: *axis * (amplitude * TAU * frequency * arg.cos()),
+                    ..still
+                }
+            }
+            Path::Samples { times, offsets } => {
+                let k = times.partition_point(|&s| s <= t);
+                if k == 0 || k == times.len() {
+                    let at = if k == 0 { offsets.first() } else { offsets.last() };
+                    PathState {
+                        pose: Pose {
+                            offset: at.copied().unwrap_or(DVec3::ZERO),
+                            ..Pose::default()
+                        },
+                        ..still
+                    }
+                } else {
+                    let (t0, t1) = (times[k - 1], times[k]);
+                    let (p0, p1) = (offsets[k - 1], offsets[k]);
+                    let velocity = (p1 - p0) / (t1 - t0);
+                    PathState {
+                        pose: Pose {
+                            offset: p0 + velocity * (t - t0),
+                            ..Pose::default()
+                        },
+                        velocity,
+                        ..still
+                    }
+                }
+            }
+            Path::Sum(parts) => parts.iter().fold(still, |acc, part| {
+                let s = part.at(t);
+                PathState {
+                    pose: Pose {
+                        offset: acc.pose.offset + s.pose.offset,
+                        rotation: (acc.pose.rotation * s.pose.rotation).normalize(),
+                    },
+                    velocity: acc.velocity + s.velocity,
+                    angular_velocity: acc.angular_velocity + acc.pose.rotation * s.angular_velocity,
+                }
+            }),
+        }
+    }
+
+    /// An upper bound of the speed of any point within `reach` of the pivot, m/s.
+    pub fn max_speed(&self, reach: f64) -> f64 {
+        use std::f64::consts::TAU;
+        match self {
+            Path::Translate { velocity } => velocity.length(),
+            Path::Rotate { rate, .. } => rate.abs() * reach,
+            Path::Vibrate {
+                amplitude, frequency, ..
+            } => (amplitude * TAU * frequency).abs(),
+            Path::Twist {
+                amplitude, frequency, ..
+            } => (amplitude * TAU * frequency).abs() * reach,
+            Path::Samples { times, offsets } => times
+                .windows(2)
+                .zip(offsets.windows(2))
+                .map(|(t, p)| (p[1] - p[0]).length() / (t[1] - t[0]))
+                .fold(0.0, f64::max),
+            Path::Sum(parts) => parts.iter().map(|p| p.max_speed(reach)).sum(),
+        }
+    }
+}
+
+/// A force-controlled wall: moves along `direction` until the bodies push back
+/// with `target` newtons.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Servo {
+    /// Unit direction the wall pushes in.
+    pub direction: DVec3,
+    /// Target reaction force, N.
+    pub target: f64,
+    /// Fraction of the force error closed per step, in (0, 1]; 0.1–0.5 is stable.
+    pub gain: f64,
+    /// Speed cap, m/s.
+    pub max_speed: f64,
+}
+
+/// A wall that is a rigid body with mass (translation only).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RigidWall {
+    /// Mass, kg.
+    pub mass: f64,
+    /// External force applied besides gravity and contacts, N.
+    pub applied_force: DVec3,
+    /// Which axes it may move along (1 = free, 0 = fixed).
+    pub free_axes: DVec3,
+}
+
+/// How a wall moves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Motion {
+    /// Does not move.
+    Static,
+    /// Follows a path of time, from the pose and time at which it was assigned.
+    Prescribed {
+        /// The path.
+        path: Path,
+        /// Simulated time at which the path starts, s.
+        start_time: f64,
+        /// Pose at the start.
+        start_pose: Pose,
+    },
+    /// Moves at a velocity the caller sets (and may change every step).
+    Velocity {
+        /// Linear velocity, m/s.
+        linear: DVec3,
+        /// Angular velocity about the pivot, rad/s.
+        angular: DVec3,
+    },
+    /// Force-controlled.
+    Servo(Servo),
+    /// Rigid body with mass.
+    RigidBody(RigidWall),
+}
+
+/// A wall with its current state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// Reference geometry.
+    pub shape: WallShape,
+    /// Material index.
+    pub material: u16,
+    /// Point the rotation acts about, reference frame, m.
+    pub pivot: DVec3,
+    /// How it moves.
+    pub motion: Motion,
+    /// Current pose.
+    pub pose: Pose,
+    /// Current linear velocity of the pivot, m/s.
+    pub velocity: DVec3,
+    /// Current angular velocity, rad/s.
+    pub angular_velocity: DVec3,
+    /// Total force the bodies exert on the wall at the last step, N.
+    pub force: DVec3,
+    /// Total moment of those forces about the current pivot, N·m.
+    pub moment: DVec3,
+    /// Sum of normal contact stiffnesses on the wall at the last step, N/m.
+    pub stiffness: f64,
+    /// Pose when the neighbour lists were last built.
+    pub(crate) pose_at_build: Pose,
+}
+
+impl Wall {
+    /// A static wall of the given shape and material.
+    pub fn new(shape: WallShape, material: usize) -> Self {
+        Wall {
+            shape,
+            material: material as u16,
+            pivot: DVec3::ZERO,
+            motion: Motion::Static,
+            pose: Pose::default(),
+            velocity: DVec3::ZERO,
+            angular_velocity: DVec3::ZERO,
+            force: DVec3::ZERO,
+            moment: DVec3::ZERO,
+            stiffness: 0.0,
+            pose_at_build: Pose::default(),
+        }
+    }
+
+    /// Same wall with another motion.
+    pub fn with_motion(mut self, motion: Motion) -> Self {
+        self.motion = motion;
+        self
+    }
+
+    /// Same wall rotating about another pivot (reference frame).
+    pub fn with_pivot(mut self, pivot: DVec3) -> Self {
+        self.pivot = pivot;
+        self
+    }
+
+    /// A reference point mapped to the current pose.
+    #[inline]
+    pub fn to_world(&self, reference: DVec3) -> DVec3 {
+        self.pivot + self.pose.offset + self.pose.rotation * (reference - self.pivot)
+    }
+
+    /// Velocity of the wall material at world point `x`.
+    #[inline]
+    pub fn velocity_at(&self, x: DVec3) -> DVec3 {
+        self.velocity + self.angular_velocity.cross(x - (self.pivot + self.pose.offset))
+    }
+
+    /// Current plane (point, normal) for a plane wall.
+    pub fn plane(&self) -> Option<(DVec3, DVec3)> {
+        match &self.shape {
+            WallShape::Plane { point, normal } => Some((self.to_world(*point), self.pose.rotation * *normal)),
+            WallShape::Mesh(_) => None,
+        }
+    }
+
+    /// Upper bound of how far any point of the wall moved since the last build, m.
+    /// For planes only motion along the normal counts; rotation of a plane is
+    /// measured at `reach` from the pivot.
+    pub(crate) fn moved_since_build(&self, reach: f64) -> f64 {
+        let d = self.pose.offset - self.pose_at_build.offset;
+        let turn = (self.pose.rotation * self.pose_at_build.rotation.inverse()).normalize();
+        let angle = 2.0 * turn.xyz().length().min(1.0).asin();
+        match &self.shape {
+            WallShape::Plane { normal, .. } => {
+                let n = self.pose.rotation * *normal;
+                d.dot(n).abs() + angle * reach
+            }
+            WallShape::Mesh(mesh) => d.length() + angle * mesh.reach_from(self.pivot),
+        }
+    }
+
+    /// Recomputes mesh world vertices from the pose.
+    pub(crate) fn update_geometry(&mut self) {
+        let (pivot, pose) = (self.pivot, self.pose);
+        if let WallShape::Mesh(mesh) = &mut self.shape {
+            for (w, v) in mesh.world.iter_mut().zip(&mesh.vertices) {
+                *w = pivot + pose.offset + pose.rotation * (*v - pivot);
+            }
+        }
+    }
+
+    /// Fastest speed of any point of this wall under its motion (∞-free bound), m/s.
+    pub(crate) fn speed_bound(&self) -> f64 {
+        let reach = match &self.shape {
+            WallShape::Mesh(m) => m.reach_from(self.pivot),
+            WallShape::Plane { .. } => 0.0,
+        };
+        match &self.motion {
+            Motion::Static | Motion::RigidBody(_) => 0.0,
+            Motion::Prescribed { path, .. } => path.max_speed(reach),
+            Motion::Velocity { linear, angular } => linear.length() + angular.length() * reach,
+            Motion::Servo(s) => s.max_speed,
+        }
+    }
+}

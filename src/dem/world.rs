@@ -1,0 +1,889 @@
+//! The World: bodies, walls, contacts and the clock; `step()` runs the stages
+//! in a fixed order (integrate → walls move → neighbour → contacts → integrate).
+//!
+//! A step works on scratch copies of the state and commits them only when every
+//! value is finite, so a blow-up leaves the world at its last good state.
+
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::body::{Bodies, SphereSpec};
+use super::contact::law::{dispatch, LawSet};
+use super::contact::pairs::{PairHistory, PairInputs, PairStage};
+use super::contact::store::PairStore;
+use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
+use super::contact::{hertz::HertzLaw, law::NormalLaw, linear::LinearLaw};
+use super::domain::Domain;
+use super::effects::{ActiveEffects, EffectSwitches};
+use super::error::DemError;
+use super::grid::{build_pairs, Periodicity};
+use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
+use super::material::{Interaction, LawKind, Material, PairParams};
+use super::timers::{Stage, StageTimers};
+use super::timestep::{critical_time_step, Critical};
+use super::wall::{Motion, Pose, Wall};
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum TimeStep {
+    /// Safety × critical estimate.
+    Auto,
+    /// A given step, refused when above the critical estimate.
+    Fixed(f64),
+    /// A given step, used even above the critical estimate.
+    Forced(f64),
+}
+
+/// World-wide settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WorldConfig {
+    /// Gravity, m/s² (default −9.81 ẑ).
+    pub gravity: DVec3,
+    /// Simulation box and periodic axes.
+    pub domain: Domain,
+    /// Verlet skin, m (default 5 mm).
+    pub skin: f64,
+    /// Time step choice (default automatic).
+    pub time_step: TimeStep,
+    /// Safety factor on the critical time step (default 0.2).
+    pub dt_safety: f64,
+    /// Effects switched on.
+    pub effects: EffectSwitches,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            domain: Domain::new(DVec3::ZERO, DVec3::ONE),
+            skin: 0.005,
+            time_step: TimeStep::Auto,
+            dt_safety: 0.2,
+            effects: EffectSwitches::default(),
+        }
+    }
+}
+
+/// Collects materials, interactions, bodies and walls, then checks and builds a [`World`].
+#[derive(Debug, Clone, Default)]
+pub struct WorldBuilder {
+    config: WorldConfig,
+    materials: Vec<Material>,
+    interactions: Vec<(usize, usize, Interaction)>,
+    spheres: Vec<SphereSpec>,
+    walls: Vec<Wall>,
+}
+
+impl WorldBuilder {
+    /// Starts a world with these settings.
+    pub fn new(config: WorldConfig) -> Self {
+        WorldBuilder {
+            config,
+            ..Default::default()
+        }
+    }
+
+    /// Adds a material, returning its index.
+    pub fn material(&mut self, m: Material) -> usize {
+        self.materials.push(m);
+        self.materials.len() - 1
+    }
+
+    /// Sets the interaction between materials `a` and `b` (symmetric).
+    pub fn interaction(&mut self, a: usize, b: usize, law: Interaction) -> &mut Self {
+        self.interactions.push((a, b, law));
+        self
+    }
+
+    /// Adds a sphere, returning its body index.
+    pub fn sphere(&mut self, spec: SphereSpec) -> usize {
+        self.spheres.push(spec);
+        self.spheres.len() - 1
+    }
+
+    /// Adds a wall, returning its index.
+    pub fn wall(&mut self, wall: Wall) -> usize {
+        self.walls.push(wall);
+        self.walls.len() - 1
+    }
+
+    /// Validates everything and builds the world (initial forces included).
+    pub fn build(self) -> Result<World, DemError> {
+        let n_mat = self.materials.len();
+        for m in &self.materials {
+            m.validate()?;
+        }
+        let bad_index = |what: &str, i: usize| DemError::InvalidParameter {
+            what: what.into(),
+            value: i as f64,
+            allowed: format!("a material index below {n_mat}"),
+        };
+        let mut table: Vec<Option<PairParams>> = vec![None; n_mat * n_mat];
+        for (a, b, law) in &self.interactions {
+            if *a >= n_mat || *b >= n_mat {
+                return Err(bad_index("interaction material", (*a).max(*b)));
+            }
+            let between = format!("'{}'–'{}'", self.materials[*a].name, self.materials[*b].name);
+            law.validate(&between)?;
+            let params = PairParams::new(&self.materials[*a], &self.materials[*b], law);
+            table[a * n_mat + b] = Some(params);
+            table[b * n_mat + a] = Some(params);
+        }
+        let mut bodies = Bodies::default();
+        for (i, s) in self.spheres.iter().enumerate() {
+            if s.material >= n_mat {
+                return Err(bad_index(&format!("body {i} material"), s.material));
+            }
+            if !(s.radius > 0.0 && s.radius.is_finite()) {
+                return Err(DemError::InvalidParameter {
+                    what: format!("body {i} radius"),
+                    value: s.radius,
+                    allowed: "> 0 m".into(),
+                });
+            }
+            if !(s.position.is_finite() && s.velocity.is_finite() && s.angular_velocity.is_finite()) {
+                return Err(DemError::InvalidParameter {
+                    what: format!("body {i} position/velocity"),
+                    value: f64::NAN,
+                    allowed: "finite values".into(),
+                });
+            }
+            bodies.push_sphere(s, self.materials[s.material].density);
+        }
+        for (w, wall) in self.walls.iter().enumerate() {
+            if wall.material as usize >= n_mat {
+                return Err(bad_index(&format!("wall {w} material"), wall.material as usize));
+            }
+        }
+        // every material pair that can touch needs an interaction
+        let mut used = vec![false; n_mat];
+        for &m in &bodies.material {
+            used[m as usize] = true;
+        }
+        let wall_mats: Vec<usize> = self.walls.iter().map(|w| w.material as usize).collect();
+        for a in (0..n_mat).filter(|&a| used[a]) {
+            for b in (0..n_mat).filter(|&b| used[b]).chain(wall_mats.iter().copied()) {
+                if table[a * n_mat + b].is_none() {
+                    return Err(DemError::MissingInteraction {
+                        a: self.materials[a].name.clone(),
+                        b: self.materials[b].name.clone(),
+                    });
+                }
+            }
+        }
+        let cfg = self.config;
+        if !(cfg.skin >= 0.0 && cfg.skin.is_finite()) {
+            return Err(DemError::InvalidParameter {
+                what: "skin".into(),
+                value: cfg.skin,
+                allowed: ">= 0 m".into(),
+            });
+        }
+        if !(cfg.dt_safety > 0.0 && cfg.dt_safety <= 1.0) {
+            return Err(DemError::InvalidParameter {
+                what: "dt_safety".into(),
+                value: cfg.dt_safety,
+                allowed: "0 < dt_safety <= 1".into(),
+            });
+        }
+        if !(0.0..1.0).contains(&cfg.effects.local_damping) {
+            return Err(DemError::InvalidParameter {
+                what: "local_damping".into(),
+                value: cfg.effects.local_damping,
+                allowed: "0 <= local_damping < 1".into(),
+            });
+        }
+        let critical = critical_time_step(&bodies, &self.materials, &table, &self.walls);
+        let dt = choose_time_step(&cfg, &critical)?;
+        let kinds: Vec<LawKind> = table.iter().flatten().map(|p| p.kind).collect();
+        let laws = if kinds.iter().all(|&k| k == LawKind::Linear) && !kinds.is_empty() {
+            LawSet::Linear
+        } else if kinds.iter().all(|&k| k == LawKind::Hertz) {
+            LawSet::Hertz
+        } else {
+            LawSet::Mixed
+        };
+        let mut world = World {
+            active: ActiveEffects::resolve(&cfg.effects, &table),
+            config: cfg,
+            materials: self.materials,
+            table,
+            laws,
+            bodies,
+            walls: self.walls,
+            dt,
+            critical,
+            time: 0.0,
+            steps: 0,
+            pairs: PairStore::default(),
+            wall_contacts: WallStore::default(),
+            position_at_build: Vec::new(),
+            needs_rebuild: true,
+            scratch: Scratch::default(),
+            timers: StageTimers::default(),
+        };
+        for w in &mut world.walls {
+            w.update_geometry();
+        }
+        world.initial_forces()?;
+        Ok(world)
+    }
+}
+
+fn choose_time_step(cfg: &WorldConfig, critical: &Critical) -> Result<f64, DemError> {
+    let auto = cfg.dt_safety * critical.dt;
+    match cfg.time_step {
+        TimeStep::Auto if auto.is_finite() => Ok(auto),
+        TimeStep::Auto => Err(DemError::InvalidParameter {
+            what: "dt = \"auto\"".into(),
+            value: f64::INFINITY,
+            allowed: "a world with contacts to estimate from, or a fixed dt".into(),
+        }),
+        TimeStep::Fixed(dt) | TimeStep::Forced(dt) if !(dt > 0.0 && dt.is_finite()) => Err(DemError::InvalidParameter {
+            what: "dt".into(),
+            value: dt,
+            allowed: "> 0 s".into(),
+        }),
+        TimeStep::Fixed(dt) if dt > critical.dt => Err(DemError::TimeStepTooLarge {
+            given: dt,
+            critical: critical.dt,
+            safety: cfg.dt_safety,
+            limit: critical.limit.clone(),
+        }),
+        TimeStep::Fixed(dt) | TimeStep::Forced(dt) => Ok(dt),
+    }
+}
+
+/// Energy of a world, J.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    /// Translational + rotational kinetic energy of the bodies.
+    pub kinetic: f64,
+    /// Gravitational potential energy, −Σ m g·x.
+    pub potential: f64,
+    /// Elastic energy stored in normal contact springs.
+    pub elastic: f64,
+}
+
+impl Energy {
+    /// Sum of the parts.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.elastic
+    }
+}
+
+/// Working copies for one step; never part of the saved state.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Scratch {
+    position: Vec<DVec3>,
+    velocity: Vec<DVec3>,
+    angular_velocity: Vec<DVec3>,
+    force: Vec<DVec3>,
+    torque: Vec<DVec3>,
+    shear: Vec<DVec3>,
+    rolling: Vec<DVec3>,
+    wall_history: Vec<WallHistory>,
+    wall_state: Vec<(Pose, DVec3, DVec3)>,
+}
+
+/// A DEM world: everything that defines its state, serialisable as a snapshot.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct World {
+    /// Settings it was built with.
+    pub config: WorldConfig,
+    /// Materials.
+    pub materials: Vec<Material>,
+    table: Vec<Option<PairParams>>,
+    laws: LawSet,
+    active: ActiveEffects,
+    /// Bodies.
+    pub bodies: Bodies,
+    /// Walls.
+    pub walls: Vec<Wall>,
+    dt: f64,
+    critical: Critical,
+    time: f64,
+    steps: u64,
+    pairs: PairStore,
+    wall_contacts: WallStore,
+    position_at_build: Vec<DVec3>,
+    needs_rebuild: bool,
+    #[serde(skip)]
+    scratch: Scratch,
+    /// Stage timers (not saved).
+    #[serde(skip)]
+    pub timers: StageTimers,
+}
+
+impl World {
+    /// Time step in use, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Critical time step estimate (before safety) and what limits it.
+    pub fn critical(&self) -> &Critical {
+        &self.critical
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Completed steps.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Effects the step runs.
+    pub fn active_effects(&self) -> ActiveEffects {
+        self.active
+    }
+
+    /// Parameters between two materials, if they interact.
+    pub fn pair_params(&self, a: usize, b: usize) -> Option<&PairParams> {
+        self.table.get(a * self.materials.len() + b).and_then(Option::as_ref)
+    }
+
+    /// Changes the time step (same rules as at build: refused above critical unless `force`).
+    pub fn set_time_step(&mut self, choice: TimeStep) -> Result<(), DemError> {
+        self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
+        let mut cfg = self.config;
+        cfg.time_step = choice;
+        self.dt = choose_time_step(&cfg, &self.critical)?;
+        self.config = cfg;
+        Ok(())
+    }
+
+    /// Gives wall `w` a new motion, starting now from its current pose.
+    pub fn set_wall_motion(&mut self, w: usize, motion: Motion) {
+        let wall = &mut self.walls[w];
+        wall.motion = match motion {
+            Motion::Prescribed { path, .. } => Motion::Prescribed {
+                path,
+                start_time: self.time,
+                start_pose: wall.pose,
+            },
+            other => other,
+        };
+    }
+
+    /// Runs `n` steps, stopping at the first error.
+    pub fn run(&mut self, n: u64) -> Result<(), DemError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Touching sphere–sphere pairs: (first, second, force on first, overlap).
+    pub fn pair_contacts(&self) -> impl Iterator<Item = (usize, usize, DVec3, f64)> + '_ {
+        self.pairs
+            .pairs
+            .iter()
+            .zip(&self.pairs.out)
+            .filter(|(_, o)| o.overlap > 0.0)
+            .map(|([i, j], o)| (*i as usize, *j as usize, o.force, o.overlap))
+    }
+
+    /// Number of touching contacts (pairs plus sphere–wall contacts).
+    pub fn contact_count(&self) -> usize {
+        self.pairs.touching() + self.wall_contacts.out.iter().map(|o| o.contacts as usize).sum::<usize>()
+    }
+
+    /// Contacts per body (pairs and walls), in body order.
+    pub fn contacts_per_body(&self) -> Vec<u32> {
+        let mut count = vec![0u32; self.bodies.len()];
+        for (i, j, _, _) in self.pair_contacts() {
+            count[i] += 1;
+            count[j] += 1;
+        }
+        for (s, o) in self.wall_contacts.slots.iter().zip(&self.wall_contacts.out) {
+            count[s.body as usize] += o.contacts as u32;
+        }
+        count
+    }
+
+    /// Deepest overlap of the last step, m.
+    pub fn max_overlap(&self) -> f64 {
+        let pairs = self.pairs.out.iter().map(|o| o.overlap).fold(0.0, f64::max);
+        self.wall_contacts.out.iter().map(|o| o.overlap).fold(pairs, f64::max)
+    }
+
+    /// Heap bytes held by the state (capacities), scratch included.
+    pub fn heap_bytes(&self) -> usize {
+        let v3 = std::mem::size_of::<DVec3>();
+        let s = &self.scratch;
+        self.bodies.heap_bytes()
+            + self.pairs.heap_bytes()
+            + self.wall_contacts.heap_bytes()
+            + self.position_at_build.capacity() * v3
+            + (s.position.capacity()
+                + s.velocity.capacity()
+                + s.angular_velocity.capacity()
+                + s.force.capacity()
+                + s.torque.capacity()
+                + s.shear.capacity()
+                + s.rolling.capacity())
+                * v3
+            + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
+    }
+
+    /// Kinetic, gravitational and elastic (normal springs) energy.
+    pub fn energy(&self) -> Energy {
+        let b = &self.bodies;
+        let potential = (0..b.len()).map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i])).sum();
+        let period = Periodicity::of(&self.config.domain);
+        let n_mat = self.materials.len();
+        let spring = |p: &PairParams, overlap: f64, r_star: f64| match p.kind {
+            LawKind::Hertz => HertzLaw::elastic_energy(p, overlap, r_star),
+            LawKind::Linear => LinearLaw::elastic_energy(p, overlap, r_star),
+        };
+        let mut elastic = 0.0;
+        for [i, j] in &self.pairs.pairs {
+            let (i, j) = (*i as usize, *j as usize);
+            let d = period.min_image(b.position[j] - b.position[i]).length();
+            let reach = b.radius[i] + b.radius[j];
+            if d < reach {
+                let p = self.table[b.material[i] as usize * n_mat + b.material[j] as usize].as_ref();
+                if let Some(p) = p {
+                    elastic += spring(p, reach - d, b.radius[i] * b.radius[j] / reach);
+                }
+            }
+        }
+        for (s, o) in self.wall_contacts.slots.iter().zip(&self.wall_contacts.out) {
+            if o.contacts > 0 {
+                let i = s.body as usize;
+                let m = self.walls[s.wall as usize].material as usize;
+                if let Some(p) = self.table[b.material[i] as usize * n_mat + m].as_ref() {
+                    elastic += spring(p, o.overlap, b.radius[i]);
+                }
+            }
+        }
+        Energy {
+            kinetic: b.kinetic_energy(),
+            potential,
+            elastic,
+        }
+    }
+
+    /// Advances one time step. On error the world keeps its last good state.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        self.timers.begin_step();
+        let n = self.bodies.len();
+        let dt = self.dt;
+        let s = &mut self.scratch;
+        for v in [
+            &mut s.position,
+            &mut s.velocity,
+            &mut s.angular_velocity,
+            &mut s.force,
+            &mut s.torque,
+        ] {
+            v.resize(n, DVec3::ZERO);
+        }
+        let kick_inputs = KickInputs {
+            inv_mass: &self.bodies.inv_mass,
+            inv_inertia: &self.bodies.inv_inertia,
+            gravity: self.config.gravity,
+            local_damping: self.active.local_damping,
+        };
+        let b = &self.bodies;
+        self.timers.time(Stage::Integrate, || {
+            let start = StepStart {
+                position: &b.position,
+                velocity: &b.velocity,
+                angular_velocity: &b.angular_velocity,
+                force: &b.force,
+                torque: &b.torque,
+            };
+            let out = Drifted {
+                position: &mut s.position,
+                velocity: &mut s.velocity,
+                angular_velocity: &mut s.angular_velocity,
+            };
+            kick_drift(&kick_inputs, &start, dt, out);
+        });
+        s.wall_state.clear();
+        s.wall_state.extend(self.walls.iter().map(|w| (w.pose, w.velocity, w.angular_velocity)));
+        let t_new = self.time + dt;
+        let gravity = self.config.gravity;
+        self.timers.time(Stage::Walls, || {
+            for w in &mut self.walls {
+                move_wall_first_half(w, t_new, dt, gravity);
+            }
+        });
+        let result = self.contact_stage(dt).and_then(|()| self.finish_step(dt));
+        match result {
+            Ok(()) => {
+                let s = &mut self.scratch;
+                let b = &mut self.bodies;
+                std::mem::swap(&mut b.position, &mut s.position);
+                std::mem::swap(&mut b.velocity, &mut s.velocity);
+                std::mem::swap(&mut b.angular_velocity, &mut s.angular_velocity);
+                std::mem::swap(&mut b.force, &mut s.force);
+                std::mem::swap(&mut b.torque, &mut s.torque);
+                std::mem::swap(&mut self.pairs.shear, &mut s.shear);
+                std::mem::swap(&mut self.pairs.rolling, &mut s.rolling);
+                std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
+                self.time = t_new;
+                self.steps += 1;
+                Ok(())
+            }
+            Err(e) => {
+                for (w, (pose, v, omega)) in self.walls.iter_mut().zip(&self.scratch.wall_state) {
+                    w.pose = *pose;
+                    w.velocity = *v;
+                    w.angular_velocity = *omega;
+                    w.update_geometry();
+                }
+                self.needs_rebuild = true;
+                Err(e)
+            }
+        }
+    }
+
+    /// Neighbour check and rebuild, then pair and wall contacts into scratch.
+    fn contact_stage(&mut self, dt: f64) -> Result<(), DemError> {
+        let started = std::time::Instant::now();
+        let rebuild = self.rebuild_if_needed();
+        self.timers.add(Stage::Neighbour, started.elapsed());
+        let rebuild = rebuild?;
+        if rebuild {
+            self.timers.rebuilds += 1;
+        }
+        let ctx = LawContext {
+            table: &self.table,
+            n_materials: self.materials.len(),
+            active: self.active,
+            laws: self.laws,
+            dt,
+        };
+        let s = &mut self.scratch;
+        let state = ContactState {
+            position: &s.position,
+            velocity: &s.velocity,
+            angular_velocity: &s.angular_velocity,
+        };
+        let (bodies, domain) = (&self.bodies, &self.config.domain);
+        self.timers.time(Stage::Contacts, || {
+            pair_stage(&ctx, &state, bodies, domain, &mut self.pairs, &mut s.shear, &mut s.rolling);
+        });
+        if !self.walls.is_empty() {
+            self.timers.time(Stage::Walls, || {
+                wall_stage(&ctx, &state, bodies, &self.walls, &mut self.wall_contacts, &mut s.wall_history);
+            });
+        }
+        self.timers.time(Stage::Contacts, || {
+            gather(&self.pairs, &self.wall_contacts, &mut s.force, &mut s.torque);
+        });
+        self.timers.time(Stage::Walls, || {
+            for w in &mut self.walls {
+                w.force = DVec3::ZERO;
+                w.moment = DVec3::ZERO;
+                w.stiffness = 0.0;
+            }
+            for (slot, o) in self.wall_contacts.slots.iter().zip(&self.wall_contacts.out) {
+                let w = &mut self.walls[slot.wall as usize];
+                w.force -= o.force;
+                w.moment += o.wall_moment;
+                w.stiffness += o.stiffness;
+            }
+        });
+        Ok(())
+    }
+
+    /// Checks the new forces, applies the second kick and checks the result.
+    fn finish_step(&mut self, dt: f64) -> Result<(), DemError> {
+        let step = self.steps + 1;
+        let s = &mut self.scratch;
+        if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
+            return Err(self.blow_up(step, i, "contact force or torque is not finite"));
+        }
+        let kick_inputs = KickInputs {
+            inv_mass: &self.bodies.inv_mass,
+            inv_inertia: &self.bodies.inv_inertia,
+            gravity: self.config.gravity,
+            local_damping: self.active.local_damping,
+        };
+        let gravity = self.config.gravity;
+        self.timers.time(Stage::Integrate, || {
+            kick(&kick_inputs, &s.force, &s.torque, dt, &mut s.velocity, &mut s.angular_velocity);
+        });
+        for w in &mut self.walls {
+            move_wall_second_half(w, dt, gravity);
+        }
+        let s = &self.scratch;
+        if let Some(i) = first_non_finite(&[&s.position, &s.velocity, &s.angular_velocity]) {
+            return Err(self.blow_up(step, i, "position or velocity is not finite"));
+        }
+        Ok(())
+    }
+
+    fn blow_up(&self, step: u64, body: usize, what: &str) -> DemError {
+        let r = self.bodies.radius[body];
+        let deepest = self
+            .pairs
+            .pairs
+            .iter()
+            .zip(&self.pairs.out)
+            .filter(|([i, j], _)| *i as usize == body || *j as usize == body)
+            .map(|(_, o)| o.overlap)
+            .fold(0.0, f64::max);
+        DemError::BlowUp {
+            step,
+            last_good: self.steps,
+            body,
+            cause: format!(
+                "{what} (deepest overlap {deepest:e} m = {:.3} of its radius; time step {:e} s, critical {:e} s)",
+                deepest / r,
+                self.dt,
+                self.critical.dt
+            ),
+        }
+    }
+
+    /// Rebuilds neighbour and wall candidate lists when anything moved more than skin/2.
+    fn rebuild_if_needed(&mut self) -> Result<bool, DemError> {
+        let half_skin = 0.5 * self.config.skin;
+        let s = &mut self.scratch;
+        let moved = self.needs_rebuild
+            || s.position.len() != self.position_at_build.len()
+            || s
+                .position
+                .par_iter()
+                .zip(&self.position_at_build)
+                .any(|(p, q)| p.distance_squared(*q) > half_skin * half_skin)
+            || {
+                let reach = self.config.domain.size().length() + self.config.skin;
+                self.walls.iter().any(|w| w.moved_since_build(reach) > half_skin)
+            };
+        if !moved {
+            return Ok(false);
+        }
+        let domain = self.config.domain;
+        if domain.any_periodic() {
+            s.position.par_iter_mut().for_each(|p| *p = domain.wrap(*p));
+        }
+        let pairs = build_pairs(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
+        self.pairs
+            .rebuild(pairs, self.bodies.len(), self.active.friction, self.active.rolling);
+        self.wall_contacts
+            .rebuild(&s.position, &self.bodies.radius, &self.walls, self.config.skin);
+        self.position_at_build.clone_from(&s.position);
+        for w in &mut self.walls {
+            w.pose_at_build = w.pose;
+        }
+        self.needs_rebuild = false;
+        Ok(true)
+    }
+
+    /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
+    fn initial_forces(&mut self) -> Result<(), DemError> {
+        let s = &mut self.scratch;
+        s.position.clone_from(&self.bodies.position);
+        s.velocity.clone_from(&self.bodies.velocity);
+        s.angular_velocity.clone_from(&self.bodies.angular_velocity);
+        s.force.resize(self.bodies.len(), DVec3::ZERO);
+        s.torque.resize(self.bodies.len(), DVec3::ZERO);
+        self.contact_stage(0.0)?;
+        let s = &mut self.scratch;
+        if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
+            return Err(self.blow_up(0, i, "initial contact force is not finite"));
+        }
+        let s = &mut self.scratch;
+        std::mem::swap(&mut self.bodies.position, &mut s.position);
+        std::mem::swap(&mut self.bodies.force, &mut s.force);
+        std::mem::swap(&mut self.bodies.torque, &mut s.torque);
+        Ok(())
+    }
+}
+
+/// Positions and half-step velocities the contacts see.
+struct ContactState<'a> {
+    position: &'a [DVec3],
+    velocity: &'a [DVec3],
+    angular_velocity: &'a [DVec3],
+}
+
+/// Pair parameters, effects and step shared by the contact stages.
+struct LawContext<'a> {
+    table: &'a [Option<PairParams>],
+    n_materials: usize,
+    active: ActiveEffects,
+    laws: LawSet,
+    dt: f64,
+}
+
+fn pair_stage(
+    ctx: &LawContext,
+    state: &ContactState,
+    bodies: &Bodies,
+    domain: &Domain,
+    pairs: &mut PairStore,
+    shear_new: &mut Vec<DVec3>,
+    rolling_new: &mut Vec<DVec3>,
+) {
+    shear_new.resize(pairs.shear.len(), DVec3::ZERO);
+    rolling_new.resize(pairs.rolling.len(), DVec3::ZERO);
+    let inputs = PairInputs {
+        position: state.position,
+        velocity: state.velocity,
+        angular_velocity: state.angular_velocity,
+        radius: &bodies.radius,
+        mass: &bodies.mass,
+        material: &bodies.material,
+        table: ctx.table,
+        n_materials: ctx.n_materials,
+        period: Periodicity::of(domain),
+        dt: ctx.dt,
+    };
+    let PairStore {
+        pairs: list,
+        shear,
+        rolling,
+        out,
+        ..
+    } = pairs;
+    let stage = PairStage {
+        inputs: &inputs,
+        history: PairHistory {
+            pairs: list,
+            shear_old: shear,
+            rolling_old: rolling,
+            shear_new,
+            rolling_new,
+            out,
+        },
+    };
+    let a = &ctx.active;
+    dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+}
+
+fn wall_stage(
+    ctx: &LawContext,
+    state: &ContactState,
+    bodies: &Bodies,
+    walls: &[Wall],
+    store: &mut WallStore,
+    history_new: &mut Vec<WallHistory>,
+) {
+    history_new.resize(store.history.len(), WallHistory::default());
+    let inputs = WallInputs {
+        position: state.position,
+        velocity: state.velocity,
+        angular_velocity: state.angular_velocity,
+        radius: &bodies.radius,
+        mass: &bodies.mass,
+        material: &bodies.material,
+        walls,
+        table: ctx.table,
+        n_materials: ctx.n_materials,
+        dt: ctx.dt,
+    };
+    let WallStore {
+        slots,
+        triangles,
+        history,
+        out,
+        ..
+    } = store;
+    let stage = WallStage {
+        inputs: &inputs,
+        slots,
+        triangles,
+        history_old: history,
+        history_new,
+        out,
+    };
+    let a = &ctx.active;
+    dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+}
+
+/// Per-body sums of pair and wall contributions, in a fixed order.
+fn gather(pairs: &PairStore, walls: &WallStore, force: &mut [DVec3], torque: &mut [DVec3]) {
+    const CHUNK: usize = 1024;
+    force
+        .par_chunks_mut(CHUNK)
+        .zip(torque.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, (f, t))| {
+            for k in 0..f.len() {
+                let b = c * CHUNK + k;
+                let (fp, tp) = pairs.gather(b);
+                let (fw, tw) = if walls.out.is_empty() {
+                    (DVec3::ZERO, DVec3::ZERO)
+                } else {
+                    walls.gather(b)
+                };
+                f[k] = fp + fw;
+                t[k] = tp + tw;
+            }
+        });
+}
+
+/// First body index whose value in any of the arrays is not finite.
+fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
+    arrays
+        .iter()
+        .filter_map(|a| a.par_iter().position_first(|v| !v.is_finite()))
+        .min()
+}
+
+/// Moves a wall to time `t_new`: prescribed poses exactly, other motions by
+/// their velocity over the first half of a velocity Verlet step.
+fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
+    match &w.motion {
+        Motion::Static => return,
+        Motion::Prescribed {
+            path,
+            start_time,
+            start_pose,
+        } => {
+            let at = path.at(t_new - start_time);
+            // rates at mid-step, consistent with the bodies' half-step velocities
+            let mid = path.at(t_new - 0.5 * dt - start_time);
+            w.pose = Pose {
+                offset: start_pose.offset + at.pose.offset,
+                rotation: (at.pose.rotation * start_pose.rotation).normalize(),
+            };
+            w.velocity = mid.velocity;
+            w.angular_velocity = mid.angular_velocity;
+        }
+        Motion::Velocity { linear, angular } => {
+            w.velocity = *linear;
+            w.angular_velocity = *angular;
+            w.pose.offset += *linear * dt;
+            let turn = *angular * dt;
+            if turn != DVec3::ZERO {
+                w.pose.rotation = (DQuat::from_scaled_axis(turn) * w.pose.rotation).normalize();
+            }
+        }
+        Motion::Servo(servo) => {
+            let reaction = -w.force.dot(servo.direction);
+            let speed = if w.stiffness > 0.0 && dt > 0.0 {
+                servo.gain * (servo.target - reaction) / (w.stiffness * dt)
+            } else {
+                servo.max_speed
+            };
+            w.velocity = servo.direction * speed.clamp(-servo.max_speed, servo.max_speed);
+            w.pose.offset += w.velocity * dt;
+        }
+        Motion::RigidBody(body) => {
+            let accel = (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
+            w.velocity += accel * (0.5 * dt);
+            w.pose.offset += w.velocity * dt;
+        }
+    }
+    w.update_geometry();
+}
+
+/// Second half kick of rigid-body walls from the new contact force.
+fn move_wall_second_half(w: &mut Wall, dt: f64, gravity: DVec3) {
+    if let Motion::RigidBody(body) = &w.motion {
+        let accel = (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
+        w.velocity += accel * (0.5 * dt);
+    }
+}

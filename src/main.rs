@@ -1,0 +1,5 @@
+//! The `ballast` command line.
+
+fn main() {
+    println!("ballast");
+}

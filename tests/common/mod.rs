@@ -1,0 +1,85 @@
+//! Helpers shared by the integration tests: the thesis' basalt and steel, and
+//! small worlds with one or two spheres.
+#![allow(dead_code)]
+
+use ballast::dem::{Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder, WorldConfig};
+use glam::DVec3;
+
+/// Basalt ballast (thesis Table 4.1).
+pub fn basalt() -> Material {
+    Material {
+        name: "basalt".into(),
+        density: 2750.0,
+        youngs_modulus: 50e9,
+        poisson: 0.2,
+    }
+}
+
+/// A config without gravity in a 1 m box, with the given time step.
+pub fn config(dt: TimeStep) -> WorldConfig {
+    WorldConfig {
+        gravity: DVec3::ZERO,
+        domain: Domain::new(DVec3::splat(-1.0), DVec3::splat(1.0)),
+        time_step: dt,
+        ..WorldConfig::default()
+    }
+}
+
+/// A floor plane z = 0 of material 0.
+pub fn floor() -> Wall {
+    Wall::new(
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        0,
+    )
+}
+
+/// One sphere of radius `r` moving at `v` towards the floor from just above contact.
+pub fn sphere_on_floor(law: Interaction, r: f64, v: DVec3, w: DVec3, dt: TimeStep) -> World {
+    let mut b = WorldBuilder::new(config(dt));
+    let m = b.material(basalt());
+    b.interaction(m, m, law);
+    b.sphere(SphereSpec {
+        radius: r,
+        material: m,
+        position: DVec3::new(0.0, 0.0, r * 1.000001),
+        velocity: v,
+        angular_velocity: w,
+    });
+    b.wall(floor());
+    b.build().expect("valid world")
+}
+
+/// Runs until the sphere has touched and left the floor (or `max_steps`);
+/// returns (max overlap, max normal force, contact duration).
+pub fn run_impact(world: &mut World, max_steps: u64, mut probe: impl FnMut(&World) -> (f64, f64)) -> (f64, f64, f64) {
+    let (mut max_overlap, mut max_force) = (0.0f64, 0.0f64);
+    let mut first: Option<f64> = None;
+    let mut last = 0.0;
+    let mut touching_before = false;
+    for _ in 0..max_steps {
+        world.step().expect("step");
+        let (overlap, force) = probe(world);
+        let touching = overlap > 0.0;
+        if touching {
+            if first.is_none() {
+                first = Some(world.time() - world.dt());
+            }
+            last = world.time();
+            max_overlap = max_overlap.max(overlap);
+            max_force = max_force.max(force);
+        }
+        if touching_before && !touching {
+            break;
+        }
+        touching_before = touching;
+    }
+    (max_overlap, max_force, last - first.unwrap_or(0.0))
+}
+
+/// Relative difference |a − b| / |b|.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
