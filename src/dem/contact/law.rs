@@ -183,12 +183,19 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
     let mut force = g.normal * -f_n;
     if E::FRICTION {
         let v_t = g.rel_vel - g.normal * g.rel_vel.dot(g.normal);
-        let mut spring = rotate_into_plane(*shear, g.normal) + v_t * (k.tangential * dt);
+        // The history is the elastic tangential displacement ξ; F = k_t(δ) ξ, so the
+        // spring force shrinks with the contact area on unloading (Mindlin–Deresiewicz)
+        // instead of being left behind by a purely incremental force.
+        let xi = rotate_into_plane(*shear, g.normal) + v_t * dt;
+        let mut spring = xi * k.tangential;
         let cap = p.friction * f_n;
         let s2 = spring.length_squared();
-        let tangential = if s2 > cap * cap {
-            // gross sliding: spring at the Coulomb limit, no shear dashpot
+        let sliding = s2 > cap * cap;
+        if sliding {
             spring *= cap / s2.sqrt();
+        }
+        let tangential = if sliding {
+            // gross sliding: spring at the Coulomb limit, no shear dashpot
             spring
         } else if E::DAMPING {
             let total = spring + v_t * (2.0 * p.beta_shear * (g.m_star * k.tangential).sqrt());
@@ -201,7 +208,7 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
         } else {
             spring
         };
-        *shear = spring;
+        *shear = if sliding && k.tangential > 0.0 { spring / k.tangential } else { xi };
         force += tangential;
     }
     let rolling_moment = if E::ROLLING {

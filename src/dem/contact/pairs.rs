@@ -39,11 +39,11 @@ pub struct PairInputs<'a> {
 pub struct PairHistory<'a> {
     /// Pairs.
     pub pairs: &'a [[u32; 2]],
-    /// Previous shear springs (empty without friction).
+    /// Previous tangential displacements (empty without friction).
     pub shear_old: &'a [DVec3],
     /// Previous rolling torques (empty without rolling).
     pub rolling_old: &'a [DVec3],
-    /// New shear springs.
+    /// New tangential displacements.
     pub shear_new: &'a mut [DVec3],
     /// New rolling torques.
     pub rolling_new: &'a mut [DVec3],

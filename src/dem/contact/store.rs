@@ -23,7 +23,7 @@ pub struct PairOutput {
 pub struct PairStore {
     /// Body indices, first < second.
     pub pairs: Vec<[u32; 2]>,
-    /// Tangential spring force on the first body (empty without friction), N.
+    /// Elastic tangential displacement ξ of each pair, first body frame (empty without friction), m.
     pub shear: Vec<DVec3>,
     /// Rolling resistance torque on the first body (empty without rolling), N·m.
     pub rolling: Vec<DVec3>,

@@ -42,7 +42,7 @@ pub struct WallHistory {
     pub count: u8,
     /// Their normals (body towards wall).
     pub normal: [DVec3; MAX_MESH_CONTACTS],
-    /// Their shear springs, N.
+    /// Their elastic tangential displacements ξ, m.
     pub shear: [DVec3; MAX_MESH_CONTACTS],
     /// Their rolling torques, N·m.
     pub rolling: [DVec3; MAX_MESH_CONTACTS],
