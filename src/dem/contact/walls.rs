@@ -3,9 +3,10 @@
 //! Candidates (body, wall, nearby triangles) are listed when the Verlet list is
 //! rebuilt. Each step a mesh candidate turns its touching triangles into
 //! contacts so that one physical contact gives one force: closest points on
-//! shared edges and vertices are merged, and an edge or vertex point lying on a
-//! triangle that already has a face contact is dropped (the ghost contacts of
-//! flat plates). A plate of many triangles therefore acts exactly like a plane.
+//! shared edges and vertices are merged, and an edge or vertex point is dropped
+//! when a neighbouring triangle that contains it is closer elsewhere (the ghost
+//! contacts of flat plates). A plate of many triangles therefore acts exactly
+//! like a plane.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -262,12 +263,18 @@ fn mesh_touches(mesh: &TriMesh, candidates: &[u32], x: DVec3, r: f64) -> ([Touch
             break;
         }
         let same_point = kept[..count].iter().any(|k| k.point.distance_squared(t.point) <= tol * tol);
-        let on_touched_face = !t.face
-            && kept[..count].iter().filter(|k| k.face).any(|k| {
-                let [a, b, c] = mesh.corners(k.triangle as usize);
-                closest_point_on_triangle(t.point, a, b, c).0.distance_squared(t.point) <= tol * tol
+        // An edge or vertex point is a ghost when another touching triangle
+        // contains it but has a closer point of its own: the sphere then faces
+        // that triangle's interior, not the feature. Every triangle containing
+        // the point is within reach of the sphere, so it is among `found`.
+        let ghost = !t.face
+            && found[..n_found].iter().any(|o| {
+                o.triangle != t.triangle && o.point.distance_squared(t.point) > tol * tol && {
+                    let [a, b, c] = mesh.corners(o.triangle as usize);
+                    closest_point_on_triangle(t.point, a, b, c).0.distance_squared(t.point) <= tol * tol
+                }
             });
-        if !same_point && !on_touched_face {
+        if !same_point && !ghost {
             kept[count] = t;
             count += 1;
         }
