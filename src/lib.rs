@@ -4,3 +4,4 @@
 //! measurements read it, and the CLI saves or shows it.
 
 pub mod dem;
+pub mod bench;

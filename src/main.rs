@@ -1,5 +1,79 @@
 //! The `ballast` command line.
 
-fn main() {
-    println!("ballast");
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "ballast", version, about = "Discrete element simulation of railway ballast tamping")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Times the engine on the dense-packing benchmark (10 000 spheres).
+    Bench {
+        /// Settling steps before timing.
+        #[arg(long, default_value_t = 200_000)]
+        settle_steps: u64,
+        /// Timed steps per repeat.
+        #[arg(long, default_value_t = 10_000)]
+        timed_steps: u64,
+        /// Repeats per thread count (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Thread counts to time, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1,2")]
+        threads: Vec<usize>,
+        /// Writes the initial state as a LIGGGHTS data file and exits.
+        #[arg(long)]
+        export_lammps: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Bench {
+            settle_steps,
+            timed_steps,
+            repeats,
+            threads,
+            export_lammps,
+        }) => {
+            if let Some(path) = export_lammps {
+                return match ballast::bench::write_lammps_data(&path, 1) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("error: cannot write {}: {e}", path.display());
+                        ExitCode::FAILURE
+                    }
+                };
+            }
+            let opts = ballast::bench::BenchOptions {
+                settle_steps,
+                timed_steps,
+                repeats,
+                threads,
+                ..Default::default()
+            };
+            match ballast::bench::run(&opts, |line| eprintln!("{line}")) {
+                Ok(report) => {
+                    print!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        None => {
+            println!("ballast: see --help");
+            ExitCode::SUCCESS
+        }
+    }
 }

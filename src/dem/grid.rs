@@ -16,31 +16,47 @@ use super::error::DemError;
 /// Bodies per parallel work item; fixed so the output never depends on thread count.
 const CHUNK: usize = 512;
 
-/// Multiplies a separation by 1/L on periodic axes and by 0 elsewhere, so the
-/// minimum image costs no branch in the hot loops.
+/// The minimum image as two compares per axis: half the period on periodic
+/// axes, infinity elsewhere. Positions are wrapped at every neighbour rebuild
+/// and move less than half a skin between rebuilds, so a separation is never
+/// more than one period off; `round()` would be a library call per axis on
+/// baseline x86-64.
 #[derive(Debug, Clone, Copy)]
 pub struct Periodicity {
     size: DVec3,
-    inv_size: DVec3,
+    half: DVec3,
 }
 
 impl Periodicity {
     /// Periodicity of a domain.
     pub fn of(domain: &Domain) -> Self {
         let size = domain.size();
-        let mut inv = DVec3::ZERO;
+        let mut half = DVec3::splat(f64::INFINITY);
         for axis in 0..3 {
             if domain.periodic[axis] {
-                inv[axis] = 1.0 / size[axis];
+                half[axis] = 0.5 * size[axis];
             }
         }
-        Periodicity { size, inv_size: inv }
+        Periodicity { size, half }
     }
 
-    /// Minimum-image separation.
+    /// Minimum-image separation (for separations within 1.5 periods).
     #[inline(always)]
     pub fn min_image(&self, d: DVec3) -> DVec3 {
-        d - self.size * (d * self.inv_size).round()
+        let fold = |d: f64, l: f64, h: f64| {
+            if d > h {
+                d - l
+            } else if d < -h {
+                d + l
+            } else {
+                d
+            }
+        };
+        DVec3::new(
+            fold(d.x, self.size.x, self.half.x),
+            fold(d.y, self.size.y, self.half.y),
+            fold(d.z, self.size.z, self.half.z),
+        )
     }
 }
 

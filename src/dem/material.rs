@@ -228,12 +228,16 @@ pub struct PairParams {
     pub rolling_friction: f64,
     /// Bond strengths, when bonded.
     pub bond: Option<BondStrength>,
+    /// c_n / √(m* k_n) = 2 β_n.
+    pub normal_dashpot: f64,
+    /// c_t / √(m* k_n) = 2 β_t √(k_t / k_n) (the ratio is constant for both laws).
+    pub shear_dashpot: f64,
 }
 
 impl PairParams {
     /// Combines two materials under an interaction law.
     pub fn new(a: &Material, b: &Material, law: &Interaction) -> Self {
-        let (kind, normal, tangential, shape) = match law.model {
+        let (kind, normal, tangential, shape, stiffness_ratio) = match law.model {
             ContactModel::Hertz { stiffness } => {
                 let (e_eff, ratio) = match stiffness {
                     HertzStiffness::Textbook => {
@@ -250,12 +254,18 @@ impl PairParams {
                         (g / (1.0 - nu), 2.0 * (1.0 - nu) / (2.0 - nu))
                     }
                 };
-                (LawKind::Hertz, e_eff, ratio, LawShape::Hertz)
+                (LawKind::Hertz, e_eff, ratio, LawShape::Hertz, ratio)
             }
             ContactModel::Linear {
                 normal_stiffness,
                 shear_stiffness,
-            } => (LawKind::Linear, normal_stiffness, shear_stiffness, LawShape::Linear),
+            } => (
+                LawKind::Linear,
+                normal_stiffness,
+                shear_stiffness,
+                LawShape::Linear,
+                shear_stiffness / normal_stiffness,
+            ),
         };
         let (beta_normal, beta_shear) = match law.damping {
             Damping::Restitution(e) => {
@@ -273,6 +283,8 @@ impl PairParams {
             beta_shear,
             rolling_friction: law.rolling_friction,
             bond: law.bond,
+            normal_dashpot: 2.0 * beta_normal,
+            shear_dashpot: 2.0 * beta_shear * stiffness_ratio.sqrt(),
         }
     }
 }

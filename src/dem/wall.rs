@@ -230,7 +230,10 @@ pub struct Servo {
     pub direction: DVec3,
     /// Target reaction force, N.
     pub target: f64,
-    /// Fraction of the force error closed per step, in (0, 1]; 0.1–0.5 is stable.
+    /// Fraction of the force error closed per step if the bed were as stiff as
+    /// the wall's own contacts, in (0, 1]. The bed behind them is softer and
+    /// answers with a delay, so larger gains oscillate: 0.02 holds a Hertz bed
+    /// within about 1 %, 0.05 already does not.
     pub gain: f64,
     /// Speed cap, m/s.
     pub max_speed: f64,

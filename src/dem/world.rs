@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::body::{Bodies, SphereSpec};
 use super::contact::law::{dispatch, LawSet};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
-use super::contact::store::PairStore;
+use super::contact::store::{PairOutput, PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
 use super::contact::{hertz::HertzLaw, law::NormalLaw, linear::LinearLaw};
 use super::domain::Domain;
@@ -23,6 +23,10 @@ use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, Critical};
 use super::wall::{Motion, Pose, Wall};
+
+/// Smallest number of bodies a parallel pass hands to one task: below it,
+/// waking another thread costs more than the work.
+const PAR_MIN: usize = 4096;
 
 /// How the time step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -281,8 +285,7 @@ struct Scratch {
     angular_velocity: Vec<DVec3>,
     force: Vec<DVec3>,
     torque: Vec<DVec3>,
-    shear: Vec<DVec3>,
-    rolling: Vec<DVec3>,
+    pairs: PairState,
     wall_history: Vec<WallHistory>,
     wall_state: Vec<(Pose, DVec3, DVec3)>,
 }
@@ -371,21 +374,39 @@ impl World {
     }
 
     /// Runs `n` steps, stopping at the first error.
+    ///
+    /// The loop runs on a rayon worker, so the parallel stages inside each step
+    /// fork from there instead of being injected into the pool from outside
+    /// (which costs a sleep and a wake-up per stage).
     pub fn run(&mut self, n: u64) -> Result<(), DemError> {
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        rayon::scope(|_| {
+            for _ in 0..n {
+                self.step()?;
+            }
+            Ok(())
+        })
     }
 
-    /// Touching sphere–sphere pairs: (first, second, force on first, overlap).
+    /// Touching sphere–sphere pairs at the last step: (first, second, force on first, overlap).
     pub fn pair_contacts(&self) -> impl Iterator<Item = (usize, usize, DVec3, f64)> + '_ {
+        let period = Periodicity::of(&self.config.domain);
+        let b = &self.bodies;
         self.pairs
             .pairs
             .iter()
             .zip(&self.pairs.out)
-            .filter(|(_, o)| o.overlap > 0.0)
-            .map(|([i, j], o)| (*i as usize, *j as usize, o.force, o.overlap))
+            .zip(&self.pairs.state.touching)
+            .filter(|(_, &t)| t)
+            .map(move |(([i, j], o), _)| {
+                let (i, j) = (*i as usize, *j as usize);
+                let d = period.min_image(b.position[j] - b.position[i]).length();
+                (i, j, o.force, b.radius[i] + b.radius[j] - d)
+            })
+    }
+
+    /// Number of pairs in the Verlet neighbour list.
+    pub fn neighbour_pairs(&self) -> usize {
+        self.pairs.pairs.len()
     }
 
     /// Number of touching contacts (pairs plus sphere–wall contacts).
@@ -408,7 +429,7 @@ impl World {
 
     /// Deepest overlap of the last step, m.
     pub fn max_overlap(&self) -> f64 {
-        let pairs = self.pairs.out.iter().map(|o| o.overlap).fold(0.0, f64::max);
+        let pairs = self.pair_contacts().map(|c| c.3).fold(0.0, f64::max);
         self.wall_contacts.out.iter().map(|o| o.overlap).fold(pairs, f64::max)
     }
 
@@ -425,9 +446,10 @@ impl World {
                 + s.angular_velocity.capacity()
                 + s.force.capacity()
                 + s.torque.capacity()
-                + s.shear.capacity()
-                + s.rolling.capacity())
+                + s.pairs.shear.capacity()
+                + s.pairs.rolling.capacity())
                 * v3
+            + s.pairs.touching.capacity()
             + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
     }
 
@@ -525,8 +547,7 @@ impl World {
                 std::mem::swap(&mut b.angular_velocity, &mut s.angular_velocity);
                 std::mem::swap(&mut b.force, &mut s.force);
                 std::mem::swap(&mut b.torque, &mut s.torque);
-                std::mem::swap(&mut self.pairs.shear, &mut s.shear);
-                std::mem::swap(&mut self.pairs.rolling, &mut s.rolling);
+                std::mem::swap(&mut self.pairs.state, &mut s.pairs);
                 std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
                 self.time = t_new;
                 self.steps += 1;
@@ -569,7 +590,7 @@ impl World {
         };
         let (bodies, domain) = (&self.bodies, &self.config.domain);
         self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, &state, bodies, domain, &mut self.pairs, &mut s.shear, &mut s.rolling);
+            pair_stage(&ctx, &state, bodies, domain, &self.pairs.pairs, &self.pairs.state, &mut self.pairs.out, &mut s.pairs);
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
@@ -577,7 +598,7 @@ impl World {
             });
         }
         self.timers.time(Stage::Contacts, || {
-            gather(&self.pairs, &self.wall_contacts, &mut s.force, &mut s.torque);
+            gather(&self.pairs, &s.pairs, &self.wall_contacts, &bodies.radius, &mut s.force, &mut s.torque);
         });
         self.timers.time(Stage::Walls, || {
             for w in &mut self.walls {
@@ -625,12 +646,9 @@ impl World {
     fn blow_up(&self, step: u64, body: usize, what: &str) -> DemError {
         let r = self.bodies.radius[body];
         let deepest = self
-            .pairs
-            .pairs
-            .iter()
-            .zip(&self.pairs.out)
-            .filter(|([i, j], _)| *i as usize == body || *j as usize == body)
-            .map(|(_, o)| o.overlap)
+            .pair_contacts()
+            .filter(|c| c.0 == body || c.1 == body)
+            .map(|c| c.3)
             .fold(0.0, f64::max);
         DemError::BlowUp {
             step,
@@ -655,6 +673,7 @@ impl World {
                 .position
                 .par_iter()
                 .zip(&self.position_at_build)
+                .with_min_len(PAR_MIN)
                 .any(|(p, q)| p.distance_squared(*q) > half_skin * half_skin)
             || {
                 let reach = self.config.domain.size().length() + self.config.skin;
@@ -665,7 +684,10 @@ impl World {
         }
         let domain = self.config.domain;
         if domain.any_periodic() {
-            s.position.par_iter_mut().for_each(|p| *p = domain.wrap(*p));
+            s.position
+                .par_iter_mut()
+                .with_min_len(PAR_MIN)
+                .for_each(|p| *p = domain.wrap(*p));
         }
         let pairs = build_pairs(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
         self.pairs
@@ -717,46 +739,33 @@ struct LawContext<'a> {
     dt: f64,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn pair_stage(
     ctx: &LawContext,
     state: &ContactState,
     bodies: &Bodies,
     domain: &Domain,
-    pairs: &mut PairStore,
-    shear_new: &mut Vec<DVec3>,
-    rolling_new: &mut Vec<DVec3>,
+    pairs: &[[u32; 2]],
+    old: &PairState,
+    out: &mut [PairOutput],
+    new: &mut PairState,
 ) {
-    shear_new.resize(pairs.shear.len(), DVec3::ZERO);
-    rolling_new.resize(pairs.rolling.len(), DVec3::ZERO);
+    new.resize(pairs.len(), !old.shear.is_empty(), !old.rolling.is_empty());
     let inputs = PairInputs {
         position: state.position,
         velocity: state.velocity,
         angular_velocity: state.angular_velocity,
         radius: &bodies.radius,
-        mass: &bodies.mass,
+        inv_mass: &bodies.inv_mass,
         material: &bodies.material,
         table: ctx.table,
         n_materials: ctx.n_materials,
         period: Periodicity::of(domain),
         dt: ctx.dt,
     };
-    let PairStore {
-        pairs: list,
-        shear,
-        rolling,
-        out,
-        ..
-    } = pairs;
     let stage = PairStage {
         inputs: &inputs,
-        history: PairHistory {
-            pairs: list,
-            shear_old: shear,
-            rolling_old: rolling,
-            shear_new,
-            rolling_new,
-            out,
-        },
+        history: PairHistory { pairs, old, new, out },
     };
     let a = &ctx.active;
     dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
@@ -803,7 +812,7 @@ fn wall_stage(
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order.
-fn gather(pairs: &PairStore, walls: &WallStore, force: &mut [DVec3], torque: &mut [DVec3]) {
+fn gather(pairs: &PairStore, now: &PairState, walls: &WallStore, radius: &[f64], force: &mut [DVec3], torque: &mut [DVec3]) {
     const CHUNK: usize = 1024;
     force
         .par_chunks_mut(CHUNK)
@@ -812,7 +821,7 @@ fn gather(pairs: &PairStore, walls: &WallStore, force: &mut [DVec3], torque: &mu
         .for_each(|(c, (f, t))| {
             for k in 0..f.len() {
                 let b = c * CHUNK + k;
-                let (fp, tp) = pairs.gather(b);
+                let (fp, tp) = pairs.gather(now, b, radius[b]);
                 let (fw, tw) = if walls.out.is_empty() {
                     (DVec3::ZERO, DVec3::ZERO)
                 } else {
@@ -825,10 +834,21 @@ fn gather(pairs: &PairStore, walls: &WallStore, force: &mut [DVec3], torque: &mu
 }
 
 /// First body index whose value in any of the arrays is not finite.
+///
+/// Chunks are screened by summing their components (a NaN or infinity
+/// anywhere makes the sum non-finite); the search starts at the first failing chunk.
 fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
+    const CHUNK: usize = 4096;
     arrays
         .iter()
-        .filter_map(|a| a.par_iter().position_first(|v| !v.is_finite()))
+        .filter_map(|a| {
+            let bad_chunk = a
+                .par_chunks(CHUNK)
+                .position_first(|c| !c.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite())?;
+            // earlier chunks are clean; a finite sum that overflowed only moves the search on
+            let start = bad_chunk * CHUNK;
+            a[start..].iter().position(|v| !v.is_finite()).map(|k| start + k)
+        })
         .min()
 }
 

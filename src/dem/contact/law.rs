@@ -116,20 +116,13 @@ pub fn rotate_into_plane(v: DVec3, normal: DVec3) -> DVec3 {
 /// - the windows of successive steps tile the contact; the first reaches back
 ///   to where the overlap was zero and the last ends there, and on those two
 ///   the elastic impulse is ∫ F dδ / δ̇ too, so a contact that starts or ends
-///   part-way through a step acts for exactly the part it lasted;
-/// - a damped contact releases where the force reaches zero: in that window
-///   the impulse of max(0, F) is taken instead of clamping at the centre.
+///   part-way through a step acts for exactly the part it lasted.
 ///
 /// With this the restitution of a binary impact converges at second order and
 /// is within 1 % of the requested one at the automatic time step.
 #[inline(always)]
-fn normal_force<L: NormalLaw, E: Effects>(p: &PairParams, g: &ContactGeom, k: &Stiffness, dt: f64) -> f64 {
+fn normal_force<L: NormalLaw, E: Effects>(p: &PairParams, g: &ContactGeom, k: &Stiffness, c: f64, dt: f64) -> f64 {
     let rate_mid = -g.rel_vel.dot(g.normal);
-    let c = if E::DAMPING {
-        2.0 * p.beta_normal * (g.m_star * k.normal).sqrt()
-    } else {
-        0.0
-    };
     if dt <= 0.0 {
         return k.elastic_force + c * rate_mid;
     }
@@ -179,7 +172,9 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
     dt: f64,
 ) -> ContactForce {
     let k = L::stiffness(p, g.overlap, g.r_star);
-    let f_n = normal_force::<L, E>(p, g, &k, dt).max(0.0);
+    // √(m* k_n) sets both dashpots: c_n = 2β_n √(m* k_n), c_t = 2β_t √(m* k_t)
+    let root = if E::DAMPING { (g.m_star * k.normal).sqrt() } else { 0.0 };
+    let f_n = normal_force::<L, E>(p, g, &k, p.normal_dashpot * root, dt).max(0.0);
     let mut force = g.normal * -f_n;
     if E::FRICTION {
         let v_t = g.rel_vel - g.normal * g.rel_vel.dot(g.normal);
@@ -198,7 +193,7 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
             // gross sliding: spring at the Coulomb limit, no shear dashpot
             spring
         } else if E::DAMPING {
-            let total = spring + v_t * (2.0 * p.beta_shear * (g.m_star * k.tangential).sqrt());
+            let total = spring + v_t * (p.shear_dashpot * root);
             let t2 = total.length_squared();
             if t2 > cap * cap {
                 total * (cap / t2.sqrt())

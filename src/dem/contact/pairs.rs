@@ -4,7 +4,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::law::{evaluate, ContactGeom, Effects, KernelVisitor, NormalLaw};
-use super::store::PairOutput;
+use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
 use crate::dem::material::PairParams;
 
@@ -21,8 +21,8 @@ pub struct PairInputs<'a> {
     pub angular_velocity: &'a [DVec3],
     /// Radii, m.
     pub radius: &'a [f64],
-    /// Masses, kg.
-    pub mass: &'a [f64],
+    /// 1 / mass, 1/kg.
+    pub inv_mass: &'a [f64],
     /// Material indices.
     pub material: &'a [u16],
     /// Pair parameters, `n_materials²`, row-major.
@@ -39,14 +39,10 @@ pub struct PairInputs<'a> {
 pub struct PairHistory<'a> {
     /// Pairs.
     pub pairs: &'a [[u32; 2]],
-    /// Previous tangential displacements (empty without friction).
-    pub shear_old: &'a [DVec3],
-    /// Previous rolling torques (empty without rolling).
-    pub rolling_old: &'a [DVec3],
-    /// New tangential displacements.
-    pub shear_new: &'a mut [DVec3],
-    /// New rolling torques.
-    pub rolling_new: &'a mut [DVec3],
+    /// Committed state of the previous step.
+    pub old: &'a PairState,
+    /// This step's state.
+    pub new: &'a mut PairState,
     /// Output per pair.
     pub out: &'a mut [PairOutput],
 }
@@ -59,35 +55,30 @@ pub struct PairStage<'a, 'b> {
     pub history: PairHistory<'b>,
 }
 
+/// Splits an optional per-pair buffer into fixed chunks (empty chunks when unused).
+fn chunks_of(v: &mut [DVec3], used: bool, n_chunks: usize) -> Vec<&mut [DVec3]> {
+    let mut out: Vec<&mut [DVec3]> = if used { v.chunks_mut(CHUNK).collect() } else { Vec::new() };
+    out.resize_with(n_chunks, || &mut []);
+    out
+}
+
 impl KernelVisitor for PairStage<'_, '_> {
     type Output = ();
 
     fn visit<L: NormalLaw, E: Effects>(self) {
         let inp = self.inputs;
         let h = self.history;
-        let pairs = h.pairs;
-        let shear_old = h.shear_old;
-        let rolling_old = h.rolling_old;
-        let n = pairs.len();
-        // Unused histories are empty; give the kernel a dummy slot instead of a branch.
-        let mut shear_chunks: Vec<&mut [DVec3]> = if E::FRICTION {
-            h.shear_new.chunks_mut(CHUNK).collect()
-        } else {
-            Vec::new()
-        };
-        let mut rolling_chunks: Vec<&mut [DVec3]> = if E::ROLLING {
-            h.rolling_new.chunks_mut(CHUNK).collect()
-        } else {
-            Vec::new()
-        };
-        shear_chunks.resize_with(n.div_ceil(CHUNK), || &mut []);
-        rolling_chunks.resize_with(n.div_ceil(CHUNK), || &mut []);
+        let (pairs, old) = (h.pairs, h.old);
+        let n_chunks = pairs.len().div_ceil(CHUNK);
+        let shear_chunks = chunks_of(&mut h.new.shear, E::FRICTION, n_chunks);
+        let rolling_chunks = chunks_of(&mut h.new.rolling, E::ROLLING, n_chunks);
         h.out
             .par_chunks_mut(CHUNK)
+            .zip(h.new.touching.par_chunks_mut(CHUNK))
             .zip(shear_chunks.into_par_iter())
             .zip(rolling_chunks.into_par_iter())
             .enumerate()
-            .for_each(|(c, ((out, shear_new), rolling_new))| {
+            .for_each(|(c, (((out, touching), shear_new), rolling_new))| {
                 let base = c * CHUNK;
                 for (k, o) in out.iter_mut().enumerate() {
                     let p = base + k;
@@ -98,50 +89,43 @@ impl KernelVisitor for PairStage<'_, '_> {
                     let reach = ri + rj;
                     let dist2 = d.length_squared();
                     if dist2 >= reach * reach {
-                        *o = PairOutput::default();
-                        if E::FRICTION {
-                            shear_new[k] = DVec3::ZERO;
-                        }
-                        if E::ROLLING {
-                            rolling_new[k] = DVec3::ZERO;
-                        }
+                        touching[k] = false;
                         continue;
                     }
                     let dist = dist2.sqrt();
-                    let normal = d / dist;
-                    let lever_i = dist * ri / reach;
+                    let normal = d * (1.0 / dist);
+                    let inv_reach = 1.0 / reach;
+                    let lever_i = dist * ri * inv_reach;
                     let lever_j = dist - lever_i;
                     let (wi, wj) = (inp.angular_velocity[i], inp.angular_velocity[j]);
                     let v_i = inp.velocity[i] + wi.cross(normal * lever_i);
                     let v_j = inp.velocity[j] - wj.cross(normal * lever_j);
-                    let (mi, mj) = (inp.mass[i], inp.mass[j]);
                     let geom = ContactGeom {
                         normal,
                         overlap: reach - dist,
                         rel_vel: v_j - v_i,
                         rel_omega: wi - wj,
-                        r_star: ri * rj / reach,
-                        m_star: mi * mj / (mi + mj),
+                        r_star: ri * rj * inv_reach,
+                        m_star: 1.0 / (inp.inv_mass[i] + inp.inv_mass[j]),
                     };
                     let params = inp.table
                         [inp.material[i] as usize * inp.n_materials + inp.material[j] as usize]
                         .as_ref()
                         .expect("pair table checked at build");
-                    let mut shear = if E::FRICTION { shear_old[p] } else { DVec3::ZERO };
-                    let mut rolling = if E::ROLLING { rolling_old[p] } else { DVec3::ZERO };
+                    let was = old.touching[p];
+                    let mut shear = if E::FRICTION && was { old.shear[p] } else { DVec3::ZERO };
+                    let mut rolling = if E::ROLLING && was { old.rolling[p] } else { DVec3::ZERO };
                     let r = evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt);
+                    touching[k] = true;
                     if E::FRICTION {
                         shear_new[k] = shear;
                     }
                     if E::ROLLING {
                         rolling_new[k] = rolling;
                     }
-                    let arm = normal.cross(r.force);
                     *o = PairOutput {
                         force: r.force,
-                        torque_first: arm * lever_i + r.rolling,
-                        torque_second: arm * lever_j - r.rolling,
-                        overlap: geom.overlap,
+                        arm: normal.cross(r.force) * (dist * inv_reach),
                     };
                 }
             });

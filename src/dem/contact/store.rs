@@ -1,21 +1,42 @@
 //! The contact store: one slot per Verlet pair, holding that pair's history and
 //! the force it produced this step, plus the per-body index that gathers pair
 //! forces in a fixed order (no atomics, no order-dependent sums).
+//!
+//! A flag per pair says whether it touched; histories and outputs are only
+//! meaningful where it is set, so a pair that does not touch costs one byte
+//! written per step instead of a hundred.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// What one pair did to its two bodies this step.
+/// What one touching pair did to its two bodies this step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairOutput {
     /// Force on the first body (the second gets the opposite), N.
     pub force: DVec3,
-    /// Torque on the first body, N·m.
-    pub torque_first: DVec3,
-    /// Torque on the second body, N·m.
-    pub torque_second: DVec3,
-    /// Overlap, m (0 when the pair does not touch).
-    pub overlap: f64,
+    /// n × F scaled by d / (R₁ + R₂): body k's torque from the force is R_k times this.
+    pub arm: DVec3,
+}
+
+/// Per-pair state one step writes, double-buffered so a failed step leaves the
+/// committed state untouched.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PairState {
+    /// Whether each pair touches.
+    pub touching: Vec<bool>,
+    /// Elastic tangential displacement ξ, first body frame (empty without friction), m.
+    pub shear: Vec<DVec3>,
+    /// Rolling resistance torque on the first body (empty without rolling), N·m.
+    pub rolling: Vec<DVec3>,
+}
+
+impl PairState {
+    /// Sizes the buffers for `n` pairs.
+    pub fn resize(&mut self, n: usize, friction: bool, rolling: bool) {
+        self.touching.resize(n, false);
+        self.shear.resize(if friction { n } else { 0 }, DVec3::ZERO);
+        self.rolling.resize(if rolling { n } else { 0 }, DVec3::ZERO);
+    }
 }
 
 /// Verlet pairs with their histories, sorted by (first, second).
@@ -23,11 +44,9 @@ pub struct PairOutput {
 pub struct PairStore {
     /// Body indices, first < second.
     pub pairs: Vec<[u32; 2]>,
-    /// Elastic tangential displacement ξ of each pair, first body frame (empty without friction), m.
-    pub shear: Vec<DVec3>,
-    /// Rolling resistance torque on the first body (empty without rolling), N·m.
-    pub rolling: Vec<DVec3>,
-    /// This step's output per pair.
+    /// Committed state of the last completed step.
+    pub state: PairState,
+    /// This step's output per pair (valid where touching).
     pub out: Vec<PairOutput>,
     /// Pairs whose first body is b: `first_start[b]..first_start[b + 1]`.
     first_start: Vec<u32>,
@@ -37,28 +56,27 @@ pub struct PairStore {
 }
 
 impl PairStore {
-    /// Replaces the pair list, carrying over the history of pairs present in both.
+    /// Replaces the pair list, carrying over the state of pairs present in both.
     pub fn rebuild(&mut self, new_pairs: Vec<[u32; 2]>, n_bodies: usize, friction: bool, rolling: bool) {
-        let carry = |old: &[DVec3], enabled: bool| -> Vec<DVec3> {
-            if !enabled {
-                return Vec::new();
+        let mut fresh = PairState::default();
+        fresh.resize(new_pairs.len(), friction, rolling);
+        let old = &self.state;
+        let mut k = 0;
+        for (p, pair) in new_pairs.iter().enumerate() {
+            while k < self.pairs.len() && self.pairs[k] < *pair {
+                k += 1;
             }
-            let mut fresh = vec![DVec3::ZERO; new_pairs.len()];
-            if old.len() == self.pairs.len() {
-                let mut k = 0;
-                for (slot, pair) in fresh.iter_mut().zip(&new_pairs) {
-                    while k < self.pairs.len() && self.pairs[k] < *pair {
-                        k += 1;
-                    }
-                    if k < self.pairs.len() && self.pairs[k] == *pair {
-                        *slot = old[k];
-                    }
+            if k < self.pairs.len() && self.pairs[k] == *pair && old.touching.get(k) == Some(&true) {
+                fresh.touching[p] = true;
+                if let (Some(s), Some(o)) = (fresh.shear.get_mut(p), old.shear.get(k)) {
+                    *s = *o;
+                }
+                if let (Some(s), Some(o)) = (fresh.rolling.get_mut(p), old.rolling.get(k)) {
+                    *s = *o;
                 }
             }
-            fresh
-        };
-        self.shear = carry(&self.shear, friction);
-        self.rolling = carry(&self.rolling, rolling);
+        }
+        self.state = fresh;
         self.out = vec![PairOutput::default(); new_pairs.len()];
         self.pairs = new_pairs;
         self.index(n_bodies);
@@ -84,32 +102,46 @@ impl PairStore {
         }
     }
 
-    /// Sum of pair forces and torques on body `b`, in pair order.
+    /// Sum of pair forces and torques on body `b` (radius `r`), in pair order,
+    /// from the outputs and the state `now` of this step.
     #[inline]
-    pub fn gather(&self, b: usize) -> (DVec3, DVec3) {
+    pub fn gather(&self, now: &PairState, b: usize, r: f64) -> (DVec3, DVec3) {
         let mut force = DVec3::ZERO;
-        let mut torque = DVec3::ZERO;
-        for o in &self.out[self.first_start[b] as usize..self.first_start[b + 1] as usize] {
-            force += o.force;
-            torque += o.torque_first;
+        let mut arm = DVec3::ZERO;
+        let mut rolling = DVec3::ZERO;
+        let with_rolling = !now.rolling.is_empty();
+        for p in self.first_start[b] as usize..self.first_start[b + 1] as usize {
+            if now.touching[p] {
+                force += self.out[p].force;
+                arm += self.out[p].arm;
+                if with_rolling {
+                    rolling += now.rolling[p];
+                }
+            }
         }
         for &p in &self.second[self.second_start[b] as usize..self.second_start[b + 1] as usize] {
-            let o = &self.out[p as usize];
-            force -= o.force;
-            torque += o.torque_second;
+            let p = p as usize;
+            if now.touching[p] {
+                force -= self.out[p].force;
+                arm += self.out[p].arm;
+                if with_rolling {
+                    rolling -= now.rolling[p];
+                }
+            }
         }
-        (force, torque)
+        (force, arm * r + rolling)
     }
 
-    /// Number of touching pairs this step.
+    /// Number of touching pairs at the last completed step.
     pub fn touching(&self) -> usize {
-        self.out.iter().filter(|o| o.overlap > 0.0).count()
+        self.state.touching.iter().filter(|&&t| t).count()
     }
 
     /// Heap bytes held (capacity).
     pub fn heap_bytes(&self) -> usize {
         self.pairs.capacity() * 8
-            + (self.shear.capacity() + self.rolling.capacity()) * 24
+            + self.state.touching.capacity()
+            + (self.state.shear.capacity() + self.state.rolling.capacity()) * 24
             + self.out.capacity() * std::mem::size_of::<PairOutput>()
             + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity()) * 4
     }

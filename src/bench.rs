@@ -1,0 +1,287 @@
+//! `ballast bench`: the dense-packing benchmark of the engine issue.
+//!
+//! 10 000 monodisperse 40 mm basalt spheres (2750 kg/m³, E 50 GPa, ν 0.2, μ 0.6
+//! with the floor too, e 0.5), Hertz–Mindlin with tangential history, periodic
+//! in x and y with a 0.88 m × 0.88 m cell, a floor at z = 0, gravity, Δt 5 µs,
+//! skin 5 mm, started from a 20 × 20 × 25 simple cubic lattice of spacing 44 mm
+//! with ±2 mm seeded jitter, settled, then timed. The same initial state can be
+//! written as a LAMMPS/LIGGGHTS data file so both codes start identically.
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use glam::DVec3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::dem::timers::StageTimers;
+use crate::dem::{Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder, WorldConfig};
+
+/// Benchmark settings (defaults: the issue's figures).
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Settling steps before timing (200 000 = 1 s).
+    pub settle_steps: u64,
+    /// Timed steps per repeat (10 000).
+    pub timed_steps: u64,
+    /// Repeats per thread count; the median is reported.
+    pub repeats: usize,
+    /// Thread counts to time.
+    pub threads: Vec<usize>,
+    /// Lattice jitter seed.
+    pub seed: u64,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        BenchOptions {
+            settle_steps: 200_000,
+            timed_steps: 10_000,
+            repeats: 3,
+            threads: vec![1, 2],
+            seed: 1,
+        }
+    }
+}
+
+/// Sphere radius, m.
+pub const RADIUS: f64 = 0.02;
+/// Lattice spacing, m.
+pub const SPACING: f64 = 0.044;
+/// Lattice size (x, y, z).
+pub const LATTICE: [usize; 3] = [20, 20, 25];
+/// Periodic cell edge, m.
+pub const CELL: f64 = 0.88;
+/// Time step, s.
+pub const DT: f64 = 5e-6;
+
+/// Initial sphere centres: the jittered lattice.
+pub fn initial_positions(seed: u64) -> Vec<DVec3> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(LATTICE.iter().product());
+    for k in 0..LATTICE[2] {
+        for j in 0..LATTICE[1] {
+            for i in 0..LATTICE[0] {
+                let jitter = DVec3::new(
+                    rng.random_range(-0.002..=0.002),
+                    rng.random_range(-0.002..=0.002),
+                    rng.random_range(-0.002..=0.002),
+                );
+                let base = DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) * SPACING;
+                // keep the lowest layer off the floor
+                let mut p = base + jitter;
+                p.z = p.z.max(RADIUS);
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// The benchmark world at its initial state.
+pub fn dense_packing(seed: u64) -> World {
+    let mut b = WorldBuilder::new(WorldConfig {
+        domain: Domain::new(DVec3::ZERO, DVec3::new(CELL, CELL, 1.2)).with_periodic([true, true, false]),
+        skin: 0.005,
+        time_step: TimeStep::Fixed(DT),
+        ..WorldConfig::default()
+    });
+    let basalt = b.material(Material {
+        name: "basalt".into(),
+        density: 2750.0,
+        youngs_modulus: 50e9,
+        poisson: 0.2,
+    });
+    b.interaction(basalt, basalt, Interaction::hertz(0.6, 0.5));
+    for p in initial_positions(seed) {
+        b.sphere(SphereSpec::at_rest(RADIUS, basalt, p));
+    }
+    b.wall(Wall::new(
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        basalt,
+    ));
+    b.build().expect("the benchmark scene is valid")
+}
+
+/// Writes the initial state as a LAMMPS/LIGGGHTS `atom_style granular` data file.
+pub fn write_lammps_data(path: &std::path::Path, seed: u64) -> std::io::Result<()> {
+    let positions = initial_positions(seed);
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "ballast dense-packing benchmark, seed {seed}\n")?;
+    writeln!(f, "{} atoms\n1 atom types\n", positions.len())?;
+    writeln!(f, "0 {CELL} xlo xhi\n0 {CELL} ylo yhi\n0 1.2 zlo zhi\n")?;
+    writeln!(f, "Atoms\n")?;
+    for (i, p) in positions.iter().enumerate() {
+        // id type diameter density x y z
+        writeln!(f, "{} 1 {} 2750 {:.17e} {:.17e} {:.17e}", i + 1, 2.0 * RADIUS, p.x, p.y, p.z)?;
+    }
+    Ok(())
+}
+
+/// Mean number of sphere–sphere contacts per sphere.
+pub fn coordination_number(world: &World) -> f64 {
+    2.0 * world.pair_contacts().count() as f64 / world.bodies.len() as f64
+}
+
+/// Solid fraction of the horizontal slab `z0 < z < z1` across the periodic cell
+/// (exact sphere–slab intersection volumes; overlaps of contacts are negligible here).
+pub fn slab_solid_fraction(world: &World, z0: f64, z1: f64) -> f64 {
+    // volume of a sphere of radius r below height h above its bottom (a cap)
+    let below = |r: f64, h: f64| {
+        let h = h.clamp(0.0, 2.0 * r);
+        std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0
+    };
+    let b = &world.bodies;
+    let solid: f64 = (0..b.len())
+        .map(|i| {
+            let (z, r) = (b.position[i].z, b.radius[i]);
+            below(r, z1 - (z - r)) - below(r, z0 - (z - r))
+        })
+        .sum();
+    let size = world.config.domain.size();
+    solid / (size.x * size.y * (z1 - z0))
+}
+
+/// Timing of one thread count.
+#[derive(Debug, Clone)]
+pub struct ThreadTiming {
+    /// Threads used.
+    pub threads: usize,
+    /// Median particle-steps per second over the repeats.
+    pub particle_steps_per_second: f64,
+    /// Every repeat's figure.
+    pub all: Vec<f64>,
+    /// Median time per step of each stage (neighbour, contacts, walls, integrate).
+    pub stage_per_step: [Duration; 4],
+}
+
+/// What the benchmark measured.
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    /// Bodies.
+    pub particles: usize,
+    /// Settling wall time.
+    pub settle_time: Duration,
+    /// Coordination number after settling.
+    pub coordination: f64,
+    /// Solid fraction of the central slab (z in [0.2, 0.5] m) after settling.
+    pub slab_fraction: f64,
+    /// Timings per thread count.
+    pub timings: Vec<ThreadTiming>,
+    /// World heap bytes per particle after the timed runs.
+    pub heap_bytes_per_particle: f64,
+    /// Peak resident set size of the process, bytes (Linux only).
+    pub peak_rss: Option<u64>,
+}
+
+/// Runs the benchmark, reporting progress through `log`.
+pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport, crate::dem::DemError> {
+    let mut world = dense_packing(opts.seed);
+    let n = world.bodies.len();
+    let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
+    let pool = |t: usize| rayon::ThreadPoolBuilder::new().num_threads(t).build().expect("thread pool");
+    let start = Instant::now();
+    let chunk = 10_000;
+    let mut done = 0;
+    let settle_pool = pool(settle_threads);
+    while done < opts.settle_steps {
+        let k = chunk.min(opts.settle_steps - done);
+        settle_pool.install(|| world.run(k))?;
+        done += k;
+        log(&format!(
+            "settling: step {done}/{} (t = {:.3} s), kinetic energy {:.3e} J, {:.0} s elapsed",
+            opts.settle_steps,
+            world.time(),
+            world.bodies.kinetic_energy(),
+            start.elapsed().as_secs_f64()
+        ));
+    }
+    let settle_time = start.elapsed();
+    let coordination = coordination_number(&world);
+    let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
+    log(&format!("settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"));
+    let mut timings = Vec::new();
+    let mut last = world.clone();
+    for &threads in &opts.threads {
+        let mut rates = Vec::new();
+        let mut stages = Vec::new();
+        for rep in 0..opts.repeats {
+            let mut w = world.clone();
+            w.timers = StageTimers::default();
+            let t0 = Instant::now();
+            pool(threads).install(|| w.run(opts.timed_steps))?;
+            let elapsed = t0.elapsed().as_secs_f64();
+            let rate = (n as f64 * opts.timed_steps as f64) / elapsed;
+            log(&format!("{threads} thread(s), repeat {}: {:.3} M particle-steps/s", rep + 1, rate / 1e6));
+            rates.push(rate);
+            stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
+            last = w;
+        }
+        let mut sorted = rates.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        let stage_per_step = std::array::from_fn(|s| {
+            let mut v: Vec<Duration> = stages.iter().map(|st| st[s]).collect();
+            v.sort();
+            v[v.len() / 2]
+        });
+        timings.push(ThreadTiming {
+            threads,
+            particle_steps_per_second: median,
+            all: rates,
+            stage_per_step,
+        });
+    }
+    Ok(BenchReport {
+        particles: n,
+        settle_time,
+        coordination,
+        slab_fraction,
+        timings,
+        heap_bytes_per_particle: last.heap_bytes() as f64 / n as f64,
+        peak_rss: peak_rss(),
+    })
+}
+
+/// Peak resident set size (VmHWM) of this process, bytes.
+pub fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "dense packing: {} spheres, settled in {:.1} s", self.particles, self.settle_time.as_secs_f64())?;
+        writeln!(f, "settled coordination number: {:.3}", self.coordination)?;
+        writeln!(f, "solid fraction of the slab 0.2 m < z < 0.5 m: {:.4}", self.slab_fraction)?;
+        for t in &self.timings {
+            writeln!(
+                f,
+                "{} thread(s): {:.3} M particle-steps/s (median of {:?})",
+                t.threads,
+                t.particle_steps_per_second / 1e6,
+                t.all.iter().map(|r| format!("{:.3}", r / 1e6)).collect::<Vec<_>>()
+            )?;
+            let names = StageTimers::NAMES;
+            let parts: Vec<String> = (0..4)
+                .map(|s| format!("{} {:.1} µs", names[s], t.stage_per_step[s].as_secs_f64() * 1e6))
+                .collect();
+            writeln!(f, "  per step: {}", parts.join(", "))?;
+        }
+        writeln!(f, "world memory: {:.0} bytes per particle", self.heap_bytes_per_particle)?;
+        if let Some(rss) = self.peak_rss {
+            writeln!(
+                f,
+                "peak resident memory of the process: {:.1} MiB ({:.0} bytes per particle)",
+                rss as f64 / 1048576.0,
+                rss as f64 / self.particles as f64
+            )?;
+        }
+        Ok(())
+    }
+}
