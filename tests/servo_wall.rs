@@ -49,7 +49,7 @@ fn servo_wall_reaches_and_holds_its_target() {
     let mut w = bed(lid().with_motion(Motion::Servo(Servo {
         direction: -DVec3::Z,
         target,
-        gain: 0.05,
+        gain: 0.02,
         max_speed: 0.5,
     })));
     let dt = w.dt();
