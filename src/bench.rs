@@ -15,7 +15,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dem::timers::StageTimers;
-use crate::dem::{Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder, WorldConfig};
+use crate::dem::{
+    Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
+    WorldConfig,
+};
 
 /// Benchmark settings (defaults: the figures).
 #[derive(Debug, Clone)]
@@ -81,7 +84,8 @@ pub fn initial_positions(seed: u64) -> Vec<DVec3> {
 /// The benchmark world at its initial state.
 pub fn dense_packing(seed: u64) -> World {
     let mut b = WorldBuilder::new(WorldConfig {
-        domain: Domain::new(DVec3::ZERO, DVec3::new(CELL, CELL, 1.2)).with_periodic([true, true, false]),
+        domain: Domain::new(DVec3::ZERO, DVec3::new(CELL, CELL, 1.2))
+            .with_periodic([true, true, false]),
         skin: 0.005,
         time_step: TimeStep::Fixed(DT),
         ..WorldConfig::default()
@@ -116,7 +120,15 @@ pub fn write_lammps_data(path: &std::path::Path, seed: u64) -> std::io::Result<(
     writeln!(f, "Atoms\n")?;
     for (i, p) in positions.iter().enumerate() {
         // id type diameter density x y z
-        writeln!(f, "{} 1 {} 2750 {:.17e} {:.17e} {:.17e}", i + 1, 2.0 * RADIUS, p.x, p.y, p.z)?;
+        writeln!(
+            f,
+            "{} 1 {} 2750 {:.17e} {:.17e} {:.17e}",
+            i + 1,
+            2.0 * RADIUS,
+            p.x,
+            p.y,
+            p.z
+        )?;
     }
     Ok(())
 }
@@ -178,11 +190,19 @@ pub struct BenchReport {
 }
 
 /// Runs the benchmark, reporting progress through `log`.
-pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport, crate::dem::DemError> {
+pub fn run(
+    opts: &BenchOptions,
+    mut log: impl FnMut(&str),
+) -> Result<BenchReport, crate::dem::DemError> {
     let mut world = dense_packing(opts.seed);
     let n = world.bodies.len();
     let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
-    let pool = |t: usize| rayon::ThreadPoolBuilder::new().num_threads(t).build().expect("thread pool");
+    let pool = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .expect("thread pool")
+    };
     let start = Instant::now();
     let chunk = 10_000;
     let mut done = 0;
@@ -202,7 +222,9 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     let settle_time = start.elapsed();
     let coordination = coordination_number(&world);
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
-    log(&format!("settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"));
+    log(&format!(
+        "settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"
+    ));
     let mut timings = Vec::new();
     let mut last = world.clone();
     for &threads in &opts.threads {
@@ -215,7 +237,11 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             pool(threads).install(|| w.run(opts.timed_steps))?;
             let elapsed = t0.elapsed().as_secs_f64();
             let rate = (n as f64 * opts.timed_steps as f64) / elapsed;
-            log(&format!("{threads} thread(s), repeat {}: {:.3} M particle-steps/s", rep + 1, rate / 1e6));
+            log(&format!(
+                "{threads} thread(s), repeat {}: {:.3} M particle-steps/s",
+                rep + 1,
+                rate / 1e6
+            ));
             rates.push(rate);
             stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
             last = w;
@@ -256,24 +282,46 @@ pub fn peak_rss() -> Option<u64> {
 
 impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(f, "dense packing: {} spheres, settled in {:.1} s", self.particles, self.settle_time.as_secs_f64())?;
+        writeln!(
+            f,
+            "dense packing: {} spheres, settled in {:.1} s",
+            self.particles,
+            self.settle_time.as_secs_f64()
+        )?;
         writeln!(f, "settled coordination number: {:.3}", self.coordination)?;
-        writeln!(f, "solid fraction of the slab 0.2 m < z < 0.5 m: {:.4}", self.slab_fraction)?;
+        writeln!(
+            f,
+            "solid fraction of the slab 0.2 m < z < 0.5 m: {:.4}",
+            self.slab_fraction
+        )?;
         for t in &self.timings {
             writeln!(
                 f,
                 "{} thread(s): {:.3} M particle-steps/s (median of {:?})",
                 t.threads,
                 t.particle_steps_per_second / 1e6,
-                t.all.iter().map(|r| format!("{:.3}", r / 1e6)).collect::<Vec<_>>()
+                t.all
+                    .iter()
+                    .map(|r| format!("{:.3}", r / 1e6))
+                    .collect::<Vec<_>>()
             )?;
             let names = StageTimers::NAMES;
             let parts: Vec<String> = (0..4)
-                .map(|s| format!("{} {:.1} µs", names[s], t.stage_per_step[s].as_secs_f64() * 1e6))
+                .map(|s| {
+                    format!(
+                        "{} {:.1} µs",
+                        names[s],
+                        t.stage_per_step[s].as_secs_f64() * 1e6
+                    )
+                })
                 .collect();
             writeln!(f, "  per step: {}", parts.join(", "))?;
         }
-        writeln!(f, "world memory: {:.0} bytes per particle", self.heap_bytes_per_particle)?;
+        writeln!(
+            f,
+            "world memory: {:.0} bytes per particle",
+            self.heap_bytes_per_particle
+        )?;
         if let Some(rss) = self.peak_rss {
             writeln!(
                 f,

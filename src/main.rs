@@ -6,7 +6,11 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "ballast", version, about = "Discrete element simulation of railway ballast tamping")]
+#[command(
+    name = "ballast",
+    version,
+    about = "Discrete element simulation of railway ballast tamping"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -5,15 +5,16 @@
 
 mod common;
 use ballast::dem::{
-    Domain, EffectSwitches, Interaction, Motion, Path, SphereSpec, TimeStep, TriMesh, Wall, WallShape, World,
-    WorldBuilder, WorldConfig,
+    Domain, EffectSwitches, Interaction, Motion, Path, SphereSpec, TimeStep, TriMesh, Wall,
+    WallShape, World, WorldBuilder, WorldConfig,
 };
 use common::*;
 use glam::DVec3;
 
 fn scene() -> World {
     let mut b = WorldBuilder::new(WorldConfig {
-        domain: Domain::new(DVec3::ZERO, DVec3::new(0.3, 0.2, 0.6)).with_periodic([true, true, false]),
+        domain: Domain::new(DVec3::ZERO, DVec3::new(0.3, 0.2, 0.6))
+            .with_periodic([true, true, false]),
         time_step: TimeStep::Auto,
         effects: EffectSwitches {
             rolling_resistance: true,
@@ -35,7 +36,15 @@ fn scene() -> World {
                 let r = 0.009 + 0.001 * ((k % 3) as f64);
                 b.sphere(SphereSpec {
                     velocity: DVec3::new(wobble * 50.0, -wobble * 30.0, 0.0),
-                    ..SphereSpec::at_rest(r, m, DVec3::new(0.0125 + i as f64 * 0.02 + wobble, 0.0125 + j as f64 * 0.02, 0.012 + l as f64 * 0.02))
+                    ..SphereSpec::at_rest(
+                        r,
+                        m,
+                        DVec3::new(
+                            0.0125 + i as f64 * 0.02 + wobble,
+                            0.0125 + j as f64 * 0.02,
+                            0.012 + l as f64 * 0.02,
+                        ),
+                    )
                 });
             }
         }
@@ -44,27 +53,37 @@ fn scene() -> World {
     // a vibrating blade pushed into the bed
     let blade = TriMesh::from_soup(
         &[
-            [DVec3::new(0.1, 0.02, 0.1), DVec3::new(0.2, 0.02, 0.1), DVec3::new(0.2, 0.18, 0.1)],
-            [DVec3::new(0.1, 0.02, 0.1), DVec3::new(0.2, 0.18, 0.1), DVec3::new(0.1, 0.18, 0.1)],
+            [
+                DVec3::new(0.1, 0.02, 0.1),
+                DVec3::new(0.2, 0.02, 0.1),
+                DVec3::new(0.2, 0.18, 0.1),
+            ],
+            [
+                DVec3::new(0.1, 0.02, 0.1),
+                DVec3::new(0.2, 0.18, 0.1),
+                DVec3::new(0.1, 0.18, 0.1),
+            ],
         ],
         1e-9,
     )
     .unwrap();
-    b.wall(Wall::new(WallShape::Mesh(blade), m).with_motion(Motion::Prescribed {
-        path: Path::Sum(vec![
-            Path::Translate {
-                velocity: DVec3::new(0.0, 0.0, 0.2),
-            },
-            Path::Vibrate {
-                direction: DVec3::X,
-                amplitude: 0.002,
-                frequency: 45.0,
-                phase: 0.0,
-            },
-        ]),
-        start_time: 0.0,
-        start_pose: Default::default(),
-    }));
+    b.wall(
+        Wall::new(WallShape::Mesh(blade), m).with_motion(Motion::Prescribed {
+            path: Path::Sum(vec![
+                Path::Translate {
+                    velocity: DVec3::new(0.0, 0.0, 0.2),
+                },
+                Path::Vibrate {
+                    direction: DVec3::X,
+                    amplitude: 0.002,
+                    frequency: 45.0,
+                    phase: 0.0,
+                },
+            ]),
+            start_time: 0.0,
+            start_pose: Default::default(),
+        }),
+    );
     b.build().unwrap()
 }
 
@@ -74,7 +93,10 @@ fn snapshot(w: &World) -> Vec<u8> {
 
 /// Runs in steps of 500 and returns the world and the contacts seen at each stop.
 fn run_with_threads(threads: usize, steps: u64) -> (World, usize) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let mut w = scene();
     let mut seen = 0;
     for _ in 0..steps / 500 {
@@ -89,8 +111,14 @@ fn same_bits_for_one_and_two_threads() {
     let (one, seen) = run_with_threads(1, 4000);
     let (two, _) = run_with_threads(2, 4000);
     eprintln!("contacts seen at 8 stops: {seen}");
-    assert!(seen > 800, "the scene must be busy: {seen} contacts at 8 stops");
-    assert!(one.timers.rebuilds > 1, "the neighbour list must have been rebuilt");
+    assert!(
+        seen > 800,
+        "the scene must be busy: {seen} contacts at 8 stops"
+    );
+    assert!(
+        one.timers.rebuilds > 1,
+        "the neighbour list must have been rebuilt"
+    );
     assert_eq!(snapshot(&one), snapshot(&two));
 }
 
@@ -102,7 +130,8 @@ fn snapshot_and_restore_continue_bitwise() {
     first.run(1500).unwrap();
     let bytes = snapshot(&first);
     drop(first);
-    let (mut resumed, _): (World, usize) = bincode::serde::decode_from_slice(&bytes, bincode::config::standard()).unwrap();
+    let (mut resumed, _): (World, usize) =
+        bincode::serde::decode_from_slice(&bytes, bincode::config::standard()).unwrap();
     resumed.run(1500).unwrap();
     assert_eq!(resumed.steps(), straight.steps());
     assert_eq!(snapshot(&resumed), snapshot(&straight));

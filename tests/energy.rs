@@ -6,7 +6,10 @@
 //! Heavy: run in release (`cargo test --release`).
 
 mod common;
-use ballast::dem::{Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, Wall, WallShape, WorldBuilder, WorldConfig};
+use ballast::dem::{
+    Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, Wall, WallShape, WorldBuilder,
+    WorldConfig,
+};
 use common::*;
 use glam::DVec3;
 
@@ -32,10 +35,15 @@ fn closed_box_conserves_energy() {
         for j in 0..8 {
             for l in 0..8 {
                 k += 1;
-                let jitter = |s: u64| ((s.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 0.2;
+                let jitter =
+                    |s: u64| ((s.wrapping_mul(2654435761) % 1000) as f64 / 1000.0 - 0.5) * 0.2;
                 b.sphere(SphereSpec {
                     velocity: DVec3::new(jitter(k), jitter(k + 7), jitter(k + 13)),
-                    ..SphereSpec::at_rest(r, m, DVec3::new(i as f64 + 0.5, j as f64 + 0.5, l as f64 + 0.5) * spacing)
+                    ..SphereSpec::at_rest(
+                        r,
+                        m,
+                        DVec3::new(i as f64 + 0.5, j as f64 + 0.5, l as f64 + 0.5) * spacing,
+                    )
                 });
             }
         }
@@ -46,7 +54,13 @@ fn closed_box_conserves_energy() {
             p[axis] = point;
             let mut n = DVec3::ZERO;
             n[axis] = sign;
-            b.wall(Wall::new(WallShape::Plane { point: p, normal: n }, m));
+            b.wall(Wall::new(
+                WallShape::Plane {
+                    point: p,
+                    normal: n,
+                },
+                m,
+            ));
         }
     }
     let mut w = b.build().unwrap();
@@ -59,7 +73,14 @@ fn closed_box_conserves_energy() {
         contacts += w.contact_count();
     }
     let mean_contacts = contacts as f64 / 1000.0;
-    eprintln!("dt {:e} s, worst energy drift {:.3e} over 1e5 steps, {mean_contacts} contacts on average", w.dt(), worst);
-    assert!(mean_contacts > 1000.0, "the packing must stay in contact, got {mean_contacts} contacts on average");
+    eprintln!(
+        "dt {:e} s, worst energy drift {:.3e} over 1e5 steps, {mean_contacts} contacts on average",
+        w.dt(),
+        worst
+    );
+    assert!(
+        mean_contacts > 1000.0,
+        "the packing must stay in contact, got {mean_contacts} contacts on average"
+    );
     assert!(worst < 0.005, "energy drift {worst}");
 }

@@ -32,8 +32,16 @@ fn mass() -> f64 {
 fn sphere_plane_matches_hertz() {
     let (delta, force, duration) = theory(mass(), R, e_star());
     let dt = duration / 1000.0;
-    let mut w = sphere_on_floor(Interaction::hertz(0.0, 1.0), R, DVec3::new(0.0, 0.0, -V), DVec3::ZERO, TimeStep::Fixed(dt));
-    let (d, f, t) = run_impact(&mut w, 10_000, |w| (w.max_overlap(), w.walls[0].force.z.abs()));
+    let mut w = sphere_on_floor(
+        Interaction::hertz(0.0, 1.0),
+        R,
+        DVec3::new(0.0, 0.0, -V),
+        DVec3::ZERO,
+        TimeStep::Fixed(dt),
+    );
+    let (d, f, t) = run_impact(&mut w, 10_000, |w| {
+        (w.max_overlap(), w.walls[0].force.z.abs())
+    });
     assert!(rel(d, delta) < 0.01, "overlap {d} vs {delta}");
     assert!(rel(f, force) < 0.01, "force {f} vs {force}");
     assert!(rel(t, duration) < 0.01, "duration {t} vs {duration}");
@@ -63,5 +71,8 @@ fn sphere_sphere_matches_hertz() {
     assert!(rel(f, force) < 0.01, "force {f} vs {force}");
     assert!(rel(t, duration) < 0.01, "duration {t} vs {duration}");
     let separation_speed = w.bodies.velocity[1].x - w.bodies.velocity[0].x;
-    assert!(rel(separation_speed, V) < 0.005, "rebound {separation_speed}");
+    assert!(
+        rel(separation_speed, V) < 0.005,
+        "rebound {separation_speed}"
+    );
 }

@@ -57,10 +57,18 @@ fn triangulated_plate_rebounds_like_a_plane() {
         // the reference plane sees the same relative path
         let (v_plane, w_plane, _) = impact(floor(), at);
         let (v_mesh, w_mesh, most) = impact(plate(), at);
-        eprintln!("{name}: mesh v {v_mesh} ω {w_mesh}, plane v {v_plane} ω {w_plane}, contacts {most}");
+        eprintln!(
+            "{name}: mesh v {v_mesh} ω {w_mesh}, plane v {v_plane} ω {w_plane}, contacts {most}"
+        );
         assert_eq!(most, 1, "{name}: one physical contact");
-        assert!((v_mesh - v_plane).length() < 0.005 * v_plane.length(), "{name}: {v_mesh} vs {v_plane}");
-        assert!((w_mesh - w_plane).length() < 0.005 * w_plane.length(), "{name}: {w_mesh} vs {w_plane}");
+        assert!(
+            (v_mesh - v_plane).length() < 0.005 * v_plane.length(),
+            "{name}: {v_mesh} vs {v_plane}"
+        );
+        assert!(
+            (w_mesh - w_plane).length() < 0.005 * w_plane.length(),
+            "{name}: {w_mesh} vs {w_plane}"
+        );
     }
 }
 

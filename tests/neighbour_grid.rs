@@ -56,21 +56,48 @@ fn check(domain: Domain, n: usize, seed: u64, outside: f64) {
 
 #[test]
 fn grid_equals_brute_force_on_periodic_non_cubic_domains() {
-    check(Domain::new(DVec3::ZERO, DVec3::new(1.0, 0.37, 0.23)).with_periodic([true, false, true]), 1500, 1, 0.0);
-    check(Domain::new(DVec3::new(-0.2, 0.1, 0.0), DVec3::new(0.25, 0.9, 0.19)).with_periodic([true, true, true]), 1500, 2, 0.0);
+    check(
+        Domain::new(DVec3::ZERO, DVec3::new(1.0, 0.37, 0.23)).with_periodic([true, false, true]),
+        1500,
+        1,
+        0.0,
+    );
+    check(
+        Domain::new(DVec3::new(-0.2, 0.1, 0.0), DVec3::new(0.25, 0.9, 0.19))
+            .with_periodic([true, true, true]),
+        1500,
+        2,
+        0.0,
+    );
     // a periodic axis of only a few cells (wrap-around must not visit a cell twice)
-    check(Domain::new(DVec3::ZERO, DVec3::new(0.13, 2.0, 0.5)).with_periodic([true, false, false]), 1200, 3, 0.0);
+    check(
+        Domain::new(DVec3::ZERO, DVec3::new(0.13, 2.0, 0.5)).with_periodic([true, false, false]),
+        1200,
+        3,
+        0.0,
+    );
 }
 
 #[test]
 fn grid_equals_brute_force_with_bodies_outside_the_domain() {
-    check(Domain::new(DVec3::ZERO, DVec3::new(0.5, 0.2, 0.05)), 1000, 4, 0.6);
-    check(Domain::new(DVec3::ZERO, DVec3::new(0.4, 0.4, 0.4)).with_periodic([false, true, false]), 1000, 5, 1.5);
+    check(
+        Domain::new(DVec3::ZERO, DVec3::new(0.5, 0.2, 0.05)),
+        1000,
+        4,
+        0.6,
+    );
+    check(
+        Domain::new(DVec3::ZERO, DVec3::new(0.4, 0.4, 0.4)).with_periodic([false, true, false]),
+        1000,
+        5,
+        1.5,
+    );
 }
 
 #[test]
 fn too_short_period_is_refused() {
-    let domain = Domain::new(DVec3::ZERO, DVec3::new(0.05, 1.0, 1.0)).with_periodic([true, false, false]);
+    let domain =
+        Domain::new(DVec3::ZERO, DVec3::new(0.05, 1.0, 1.0)).with_periodic([true, false, false]);
     let p = vec![DVec3::splat(0.01), DVec3::splat(0.03)];
     let err = build_pairs(&p, &[0.02, 0.02], &domain, 0.005).unwrap_err();
     assert!(err.to_string().contains("periodic axis 0"), "{err}");

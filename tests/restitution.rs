@@ -15,7 +15,10 @@ const R: f64 = 0.02;
 const RESTITUTIONS: [f64; 7] = [0.05, 0.1, 0.3, 0.5, 0.7, 0.9, 1.0];
 
 fn laws(e: f64) -> [(&'static str, Interaction); 2] {
-    [("hertz", Interaction::hertz(0.0, e)), ("linear", Interaction::linear(1e6, 8e5, 0.0, e))]
+    [
+        ("hertz", Interaction::hertz(0.0, e)),
+        ("linear", Interaction::linear(1e6, 8e5, 0.0, e)),
+    ]
 }
 
 #[test]
@@ -23,11 +26,20 @@ fn sphere_plane_restitution_is_what_was_asked() {
     for e in RESTITUTIONS {
         for (name, law) in laws(e) {
             for speed in [0.1, 1.0, 3.0] {
-                let mut w = sphere_on_floor(law, R, DVec3::new(0.0, 0.0, -speed), DVec3::ZERO, TimeStep::Auto);
+                let mut w = sphere_on_floor(
+                    law,
+                    R,
+                    DVec3::new(0.0, 0.0, -speed),
+                    DVec3::ZERO,
+                    TimeStep::Auto,
+                );
                 run_impact(&mut w, 200_000, |w| (w.max_overlap(), 0.0));
                 let out = w.bodies.velocity[0].z / speed;
                 eprintln!("{name} plane e={e} v={speed}: {out:.5}");
-                assert!(rel(out, e) < 0.01, "{name}: asked {e}, got {out} at {speed} m/s");
+                assert!(
+                    rel(out, e) < 0.01,
+                    "{name}: asked {e}, got {out} at {speed} m/s"
+                );
             }
         }
     }

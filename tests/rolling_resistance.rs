@@ -3,7 +3,9 @@
 //! (m a = F, I a / R = −F R − μ_r R m g). Tolerance 1 % on the deceleration.
 
 mod common;
-use ballast::dem::{Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig};
+use ballast::dem::{
+    Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig,
+};
 use common::*;
 use glam::DVec3;
 
@@ -44,7 +46,10 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
     let decel = (v_start - w.bodies.velocity[0].x) / (w.time() - t0);
     let expect = 5.0 / 7.0 * mu_r * g;
     eprintln!("deceleration {decel} m/s² (expect {expect})");
-    assert!(rel(decel, expect) < 0.01, "deceleration {decel} vs {expect}");
+    assert!(
+        rel(decel, expect) < 0.01,
+        "deceleration {decel} vs {expect}"
+    );
     // still rolling without slip
     let slip = w.bodies.velocity[0].x - w.bodies.angular_velocity[0].y * r;
     assert!(slip.abs() < 1e-3, "slip {slip}");

@@ -4,8 +4,8 @@
 
 mod common;
 use ballast::dem::{
-    Domain, Interaction, Motion, RigidWall, Servo, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
-    WorldConfig,
+    Domain, Interaction, Motion, RigidWall, Servo, SphereSpec, TimeStep, Wall, WallShape, World,
+    WorldBuilder, WorldConfig,
 };
 use common::*;
 use glam::DVec3;
@@ -13,7 +13,8 @@ use glam::DVec3;
 /// A settled periodic bed of 300 spheres (r = 10 mm) on a floor.
 fn bed(top: Wall) -> World {
     let mut b = WorldBuilder::new(WorldConfig {
-        domain: Domain::new(DVec3::ZERO, DVec3::new(0.2, 0.2, 0.5)).with_periodic([true, true, false]),
+        domain: Domain::new(DVec3::ZERO, DVec3::new(0.2, 0.2, 0.5))
+            .with_periodic([true, true, false]),
         time_step: TimeStep::Auto,
         ..WorldConfig::default()
     });
@@ -25,7 +26,11 @@ fn bed(top: Wall) -> World {
         b.sphere(SphereSpec::at_rest(
             0.01,
             m,
-            DVec3::new(0.0125 + i as f64 * 0.025 + wobble, 0.0125 + j as f64 * 0.025 - wobble, 0.012 + l as f64 * 0.022),
+            DVec3::new(
+                0.0125 + i as f64 * 0.025 + wobble,
+                0.0125 + j as f64 * 0.025 - wobble,
+                0.012 + l as f64 * 0.022,
+            ),
         ));
     }
     b.wall(floor());
@@ -75,7 +80,13 @@ fn rigid_body_wall_settles_carrying_its_weight() {
     w.run((0.4 / w.dt()) as u64).unwrap();
     let carried = w.walls[1].force.z;
     let weight = mass * 9.81;
-    eprintln!("rigid lid: contact force {carried} N vs weight {weight} N, speed {}", w.walls[1].velocity.z);
-    assert!(rel(carried, weight) < 0.02, "lid carries {carried} N, weighs {weight} N");
+    eprintln!(
+        "rigid lid: contact force {carried} N vs weight {weight} N, speed {}",
+        w.walls[1].velocity.z
+    );
+    assert!(
+        rel(carried, weight) < 0.02,
+        "lid carries {carried} N, weighs {weight} N"
+    );
     assert!(w.walls[1].velocity.z.abs() < 1e-3);
 }

@@ -26,7 +26,10 @@ fn opposite_spins_without_slip_are_kept() {
     for i in 0..2 {
         let v = w.bodies.velocity[i];
         let omega = w.bodies.angular_velocity[i];
-        assert!(v.y.abs() < 1e-12 && v.z.abs() < 1e-12, "tangential velocity {v}");
+        assert!(
+            v.y.abs() < 1e-12 && v.z.abs() < 1e-12,
+            "tangential velocity {v}"
+        );
         let expect = if i == 0 { spin } else { -spin };
         assert!(rel(omega.z, expect) < 1e-12, "spin {omega}");
         assert!(omega.x.abs() < 1e-12 && omega.y.abs() < 1e-12);

@@ -112,7 +112,10 @@ impl Bodies {
             + self.force.capacity()
             + self.torque.capacity())
             * v3
-            + (self.radius.capacity() + self.mass.capacity() + self.inv_mass.capacity() + self.inv_inertia.capacity())
+            + (self.radius.capacity()
+                + self.mass.capacity()
+                + self.inv_mass.capacity()
+                + self.inv_inertia.capacity())
                 * 8
             + self.material.capacity() * 2
     }

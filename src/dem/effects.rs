@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::contact::store::Histories;
 use super::material::PairParams;
 
 /// What a scene asks for.
@@ -15,6 +16,9 @@ pub struct EffectSwitches {
     pub friction: bool,
     /// Rolling resistance.
     pub rolling_resistance: bool,
+    /// Linear contact bonds, created at build between bodies closer than the
+    /// bond's creation gap.
+    pub bonds: bool,
     /// Viscous dashpots (restitution < 1 or damping ratios > 0).
     pub viscous_damping: bool,
     /// Local (Cundall) damping coefficient α per body, in [0, 1); 0 = off.
@@ -26,6 +30,7 @@ impl Default for EffectSwitches {
         EffectSwitches {
             friction: true,
             rolling_resistance: false,
+            bonds: false,
             viscous_damping: true,
             local_damping: 0.0,
         }
@@ -39,6 +44,8 @@ pub struct ActiveEffects {
     pub friction: bool,
     /// Rolling resistance torque.
     pub rolling: bool,
+    /// Contact bonds.
+    pub bonds: bool,
     /// Dashpots.
     pub damping: bool,
     /// Local damping coefficient (0 = off).
@@ -46,13 +53,24 @@ pub struct ActiveEffects {
 }
 
 impl ActiveEffects {
+    /// The per-pair histories these effects need.
+    pub fn histories(&self) -> Histories {
+        Histories {
+            shear: self.friction || self.bonds,
+            rolling: self.rolling,
+            bonds: self.bonds,
+        }
+    }
+
     /// Resolves switches against the pair parameters in use.
     pub fn resolve(switches: &EffectSwitches, table: &[Option<PairParams>]) -> Self {
         let used = || table.iter().flatten();
         ActiveEffects {
             friction: switches.friction && used().any(|p| p.friction > 0.0),
             rolling: switches.rolling_resistance && used().any(|p| p.rolling_friction > 0.0),
-            damping: switches.viscous_damping && used().any(|p| p.beta_normal > 0.0 || p.beta_shear > 0.0),
+            bonds: switches.bonds && used().any(|p| p.bond.is_some()),
+            damping: switches.viscous_damping
+                && used().any(|p| p.beta_normal > 0.0 || p.beta_shear > 0.0),
             local_damping: switches.local_damping,
         }
     }

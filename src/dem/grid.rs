@@ -63,7 +63,12 @@ impl Periodicity {
 /// Lists all pairs (i < j) with centre distance below R_i + R_j + skin, sorted by (i, j).
 ///
 /// Positions must already be wrapped into the domain on periodic axes.
-pub fn build_pairs(positions: &[DVec3], radii: &[f64], domain: &Domain, skin: f64) -> Result<Vec<[u32; 2]>, DemError> {
+pub fn build_pairs(
+    positions: &[DVec3],
+    radii: &[f64],
+    domain: &Domain,
+    skin: f64,
+) -> Result<Vec<[u32; 2]>, DemError> {
     let n = positions.len();
     if n < 2 {
         return Ok(Vec::new());
@@ -73,7 +78,11 @@ pub fn build_pairs(positions: &[DVec3], radii: &[f64], domain: &Domain, skin: f6
     for axis in 0..3 {
         let length = domain.size()[axis];
         if domain.periodic[axis] && length < 2.0 * range {
-            return Err(DemError::PeriodTooShort { axis, length, range });
+            return Err(DemError::PeriodTooShort {
+                axis,
+                length,
+                range,
+            });
         }
     }
     let grid = Grid::new(positions, domain, range);
@@ -96,7 +105,9 @@ pub fn build_pairs(positions: &[DVec3], radii: &[f64], domain: &Domain, skin: f6
                     for &iy in around[1].as_slice() {
                         for &iz in around[2].as_slice() {
                             let k = grid.flat([ix, iy, iz]);
-                            for &j in &cell_bodies[cell_start[k] as usize..cell_start[k + 1] as usize] {
+                            for &j in
+                                &cell_bodies[cell_start[k] as usize..cell_start[k + 1] as usize]
+                            {
                                 if (j as usize) <= i {
                                     continue;
                                 }
@@ -141,11 +152,10 @@ struct Grid {
 
 impl Grid {
     fn new(positions: &[DVec3], domain: &Domain, range: f64) -> Self {
-        let (lo, hi) = positions
-            .iter()
-            .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), p| {
-                (lo.min(*p), hi.max(*p))
-            });
+        let (lo, hi) = positions.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
         // Never more cells than a few per body: a runaway body must not make the grid huge.
         let max_cells = (4 * positions.len()).max(64) as f64;
         let mut cell_min = range;
@@ -184,7 +194,11 @@ impl Grid {
         let mut c = [0usize; 3];
         for axis in 0..3 {
             let k = rel[axis].floor();
-            c[axis] = if k <= 0.0 { 0 } else { (k as usize).min(self.dims[axis] - 1) };
+            c[axis] = if k <= 0.0 {
+                0
+            } else {
+                (k as usize).min(self.dims[axis] - 1)
+            };
         }
         c
     }
@@ -194,7 +208,10 @@ impl Grid {
     }
 
     fn neighbour_cells(&self, c: [usize; 3]) -> [AxisCells; 3] {
-        let mut out = [AxisCells { idx: [0; 3], len: 0 }; 3];
+        let mut out = [AxisCells {
+            idx: [0; 3],
+            len: 0,
+        }; 3];
         for axis in 0..3 {
             let n = self.dims[axis];
             let cells = &mut out[axis];
@@ -219,7 +236,10 @@ impl Grid {
     /// Counting sort of bodies into cells; within a cell bodies keep index order.
     fn bin(&self, positions: &[DVec3]) -> (Vec<u32>, Vec<u32>) {
         let n_cells = self.dims[0] * self.dims[1] * self.dims[2];
-        let cells: Vec<usize> = positions.par_iter().map(|p| self.flat(self.cell_of(*p))).collect();
+        let cells: Vec<usize> = positions
+            .par_iter()
+            .map(|p| self.flat(self.cell_of(*p)))
+            .collect();
         let mut start = vec![0u32; n_cells + 1];
         for &k in &cells {
             start[k + 1] += 1;

@@ -33,11 +33,22 @@ fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
 }
 
 #[inline(always)]
-fn accelerations(inp: &KickInputs, i: usize, f: DVec3, t: DVec3, v: DVec3, w: DVec3, local: bool) -> (DVec3, DVec3) {
+fn accelerations(
+    inp: &KickInputs,
+    i: usize,
+    f: DVec3,
+    t: DVec3,
+    v: DVec3,
+    w: DVec3,
+    local: bool,
+) -> (DVec3, DVec3) {
     let f = f + inp.gravity / inp.inv_mass[i];
     if local {
         let a = inp.local_damping;
-        (locally_damped(f, v, a) * inp.inv_mass[i], locally_damped(t, w, a) * inp.inv_inertia[i])
+        (
+            locally_damped(f, v, a) * inp.inv_mass[i],
+            locally_damped(t, w, a) * inp.inv_inertia[i],
+        )
     } else {
         (f * inp.inv_mass[i], t * inp.inv_inertia[i])
     }
@@ -78,7 +89,15 @@ pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) {
         .for_each(|(c, ((x, v), w))| {
             for k in 0..x.len() {
                 let i = c * CHUNK + k;
-                let (a, alpha) = accelerations(inp, i, s.force[i], s.torque[i], s.velocity[i], s.angular_velocity[i], local);
+                let (a, alpha) = accelerations(
+                    inp,
+                    i,
+                    s.force[i],
+                    s.torque[i],
+                    s.velocity[i],
+                    s.angular_velocity[i],
+                    local,
+                );
                 v[k] = s.velocity[i] + a * (0.5 * dt);
                 w[k] = s.angular_velocity[i] + alpha * (0.5 * dt);
                 x[k] = s.position[i] + v[k] * dt;

@@ -131,7 +131,12 @@ impl Interaction {
     }
 
     /// Linear spring–dashpot with stiffnesses k_n, k_s, friction μ and restitution e.
-    pub fn linear(normal_stiffness: f64, shear_stiffness: f64, friction: f64, restitution: f64) -> Self {
+    pub fn linear(
+        normal_stiffness: f64,
+        shear_stiffness: f64,
+        friction: f64,
+        restitution: f64,
+    ) -> Self {
         Interaction {
             model: ContactModel::Linear {
                 normal_stiffness,

@@ -47,7 +47,11 @@ impl TriMesh {
                     allowed: "finite coordinates".into(),
                 });
             }
-            let ids = [welder.weld(tri[0]), welder.weld(tri[1]), welder.weld(tri[2])];
+            let ids = [
+                welder.weld(tri[0]),
+                welder.weld(tri[1]),
+                welder.weld(tri[2]),
+            ];
             if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
                 continue;
             }
@@ -77,12 +81,19 @@ impl TriMesh {
     #[inline]
     pub fn corners(&self, t: usize) -> [DVec3; 3] {
         let [a, b, c] = self.triangles[t];
-        [self.world[a as usize], self.world[b as usize], self.world[c as usize]]
+        [
+            self.world[a as usize],
+            self.world[b as usize],
+            self.world[c as usize],
+        ]
     }
 
     /// Largest distance of a reference vertex from `pivot`, m.
     pub fn reach_from(&self, pivot: DVec3) -> f64 {
-        self.vertices.iter().map(|v| v.distance(pivot)).fold(0.0, f64::max)
+        self.vertices
+            .iter()
+            .map(|v| v.distance(pivot))
+            .fold(0.0, f64::max)
     }
 
     /// Axis-aligned bounds of the current vertices.
@@ -110,7 +121,10 @@ impl Welder {
             for dy in -1..=1 {
                 for dz in -1..=1 {
                     if let Some(list) = self.lookup.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) {
-                        if let Some(&v) = list.iter().find(|&&v| self.vertices[v as usize].distance(p) <= self.tolerance) {
+                        if let Some(&v) = list
+                            .iter()
+                            .find(|&&v| self.vertices[v as usize].distance(p) <= self.tolerance)
+                        {
                             return v;
                         }
                     }
@@ -190,7 +204,11 @@ mod tests {
     fn welding_merges_shared_corners_and_drops_slivers() {
         let soup = [
             [DVec3::ZERO, DVec3::X, DVec3::Y],
-            [DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y + DVec3::splat(1e-12)],
+            [
+                DVec3::X,
+                DVec3::new(1.0, 1.0, 0.0),
+                DVec3::Y + DVec3::splat(1e-12),
+            ],
             [DVec3::ZERO, DVec3::X, DVec3::X * 2.0],
         ];
         let m = TriMesh::from_soup(&soup, 1e-9).unwrap();

@@ -33,7 +33,12 @@ pub fn rayleigh_time(radius: f64, material: &Material) -> f64 {
 /// `table` is row-major over materials; a body uses Hertz if any Hertz pair
 /// involves its material, and the linear estimate uses the lightest body of
 /// each material with the stiffest linear pair it can meet.
-pub fn critical_time_step(bodies: &Bodies, materials: &[Material], table: &[Option<PairParams>], walls: &[Wall]) -> Critical {
+pub fn critical_time_step(
+    bodies: &Bodies,
+    materials: &[Material],
+    table: &[Option<PairParams>],
+    walls: &[Wall],
+) -> Critical {
     let n_mat = materials.len();
     let mut best = Critical {
         dt: f64::INFINITY,
@@ -51,7 +56,9 @@ pub fn critical_time_step(bodies: &Bodies, materials: &[Material], table: &[Opti
             continue;
         }
         for b in 0..n_mat {
-            let Some(p) = &table[a * n_mat + b] else { continue };
+            let Some(p) = &table[a * n_mat + b] else {
+                continue;
+            };
             let undamped = match p.kind {
                 LawKind::Hertz => rayleigh_time(min_radius[a], &materials[a]),
                 // the stiffest case is a light body against a heavy one: m* → m/2 at most

@@ -164,7 +164,11 @@ impl Path {
             Path::Samples { times, offsets } => {
                 let k = times.partition_point(|&s| s <= t);
                 if k == 0 || k == times.len() {
-                    let at = if k == 0 { offsets.first() } else { offsets.last() };
+                    let at = if k == 0 {
+                        offsets.first()
+                    } else {
+                        offsets.last()
+                    };
                     PathState {
                         pose: Pose {
                             offset: at.copied().unwrap_or(DVec3::ZERO),
@@ -207,10 +211,14 @@ impl Path {
             Path::Translate { velocity } => velocity.length(),
             Path::Rotate { rate, .. } => rate.abs() * reach,
             Path::Vibrate {
-                amplitude, frequency, ..
+                amplitude,
+                frequency,
+                ..
             } => (amplitude * TAU * frequency).abs(),
             Path::Twist {
-                amplitude, frequency, ..
+                amplitude,
+                frequency,
+                ..
             } => (amplitude * TAU * frequency).abs() * reach,
             Path::Samples { times, offsets } => times
                 .windows(2)
@@ -343,13 +351,18 @@ impl Wall {
     /// Velocity of the wall material at world point `x`.
     #[inline]
     pub fn velocity_at(&self, x: DVec3) -> DVec3 {
-        self.velocity + self.angular_velocity.cross(x - (self.pivot + self.pose.offset))
+        self.velocity
+            + self
+                .angular_velocity
+                .cross(x - (self.pivot + self.pose.offset))
     }
 
     /// Current plane (point, normal) for a plane wall.
     pub fn plane(&self) -> Option<(DVec3, DVec3)> {
         match &self.shape {
-            WallShape::Plane { point, normal } => Some((self.to_world(*point), self.pose.rotation * *normal)),
+            WallShape::Plane { point, normal } => {
+                Some((self.to_world(*point), self.pose.rotation * *normal))
+            }
             WallShape::Mesh(_) => None,
         }
     }

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::body::{Bodies, SphereSpec};
-use super::contact::law::{dispatch, LawSet};
+use super::contact::law::{dispatch, dispatch_bonded, LawSet};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairOutput, PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
@@ -128,7 +128,10 @@ impl WorldBuilder {
             if *a >= n_mat || *b >= n_mat {
                 return Err(bad_index("interaction material", (*a).max(*b)));
             }
-            let between = format!("'{}'–'{}'", self.materials[*a].name, self.materials[*b].name);
+            let between = format!(
+                "'{}'–'{}'",
+                self.materials[*a].name, self.materials[*b].name
+            );
             law.validate(&between)?;
             let params = PairParams::new(&self.materials[*a], &self.materials[*b], law);
             table[a * n_mat + b] = Some(params);
@@ -146,7 +149,8 @@ impl WorldBuilder {
                     allowed: "> 0 m".into(),
                 });
             }
-            if !(s.position.is_finite() && s.velocity.is_finite() && s.angular_velocity.is_finite()) {
+            if !(s.position.is_finite() && s.velocity.is_finite() && s.angular_velocity.is_finite())
+            {
                 return Err(DemError::InvalidParameter {
                     what: format!("body {i} position/velocity"),
                     value: f64::NAN,
@@ -157,7 +161,10 @@ impl WorldBuilder {
         }
         for (w, wall) in self.walls.iter().enumerate() {
             if wall.material as usize >= n_mat {
-                return Err(bad_index(&format!("wall {w} material"), wall.material as usize));
+                return Err(bad_index(
+                    &format!("wall {w} material"),
+                    wall.material as usize,
+                ));
             }
         }
         // every material pair that can touch needs an interaction
@@ -167,7 +174,10 @@ impl WorldBuilder {
         }
         let wall_mats: Vec<usize> = self.walls.iter().map(|w| w.material as usize).collect();
         for a in (0..n_mat).filter(|&a| used[a]) {
-            for b in (0..n_mat).filter(|&b| used[b]).chain(wall_mats.iter().copied()) {
+            for b in (0..n_mat)
+                .filter(|&b| used[b])
+                .chain(wall_mats.iter().copied())
+            {
                 if table[a * n_mat + b].is_none() {
                     return Err(DemError::MissingInteraction {
                         a: self.materials[a].name.clone(),
@@ -197,6 +207,21 @@ impl WorldBuilder {
                 value: cfg.effects.local_damping,
                 allowed: "0 <= local_damping < 1".into(),
             });
+        }
+        if cfg.effects.bonds {
+            if let Some(gap) = table
+                .iter()
+                .flatten()
+                .filter_map(|p| p.bond)
+                .map(|b| b.creation_gap)
+                .find(|&g| g > cfg.skin)
+            {
+                return Err(DemError::InvalidParameter {
+                    what: "bond creation_gap".into(),
+                    value: gap,
+                    allowed: format!("<= the neighbour skin ({} m)", cfg.skin),
+                });
+            }
         }
         let critical = critical_time_step(&bodies, &self.materials, &table, &self.walls);
         let dt = choose_time_step(&cfg, &critical)?;
@@ -244,11 +269,13 @@ fn choose_time_step(cfg: &WorldConfig, critical: &Critical) -> Result<f64, DemEr
             value: f64::INFINITY,
             allowed: "a world with contacts to estimate from, or a fixed dt".into(),
         }),
-        TimeStep::Fixed(dt) | TimeStep::Forced(dt) if !(dt > 0.0 && dt.is_finite()) => Err(DemError::InvalidParameter {
-            what: "dt".into(),
-            value: dt,
-            allowed: "> 0 s".into(),
-        }),
+        TimeStep::Fixed(dt) | TimeStep::Forced(dt) if !(dt > 0.0 && dt.is_finite()) => {
+            Err(DemError::InvalidParameter {
+                what: "dt".into(),
+                value: dt,
+                allowed: "> 0 s".into(),
+            })
+        }
         TimeStep::Fixed(dt) if dt > critical.dt => Err(DemError::TimeStepTooLarge {
             given: dt,
             critical: critical.dt,
@@ -347,7 +374,9 @@ impl World {
 
     /// Parameters between two materials, if they interact.
     pub fn pair_params(&self, a: usize, b: usize) -> Option<&PairParams> {
-        self.table.get(a * self.materials.len() + b).and_then(Option::as_ref)
+        self.table
+            .get(a * self.materials.len() + b)
+            .and_then(Option::as_ref)
     }
 
     /// Changes the time step (same rules as at build: refused above critical unless `force`).
@@ -404,6 +433,18 @@ impl World {
             })
     }
 
+    /// Intact contact bonds: (first, second, force on first).
+    pub fn bonds(&self) -> impl Iterator<Item = (usize, usize, DVec3)> + '_ {
+        let st = &self.pairs.state;
+        self.pairs
+            .pairs
+            .iter()
+            .zip(&self.pairs.out)
+            .zip(&st.bonded)
+            .filter(|(_, &b)| b)
+            .map(|(([i, j], o), _)| (*i as usize, *j as usize, o.force))
+    }
+
     /// Number of pairs in the Verlet neighbour list.
     pub fn neighbour_pairs(&self) -> usize {
         self.pairs.pairs.len()
@@ -411,7 +452,13 @@ impl World {
 
     /// Number of touching contacts (pairs plus sphere–wall contacts).
     pub fn contact_count(&self) -> usize {
-        self.pairs.touching() + self.wall_contacts.out.iter().map(|o| o.contacts as usize).sum::<usize>()
+        self.pairs.touching()
+            + self
+                .wall_contacts
+                .out
+                .iter()
+                .map(|o| o.contacts as usize)
+                .sum::<usize>()
     }
 
     /// Contacts per body (pairs and walls), in body order.
@@ -430,7 +477,11 @@ impl World {
     /// Deepest overlap of the last step, m.
     pub fn max_overlap(&self) -> f64 {
         let pairs = self.pair_contacts().map(|c| c.3).fold(0.0, f64::max);
-        self.wall_contacts.out.iter().map(|o| o.overlap).fold(pairs, f64::max)
+        self.wall_contacts
+            .out
+            .iter()
+            .map(|o| o.overlap)
+            .fold(pairs, f64::max)
     }
 
     /// Heap bytes held by the state (capacities), scratch included.
@@ -456,7 +507,9 @@ impl World {
     /// Kinetic, gravitational and elastic (normal springs) energy.
     pub fn energy(&self) -> Energy {
         let b = &self.bodies;
-        let potential = (0..b.len()).map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i])).sum();
+        let potential = (0..b.len())
+            .map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i]))
+            .sum();
         let period = Periodicity::of(&self.config.domain);
         let n_mat = self.materials.len();
         let spring = |p: &PairParams, overlap: f64, r_star: f64| match p.kind {
@@ -469,7 +522,8 @@ impl World {
             let d = period.min_image(b.position[j] - b.position[i]).length();
             let reach = b.radius[i] + b.radius[j];
             if d < reach {
-                let p = self.table[b.material[i] as usize * n_mat + b.material[j] as usize].as_ref();
+                let p =
+                    self.table[b.material[i] as usize * n_mat + b.material[j] as usize].as_ref();
                 if let Some(p) = p {
                     elastic += spring(p, reach - d, b.radius[i] * b.radius[j] / reach);
                 }
@@ -529,7 +583,11 @@ impl World {
             kick_drift(&kick_inputs, &start, dt, out);
         });
         s.wall_state.clear();
-        s.wall_state.extend(self.walls.iter().map(|w| (w.pose, w.velocity, w.angular_velocity)));
+        s.wall_state.extend(
+            self.walls
+                .iter()
+                .map(|w| (w.pose, w.velocity, w.angular_velocity)),
+        );
         let t_new = self.time + dt;
         let gravity = self.config.gravity;
         self.timers.time(Stage::Walls, || {
@@ -590,15 +648,38 @@ impl World {
         };
         let (bodies, domain) = (&self.bodies, &self.config.domain);
         self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, &state, bodies, domain, &self.pairs.pairs, &self.pairs.state, &mut self.pairs.out, &mut s.pairs);
+            pair_stage(
+                &ctx,
+                &state,
+                bodies,
+                domain,
+                &self.pairs.pairs,
+                &self.pairs.state,
+                &mut self.pairs.out,
+                &mut s.pairs,
+            );
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
-                wall_stage(&ctx, &state, bodies, &self.walls, &mut self.wall_contacts, &mut s.wall_history);
+                wall_stage(
+                    &ctx,
+                    &state,
+                    bodies,
+                    &self.walls,
+                    &mut self.wall_contacts,
+                    &mut s.wall_history,
+                );
             });
         }
         self.timers.time(Stage::Contacts, || {
-            gather(&self.pairs, &s.pairs, &self.wall_contacts, &bodies.radius, &mut s.force, &mut s.torque);
+            gather(
+                &self.pairs,
+                &s.pairs,
+                &self.wall_contacts,
+                &bodies.radius,
+                &mut s.force,
+                &mut s.torque,
+            );
         });
         self.timers.time(Stage::Walls, || {
             for w in &mut self.walls {
@@ -631,7 +712,14 @@ impl World {
         };
         let gravity = self.config.gravity;
         self.timers.time(Stage::Integrate, || {
-            kick(&kick_inputs, &s.force, &s.torque, dt, &mut s.velocity, &mut s.angular_velocity);
+            kick(
+                &kick_inputs,
+                &s.force,
+                &s.torque,
+                dt,
+                &mut s.velocity,
+                &mut s.angular_velocity,
+            );
         });
         for w in &mut self.walls {
             move_wall_second_half(w, dt, gravity);
@@ -669,15 +757,16 @@ impl World {
         let s = &mut self.scratch;
         let moved = self.needs_rebuild
             || s.position.len() != self.position_at_build.len()
-            || s
-                .position
+            || s.position
                 .par_iter()
                 .zip(&self.position_at_build)
                 .with_min_len(PAR_MIN)
                 .any(|(p, q)| p.distance_squared(*q) > half_skin * half_skin)
             || {
                 let reach = self.config.domain.size().length() + self.config.skin;
-                self.walls.iter().any(|w| w.moved_since_build(reach) > half_skin)
+                self.walls
+                    .iter()
+                    .any(|w| w.moved_since_build(reach) > half_skin)
             };
         if !moved {
             return Ok(false);
@@ -691,15 +780,43 @@ impl World {
         }
         let pairs = build_pairs(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
         self.pairs
-            .rebuild(pairs, self.bodies.len(), self.active.friction, self.active.rolling);
-        self.wall_contacts
-            .rebuild(&s.position, &self.bodies.radius, &self.walls, self.config.skin);
+            .rebuild(pairs, self.bodies.len(), self.active.histories());
+        self.wall_contacts.rebuild(
+            &s.position,
+            &self.bodies.radius,
+            &self.walls,
+            self.config.skin,
+        );
         self.position_at_build.clone_from(&s.position);
         for w in &mut self.walls {
             w.pose_at_build = w.pose;
         }
         self.needs_rebuild = false;
         Ok(true)
+    }
+
+    /// Bonds every listed pair whose interaction has a bond and whose gap is
+    /// below its creation gap (the list holds every pair within the skin, and
+    /// the build checks the creation gap does not exceed it).
+    fn create_bonds(&mut self) {
+        let period = Periodicity::of(&self.config.domain);
+        let (b, n_mat) = (&self.bodies, self.materials.len());
+        let state = &mut self.pairs.state;
+        for (p, [i, j]) in self.pairs.pairs.iter().enumerate() {
+            let (i, j) = (*i as usize, *j as usize);
+            let params =
+                self.table[b.material[i] as usize * n_mat + b.material[j] as usize].as_ref();
+            let Some(bond) = params.and_then(|p| p.bond) else {
+                continue;
+            };
+            let gap = period.min_image(b.position[j] - b.position[i]).length()
+                - b.radius[i]
+                - b.radius[j];
+            if gap < bond.creation_gap {
+                state.bonded[p] = true;
+                state.touching[p] = true;
+            }
+        }
     }
 
     /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
@@ -710,6 +827,10 @@ impl World {
         s.angular_velocity.clone_from(&self.bodies.angular_velocity);
         s.force.resize(self.bodies.len(), DVec3::ZERO);
         s.torque.resize(self.bodies.len(), DVec3::ZERO);
+        self.rebuild_if_needed()?;
+        if self.active.bonds {
+            self.create_bonds();
+        }
         self.contact_stage(0.0)?;
         let s = &mut self.scratch;
         if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
@@ -750,7 +871,7 @@ fn pair_stage(
     out: &mut [PairOutput],
     new: &mut PairState,
 ) {
-    new.resize(pairs.len(), !old.shear.is_empty(), !old.rolling.is_empty());
+    new.resize(pairs.len(), old.histories());
     let inputs = PairInputs {
         position: state.position,
         velocity: state.velocity,
@@ -765,10 +886,19 @@ fn pair_stage(
     };
     let stage = PairStage {
         inputs: &inputs,
-        history: PairHistory { pairs, old, new, out },
+        history: PairHistory {
+            pairs,
+            old,
+            new,
+            out,
+        },
     };
     let a = &ctx.active;
-    dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+    if a.bonds {
+        dispatch_bonded(ctx.laws, a.friction, a.rolling, a.damping, stage);
+    } else {
+        dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+    }
 }
 
 fn wall_stage(
@@ -812,7 +942,14 @@ fn wall_stage(
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order.
-fn gather(pairs: &PairStore, now: &PairState, walls: &WallStore, radius: &[f64], force: &mut [DVec3], torque: &mut [DVec3]) {
+fn gather(
+    pairs: &PairStore,
+    now: &PairState,
+    walls: &WallStore,
+    radius: &[f64],
+    force: &mut [DVec3],
+    torque: &mut [DVec3],
+) {
     const CHUNK: usize = 1024;
     force
         .par_chunks_mut(CHUNK)
@@ -847,7 +984,10 @@ fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
                 .position_first(|c| !c.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite())?;
             // earlier chunks are clean; a finite sum that overflowed only moves the search on
             let start = bad_chunk * CHUNK;
-            a[start..].iter().position(|v| !v.is_finite()).map(|k| start + k)
+            a[start..]
+                .iter()
+                .position(|v| !v.is_finite())
+                .map(|k| start + k)
         })
         .min()
 }
@@ -892,7 +1032,8 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
             w.pose.offset += w.velocity * dt;
         }
         Motion::RigidBody(body) => {
-            let accel = (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
+            let accel =
+                (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
             w.velocity += accel * (0.5 * dt);
             w.pose.offset += w.velocity * dt;
         }
@@ -903,7 +1044,8 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
 /// Second half kick of rigid-body walls from the new contact force.
 fn move_wall_second_half(w: &mut Wall, dt: f64, gravity: DVec3) {
     if let Motion::RigidBody(body) = &w.motion {
-        let accel = (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
+        let accel =
+            (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
         w.velocity += accel * (0.5 * dt);
     }
 }

@@ -2,7 +2,10 @@
 //! small worlds with one or two spheres.
 #![allow(dead_code)]
 
-use ballast::dem::{Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder, WorldConfig};
+use ballast::dem::{
+    Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
+    WorldConfig,
+};
 use glam::DVec3;
 
 /// Basalt ballast (thesis Table 4.1).
@@ -54,7 +57,11 @@ pub fn sphere_on_floor(law: Interaction, r: f64, v: DVec3, w: DVec3, dt: TimeSte
 
 /// Runs until the sphere has touched and left the floor (or `max_steps`);
 /// returns (max overlap, max normal force, contact duration).
-pub fn run_impact(world: &mut World, max_steps: u64, mut probe: impl FnMut(&World) -> (f64, f64)) -> (f64, f64, f64) {
+pub fn run_impact(
+    world: &mut World,
+    max_steps: u64,
+    mut probe: impl FnMut(&World) -> (f64, f64),
+) -> (f64, f64, f64) {
     let (mut max_overlap, mut max_force) = (0.0f64, 0.0f64);
     let mut first: Option<f64> = None;
     let mut last = 0.0;

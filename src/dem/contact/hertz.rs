@@ -26,6 +26,10 @@ impl NormalLaw for HertzLaw {
     #[inline(always)]
     fn dashpot_integral(p: &PairParams, overlap: f64, r_star: f64, m_star: f64) -> f64 {
         let quarter = overlap.sqrt().sqrt();
-        0.8 * 2.0 * p.beta_normal * (2.0 * m_star * p.normal * r_star.sqrt()).sqrt() * overlap * quarter
+        0.8 * 2.0
+            * p.beta_normal
+            * (2.0 * m_star * p.normal * r_star.sqrt()).sqrt()
+            * overlap
+            * quarter
     }
 }

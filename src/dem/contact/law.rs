@@ -53,7 +53,9 @@ impl NormalLaw for MixedLaw {
     fn dashpot_integral(p: &PairParams, overlap: f64, r_star: f64, m_star: f64) -> f64 {
         match p.kind {
             LawKind::Hertz => super::hertz::HertzLaw::dashpot_integral(p, overlap, r_star, m_star),
-            LawKind::Linear => super::linear::LinearLaw::dashpot_integral(p, overlap, r_star, m_star),
+            LawKind::Linear => {
+                super::linear::LinearLaw::dashpot_integral(p, overlap, r_star, m_star)
+            }
         }
     }
 }
@@ -121,7 +123,13 @@ pub fn rotate_into_plane(v: DVec3, normal: DVec3) -> DVec3 {
 /// With this the restitution of a binary impact converges at second order and
 /// is within 1 % of the requested one at the automatic time step.
 #[inline(always)]
-fn normal_force<L: NormalLaw, E: Effects>(p: &PairParams, g: &ContactGeom, k: &Stiffness, c: f64, dt: f64) -> f64 {
+fn normal_force<L: NormalLaw, E: Effects>(
+    p: &PairParams,
+    g: &ContactGeom,
+    k: &Stiffness,
+    c: f64,
+    dt: f64,
+) -> f64 {
     let rate_mid = -g.rel_vel.dot(g.normal);
     if dt <= 0.0 {
         return k.elastic_force + c * rate_mid;
@@ -160,6 +168,8 @@ pub trait Effects {
     const ROLLING: bool;
     /// Viscous dashpots.
     const DAMPING: bool;
+    /// Linear contact bonds (pairs only).
+    const BONDS: bool;
 }
 
 /// Evaluates one touching contact, updating its shear and rolling histories.
@@ -173,7 +183,11 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
 ) -> ContactForce {
     let k = L::stiffness(p, g.overlap, g.r_star);
     // √(m* k_n) sets both dashpots: c_n = 2β_n √(m* k_n), c_t = 2β_t √(m* k_t)
-    let root = if E::DAMPING { (g.m_star * k.normal).sqrt() } else { 0.0 };
+    let root = if E::DAMPING {
+        (g.m_star * k.normal).sqrt()
+    } else {
+        0.0
+    };
     let f_n = normal_force::<L, E>(p, g, &k, p.normal_dashpot * root, dt).max(0.0);
     let mut force = g.normal * -f_n;
     if E::FRICTION {
@@ -203,7 +217,11 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
         } else {
             spring
         };
-        *shear = if sliding && k.tangential > 0.0 { spring / k.tangential } else { xi };
+        *shear = if sliding && k.tangential > 0.0 {
+            spring / k.tangential
+        } else {
+            xi
+        };
         force += tangential;
     }
     let rolling_moment = if E::ROLLING {
@@ -220,12 +238,13 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
 }
 
 /// A set of effects as a type.
-pub struct With<const FRICTION: bool, const ROLLING: bool, const DAMPING: bool>;
+pub struct With<const FRICTION: bool, const ROLLING: bool, const DAMPING: bool, const BONDS: bool>;
 
-impl<const F: bool, const R: bool, const D: bool> Effects for With<F, R, D> {
+impl<const F: bool, const R: bool, const D: bool, const B: bool> Effects for With<F, R, D, B> {
     const FRICTION: bool = F;
     const ROLLING: bool = R;
     const DAMPING: bool = D;
+    const BONDS: bool = B;
 }
 
 /// The normal laws a world uses.
@@ -247,24 +266,59 @@ pub trait KernelVisitor {
     fn visit<L: NormalLaw, E: Effects>(self) -> Self::Output;
 }
 
-/// Picks the compiled kernel once per step from the world's laws and effects.
-pub fn dispatch<V: KernelVisitor>(laws: LawSet, friction: bool, rolling: bool, damping: bool, v: V) -> V::Output {
+/// Picks the compiled kernel once per step from the world's laws and effects
+/// (no bonds: the wall stage, and pair stages of scenes without bonds).
+pub fn dispatch<V: KernelVisitor>(
+    laws: LawSet,
+    friction: bool,
+    rolling: bool,
+    damping: bool,
+    v: V,
+) -> V::Output {
+    by_law::<V, false>(laws, friction, rolling, damping, v)
+}
+
+/// As [`dispatch`], with linear contact bonds.
+pub fn dispatch_bonded<V: KernelVisitor>(
+    laws: LawSet,
+    friction: bool,
+    rolling: bool,
+    damping: bool,
+    v: V,
+) -> V::Output {
+    by_law::<V, true>(laws, friction, rolling, damping, v)
+}
+
+fn by_law<V: KernelVisitor, const B: bool>(
+    laws: LawSet,
+    friction: bool,
+    rolling: bool,
+    damping: bool,
+    v: V,
+) -> V::Output {
     match laws {
-        LawSet::Hertz => with_friction::<super::hertz::HertzLaw, V>(friction, rolling, damping, v),
-        LawSet::Linear => with_friction::<super::linear::LinearLaw, V>(friction, rolling, damping, v),
-        LawSet::Mixed => with_friction::<MixedLaw, V>(friction, rolling, damping, v),
+        LawSet::Hertz => by_effects::<super::hertz::HertzLaw, V, B>(friction, rolling, damping, v),
+        LawSet::Linear => {
+            by_effects::<super::linear::LinearLaw, V, B>(friction, rolling, damping, v)
+        }
+        LawSet::Mixed => by_effects::<MixedLaw, V, B>(friction, rolling, damping, v),
     }
 }
 
-fn with_friction<L: NormalLaw, V: KernelVisitor>(friction: bool, rolling: bool, damping: bool, v: V) -> V::Output {
+fn by_effects<L: NormalLaw, V: KernelVisitor, const B: bool>(
+    friction: bool,
+    rolling: bool,
+    damping: bool,
+    v: V,
+) -> V::Output {
     match (friction, rolling, damping) {
-        (false, false, false) => v.visit::<L, With<false, false, false>>(),
-        (false, false, true) => v.visit::<L, With<false, false, true>>(),
-        (false, true, false) => v.visit::<L, With<false, true, false>>(),
-        (false, true, true) => v.visit::<L, With<false, true, true>>(),
-        (true, false, false) => v.visit::<L, With<true, false, false>>(),
-        (true, false, true) => v.visit::<L, With<true, false, true>>(),
-        (true, true, false) => v.visit::<L, With<true, true, false>>(),
-        (true, true, true) => v.visit::<L, With<true, true, true>>(),
+        (false, false, false) => v.visit::<L, With<false, false, false, B>>(),
+        (false, false, true) => v.visit::<L, With<false, false, true, B>>(),
+        (false, true, false) => v.visit::<L, With<false, true, false, B>>(),
+        (false, true, true) => v.visit::<L, With<false, true, true, B>>(),
+        (true, false, false) => v.visit::<L, With<true, false, false, B>>(),
+        (true, false, true) => v.visit::<L, With<true, false, true, B>>(),
+        (true, true, false) => v.visit::<L, With<true, true, false, B>>(),
+        (true, true, true) => v.visit::<L, With<true, true, true, B>>(),
     }
 }

@@ -1,6 +1,7 @@
 //! Contacts: the law (geometry → pair parameters → force), one file per model,
 //! the pair and wall stages, and the store that owns contact history.
 
+pub mod bond;
 pub mod hertz;
 pub mod law;
 pub mod linear;

@@ -48,8 +48,14 @@ pub fn restitution_for_damping_ratio(shape: LawShape, beta: f64) -> f64 {
     let accel = |s: f64, v: f64| -repulsion(shape, beta, s, v);
     for _ in 0..2_000_000 {
         let (k1s, k1v) = (v, accel(s, v));
-        let (k2s, k2v) = (v + 0.5 * h * k1v, accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v));
-        let (k3s, k3v) = (v + 0.5 * h * k2v, accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v));
+        let (k2s, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v),
+        );
+        let (k3s, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v),
+        );
         let (k4s, k4v) = (v + h * k3v, accel(s + h * k3s, v + h * k3v));
         let s_next = s + h / 6.0 * (k1s + 2.0 * k2s + 2.0 * k3s + k4s);
         let v_next = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
@@ -119,7 +125,10 @@ mod tests {
             for e in [0.05, 0.3, 0.5, 0.9, 0.99] {
                 let beta = damping_ratio_for_restitution(shape, e);
                 let back = restitution_for_damping_ratio(shape, beta);
-                assert!((back - e).abs() < 1e-6, "{shape:?} e={e} beta={beta} back={back}");
+                assert!(
+                    (back - e).abs() < 1e-6,
+                    "{shape:?} e={e} beta={beta} back={back}"
+                );
             }
         }
     }

@@ -28,14 +28,39 @@ pub struct PairState {
     pub shear: Vec<DVec3>,
     /// Rolling resistance torque on the first body (empty without rolling), N·m.
     pub rolling: Vec<DVec3>,
+    /// Whether each pair holds an intact contact bond (empty without bonds).
+    pub bonded: Vec<bool>,
+}
+
+/// Which optional per-pair buffers a world keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Histories {
+    /// Tangential displacement (friction or bonds).
+    pub shear: bool,
+    /// Rolling torque.
+    pub rolling: bool,
+    /// Bond flags.
+    pub bonds: bool,
 }
 
 impl PairState {
     /// Sizes the buffers for `n` pairs.
-    pub fn resize(&mut self, n: usize, friction: bool, rolling: bool) {
+    pub fn resize(&mut self, n: usize, keep: Histories) {
         self.touching.resize(n, false);
-        self.shear.resize(if friction { n } else { 0 }, DVec3::ZERO);
-        self.rolling.resize(if rolling { n } else { 0 }, DVec3::ZERO);
+        self.shear
+            .resize(if keep.shear { n } else { 0 }, DVec3::ZERO);
+        self.rolling
+            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
+        self.bonded.resize(if keep.bonds { n } else { 0 }, false);
+    }
+
+    /// The buffers this state keeps.
+    pub fn histories(&self) -> Histories {
+        Histories {
+            shear: !self.shear.is_empty(),
+            rolling: !self.rolling.is_empty(),
+            bonds: !self.bonded.is_empty(),
+        }
     }
 }
 
@@ -57,21 +82,37 @@ pub struct PairStore {
 
 impl PairStore {
     /// Replaces the pair list, carrying over the state of pairs present in both.
-    pub fn rebuild(&mut self, new_pairs: Vec<[u32; 2]>, n_bodies: usize, friction: bool, rolling: bool) {
-        let mut fresh = PairState::default();
-        fresh.resize(new_pairs.len(), friction, rolling);
+    /// Intact bonds stay listed however far their bodies have been pulled apart.
+    pub fn rebuild(&mut self, mut new_pairs: Vec<[u32; 2]>, n_bodies: usize, keep: Histories) {
         let old = &self.state;
+        if keep.bonds {
+            let bonded = self
+                .pairs
+                .iter()
+                .zip(&old.bonded)
+                .filter(|(_, &b)| b)
+                .map(|(p, _)| *p);
+            new_pairs.extend(bonded);
+            new_pairs.sort_unstable();
+            new_pairs.dedup();
+        }
+        let mut fresh = PairState::default();
+        fresh.resize(new_pairs.len(), keep);
         let mut k = 0;
         for (p, pair) in new_pairs.iter().enumerate() {
             while k < self.pairs.len() && self.pairs[k] < *pair {
                 k += 1;
             }
-            if k < self.pairs.len() && self.pairs[k] == *pair && old.touching.get(k) == Some(&true) {
+            if k < self.pairs.len() && self.pairs[k] == *pair && old.touching.get(k) == Some(&true)
+            {
                 fresh.touching[p] = true;
                 if let (Some(s), Some(o)) = (fresh.shear.get_mut(p), old.shear.get(k)) {
                     *s = *o;
                 }
                 if let (Some(s), Some(o)) = (fresh.rolling.get_mut(p), old.rolling.get(k)) {
+                    *s = *o;
+                }
+                if let (Some(s), Some(o)) = (fresh.bonded.get_mut(p), old.bonded.get(k)) {
                     *s = *o;
                 }
             }
@@ -141,8 +182,10 @@ impl PairStore {
     pub fn heap_bytes(&self) -> usize {
         self.pairs.capacity() * 8
             + self.state.touching.capacity()
+            + self.state.bonded.capacity()
             + (self.state.shear.capacity() + self.state.rolling.capacity()) * 24
             + self.out.capacity() * std::mem::size_of::<PairOutput>()
-            + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity()) * 4
+            + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity())
+                * 4
     }
 }

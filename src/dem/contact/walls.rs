@@ -184,7 +184,9 @@ impl WallStore {
         let range = self.body_start[b] as usize..self.body_start[b + 1] as usize;
         self.out[range]
             .iter()
-            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| (f + o.force, t + o.torque))
+            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| {
+                (f + o.force, t + o.torque)
+            })
     }
 
     /// Heap bytes held (capacity).
@@ -209,7 +211,12 @@ struct Touch {
 
 /// The contacts of sphere (x, r) with the candidate triangles of a mesh, one per
 /// physical contact, deepest first.
-fn mesh_touches(mesh: &TriMesh, candidates: &[u32], x: DVec3, r: f64) -> ([Touch; MAX_MESH_CONTACTS], usize) {
+fn mesh_touches(
+    mesh: &TriMesh,
+    candidates: &[u32],
+    x: DVec3,
+    r: f64,
+) -> ([Touch; MAX_MESH_CONTACTS], usize) {
     const NONE: Touch = Touch {
         point: DVec3::ZERO,
         normal: DVec3::ZERO,
@@ -262,7 +269,9 @@ fn mesh_touches(mesh: &TriMesh, candidates: &[u32], x: DVec3, r: f64) -> ([Touch
         if count == MAX_MESH_CONTACTS {
             break;
         }
-        let same_point = kept[..count].iter().any(|k| k.point.distance_squared(t.point) <= tol * tol);
+        let same_point = kept[..count]
+            .iter()
+            .any(|k| k.point.distance_squared(t.point) <= tol * tol);
         // An edge or vertex point is a ghost when another touching triangle
         // contains it but has a closer point of its own: the sphere then faces
         // that triangle's interior, not the feature. Every triangle containing
@@ -271,7 +280,10 @@ fn mesh_touches(mesh: &TriMesh, candidates: &[u32], x: DVec3, r: f64) -> ([Touch
             && found[..n_found].iter().any(|o| {
                 o.triangle != t.triangle && o.point.distance_squared(t.point) > tol * tol && {
                     let [a, b, c] = mesh.corners(o.triangle as usize);
-                    closest_point_on_triangle(t.point, a, b, c).0.distance_squared(t.point) <= tol * tol
+                    closest_point_on_triangle(t.point, a, b, c)
+                        .0
+                        .distance_squared(t.point)
+                        <= tol * tol
                 }
             });
         if !same_point && !ghost {
@@ -350,11 +362,15 @@ impl KernelVisitor for WallStage<'_, '_> {
                         };
                         ([t; MAX_MESH_CONTACTS], usize::from(h < r))
                     }
-                    WallShape::Mesh(mesh) => {
-                        mesh_touches(mesh, &triangles[slot.start as usize..slot.end as usize], x, r)
-                    }
+                    WallShape::Mesh(mesh) => mesh_touches(
+                        mesh,
+                        &triangles[slot.start as usize..slot.end as usize],
+                        x,
+                        r,
+                    ),
                 };
-                let params = inp.table[inp.material[b] as usize * inp.n_materials + wall.material as usize]
+                let params = inp.table
+                    [inp.material[b] as usize * inp.n_materials + wall.material as usize]
                     .as_ref()
                     .expect("pair table checked at build");
                 let prev = &old[s];
@@ -369,7 +385,11 @@ impl KernelVisitor for WallStage<'_, '_> {
                     if E::FRICTION || E::ROLLING {
                         let matched = (0..prev.count as usize)
                             .filter(|&k| !used[k])
-                            .max_by(|&a, &c| t.normal.dot(prev.normal[a]).total_cmp(&t.normal.dot(prev.normal[c])))
+                            .max_by(|&a, &c| {
+                                t.normal
+                                    .dot(prev.normal[a])
+                                    .total_cmp(&t.normal.dot(prev.normal[c]))
+                            })
                             .filter(|&k| t.normal.dot(prev.normal[k]) > 0.9);
                         if let Some(k) = matched {
                             used[k] = true;
