@@ -836,10 +836,14 @@ impl World {
         if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
             return Err(self.blow_up(0, i, "initial contact force is not finite"));
         }
+        // with dt = 0 no history advanced; the touching flags and wall
+        // contacts of the initial state are real state
         let s = &mut self.scratch;
         std::mem::swap(&mut self.bodies.position, &mut s.position);
         std::mem::swap(&mut self.bodies.force, &mut s.force);
         std::mem::swap(&mut self.bodies.torque, &mut s.torque);
+        std::mem::swap(&mut self.pairs.state, &mut s.pairs);
+        std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
         Ok(())
     }
 }
