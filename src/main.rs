@@ -57,44 +57,38 @@ fn main() -> ExitCode {
                     }
                 };
             }
-            let opts = ballast::bench::BenchOptions {
+            bench(&ballast::bench::BenchOptions {
                 settle_steps,
                 timed_steps,
                 repeats,
                 threads,
                 ..Default::default()
-            };
-            match ballast::bench::run(&opts, |line| eprintln!("{line}")) {
-                Ok(report) => {
-                    print!("{report}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            })
         }
         None => {
             // Until the scene runner and the app land, the main job is the
             // engine benchmark in its quick form.
             eprintln!("ballast: no command given; running the quick engine benchmark (see --help)");
-            let opts = ballast::bench::BenchOptions {
+            bench(&ballast::bench::BenchOptions {
                 settle_steps: 20_000,
                 timed_steps: 2_000,
                 repeats: 1,
                 ..Default::default()
-            };
-            match ballast::bench::run(&opts, |line| eprintln!("{line}")) {
-                Ok(report) => {
-                    print!("{report}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+            })
+        }
+    }
+}
+
+/// Runs the benchmark, progress on stderr, the report on stdout.
+fn bench(opts: &ballast::bench::BenchOptions) -> ExitCode {
+    match ballast::bench::run(opts, |line| eprintln!("{line}")) {
+        Ok(report) => {
+            print!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }
