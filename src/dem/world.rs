@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::body::{Bodies, SphereSpec};
 use super::contact::law::{dispatch, dispatch_bonded, LawSet};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
-use super::contact::store::{PairOutput, PairState, PairStore};
+use super::contact::store::{PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
 use super::contact::{hertz::HertzLaw, law::NormalLaw, linear::LinearLaw};
 use super::domain::Domain;
@@ -619,6 +619,7 @@ impl World {
                     w.update_geometry();
                 }
                 self.needs_rebuild = true;
+                self.pairs.clear_outputs();
                 Err(e)
             }
         }
@@ -648,16 +649,7 @@ impl World {
         };
         let (bodies, domain) = (&self.bodies, &self.config.domain);
         self.timers.time(Stage::Contacts, || {
-            pair_stage(
-                &ctx,
-                &state,
-                bodies,
-                domain,
-                &self.pairs.pairs,
-                &self.pairs.state,
-                &mut self.pairs.out,
-                &mut s.pairs,
-            );
+            pair_stage(&ctx, &state, bodies, domain, &mut self.pairs, &mut s.pairs);
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
@@ -674,7 +666,6 @@ impl World {
         self.timers.time(Stage::Contacts, || {
             gather(
                 &self.pairs,
-                &s.pairs,
                 &self.wall_contacts,
                 &bodies.radius,
                 &mut s.force,
@@ -864,17 +855,21 @@ struct LawContext<'a> {
     dt: f64,
 }
 
-#[allow(clippy::too_many_arguments)]
 fn pair_stage(
     ctx: &LawContext,
     state: &ContactState,
     bodies: &Bodies,
     domain: &Domain,
-    pairs: &[[u32; 2]],
-    old: &PairState,
-    out: &mut [PairOutput],
+    store: &mut PairStore,
     new: &mut PairState,
 ) {
+    let PairStore {
+        pairs,
+        state: old,
+        out,
+        rolling_out,
+        ..
+    } = store;
     new.resize(pairs.len(), old.histories());
     let inputs = PairInputs {
         position: state.position,
@@ -895,6 +890,7 @@ fn pair_stage(
             old,
             new,
             out,
+            rolling_out,
         },
     };
     let a = &ctx.active;
@@ -948,7 +944,6 @@ fn wall_stage(
 /// Per-body sums of pair and wall contributions, in a fixed order.
 fn gather(
     pairs: &PairStore,
-    now: &PairState,
     walls: &WallStore,
     radius: &[f64],
     force: &mut [DVec3],
@@ -962,7 +957,7 @@ fn gather(
         .for_each(|(c, (f, t))| {
             for k in 0..f.len() {
                 let b = c * CHUNK + k;
-                let (fp, tp) = pairs.gather(now, b, radius[b]);
+                let (fp, tp) = pairs.gather(b, radius[b]);
                 let (fw, tw) = if walls.out.is_empty() {
                     (DVec3::ZERO, DVec3::ZERO)
                 } else {

@@ -44,8 +44,10 @@ pub struct PairHistory<'a> {
     pub old: &'a PairState,
     /// This step's state.
     pub new: &'a mut PairState,
-    /// Output per pair.
+    /// Output per pair (zero where the pair does not touch).
     pub out: &'a mut [PairOutput],
+    /// Rolling torque on the first body per pair (empty without rolling).
+    pub rolling_out: &'a mut [DVec3],
 }
 
 /// The pair stage as a kernel visitor, so `dispatch` compiles one loop per effect set.
@@ -67,6 +69,89 @@ fn chunks_of<T>(v: &mut [T], used: bool, n_chunks: usize) -> Vec<&mut [T]> {
     out
 }
 
+/// What a touching (or bonded) pair produced this step.
+struct Touch {
+    output: PairOutput,
+    shear: DVec3,
+    rolling: DVec3,
+    bonded: bool,
+}
+
+/// Evaluates pair (i, j) at slot `p`; `None` when it neither touches nor holds a bond.
+#[inline(always)]
+fn pair<L: NormalLaw, E: Effects>(
+    inp: &PairInputs,
+    old: &PairState,
+    p: usize,
+    i: usize,
+    j: usize,
+) -> Option<Touch> {
+    let d = inp.period.min_image(inp.position[j] - inp.position[i]);
+    let (ri, rj) = (inp.radius[i], inp.radius[j]);
+    let reach = ri + rj;
+    let dist2 = d.length_squared();
+    let bonded = E::BONDS && old.bonded[p];
+    if dist2 >= reach * reach && !bonded {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let normal = d * (1.0 / dist);
+    let inv_reach = 1.0 / reach;
+    let lever_i = dist * ri * inv_reach;
+    let lever_j = dist - lever_i;
+    let (wi, wj) = (inp.angular_velocity[i], inp.angular_velocity[j]);
+    let v_i = inp.velocity[i] + wi.cross(normal * lever_i);
+    let v_j = inp.velocity[j] - wj.cross(normal * lever_j);
+    let geom = ContactGeom {
+        normal,
+        overlap: reach - dist,
+        rel_vel: v_j - v_i,
+        rel_omega: wi - wj,
+        r_star: ri * rj * inv_reach,
+        m_star: 1.0 / (inp.inv_mass[i] + inp.inv_mass[j]),
+    };
+    let params = inp.table[inp.material[i] as usize * inp.n_materials + inp.material[j] as usize]
+        .as_ref()
+        .expect("pair table checked at build");
+    let was = old.touching[p];
+    let mut shear = if (E::FRICTION || E::BONDS) && was {
+        old.shear[p]
+    } else {
+        DVec3::ZERO
+    };
+    let mut rolling = if E::ROLLING && was {
+        old.rolling[p]
+    } else {
+        DVec3::ZERO
+    };
+    let mut still_bonded = bonded;
+    let held = match params.bond.as_ref().filter(|_| bonded) {
+        Some(strength) => match bond_step::<E>(params, strength, &geom, &mut shear, inp.dt) {
+            BondStep::Intact(f) => Some(f),
+            BondStep::Broken => {
+                still_bonded = false;
+                None
+            }
+        },
+        None => None,
+    };
+    let force = match held {
+        Some(f) => f,
+        // a bond that broke while stretched leaves no contact
+        None if geom.overlap <= 0.0 => return None,
+        None => evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt),
+    };
+    Some(Touch {
+        output: PairOutput {
+            force: force.force,
+            arm: normal.cross(force.force) * (dist * inv_reach),
+        },
+        shear,
+        rolling: force.rolling,
+        bonded: still_bonded,
+    })
+}
+
 impl KernelVisitor for PairStage<'_, '_> {
     type Output = ();
 
@@ -79,97 +164,52 @@ impl KernelVisitor for PairStage<'_, '_> {
         let shear_chunks = chunks_of(&mut h.new.shear, keeps_shear, n_chunks);
         let rolling_chunks = chunks_of(&mut h.new.rolling, E::ROLLING, n_chunks);
         let bond_chunks = chunks_of(&mut h.new.bonded, E::BONDS, n_chunks);
+        let torque_chunks = chunks_of(h.rolling_out, E::ROLLING, n_chunks);
         h.out
             .par_chunks_mut(CHUNK)
             .zip(h.new.touching.par_chunks_mut(CHUNK))
             .zip(shear_chunks.into_par_iter())
             .zip(rolling_chunks.into_par_iter())
             .zip(bond_chunks.into_par_iter())
+            .zip(torque_chunks.into_par_iter())
             .enumerate()
             .for_each(
-                |(c, ((((out, touching), shear_new), rolling_new), bonded_new))| {
+                |(c, (((((out, touching), shear), rolling), bonded), torque))| {
                     let base = c * CHUNK;
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let p = base + k;
-                        let [i, j] = pairs[p];
-                        let (i, j) = (i as usize, j as usize);
-                        let d = inp.period.min_image(inp.position[j] - inp.position[i]);
-                        let (ri, rj) = (inp.radius[i], inp.radius[j]);
-                        let reach = ri + rj;
-                        let dist2 = d.length_squared();
-                        let bonded = E::BONDS && old.bonded[p];
-                        if E::BONDS {
-                            bonded_new[k] = bonded;
-                        }
-                        if dist2 >= reach * reach && !bonded {
-                            touching[k] = false;
-                            continue;
-                        }
-                        let dist = dist2.sqrt();
-                        let normal = d * (1.0 / dist);
-                        let inv_reach = 1.0 / reach;
-                        let lever_i = dist * ri * inv_reach;
-                        let lever_j = dist - lever_i;
-                        let (wi, wj) = (inp.angular_velocity[i], inp.angular_velocity[j]);
-                        let v_i = inp.velocity[i] + wi.cross(normal * lever_i);
-                        let v_j = inp.velocity[j] - wj.cross(normal * lever_j);
-                        let geom = ContactGeom {
-                            normal,
-                            overlap: reach - dist,
-                            rel_vel: v_j - v_i,
-                            rel_omega: wi - wj,
-                            r_star: ri * rj * inv_reach,
-                            m_star: 1.0 / (inp.inv_mass[i] + inp.inv_mass[j]),
-                        };
-                        let params = inp.table
-                            [inp.material[i] as usize * inp.n_materials + inp.material[j] as usize]
-                            .as_ref()
-                            .expect("pair table checked at build");
-                        let was = old.touching[p];
-                        let mut shear = if keeps_shear && was {
-                            old.shear[p]
-                        } else {
-                            DVec3::ZERO
-                        };
-                        let mut rolling = if E::ROLLING && was {
-                            old.rolling[p]
-                        } else {
-                            DVec3::ZERO
-                        };
-                        let held = match params.bond.as_ref().filter(|_| bonded) {
-                            Some(strength) => {
-                                match bond_step::<E>(params, strength, &geom, &mut shear, inp.dt) {
-                                    BondStep::Intact(f) => Some(f),
-                                    BondStep::Broken => {
-                                        bonded_new[k] = false;
-                                        None
+                    let here = &pairs[base..base + out.len()];
+                    let was = &old.touching[base..base + out.len()];
+                    for k in 0..out.len() {
+                        let [i, j] = here[k];
+                        match pair::<L, E>(inp, old, base + k, i as usize, j as usize) {
+                            Some(t) => {
+                                touching[k] = true;
+                                out[k] = t.output;
+                                if keeps_shear {
+                                    shear[k] = t.shear;
+                                }
+                                if E::ROLLING {
+                                    rolling[k] = t.rolling;
+                                    torque[k] = t.rolling;
+                                }
+                                if E::BONDS {
+                                    bonded[k] = t.bonded;
+                                }
+                            }
+                            None => {
+                                touching[k] = false;
+                                if E::BONDS {
+                                    bonded[k] = false;
+                                }
+                                // outputs of pairs that do not touch are zero, so the gather
+                                // needs no flags; only a pair that just let go needs clearing
+                                if was[k] {
+                                    out[k] = PairOutput::default();
+                                    if E::ROLLING {
+                                        torque[k] = DVec3::ZERO;
                                     }
                                 }
                             }
-                            None => None,
-                        };
-                        let r = match held {
-                            Some(f) => f,
-                            None if geom.overlap > 0.0 => {
-                                evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt)
-                            }
-                            None => {
-                                // a bond that broke while stretched leaves no contact
-                                touching[k] = false;
-                                continue;
-                            }
-                        };
-                        touching[k] = true;
-                        if keeps_shear {
-                            shear_new[k] = shear;
                         }
-                        if E::ROLLING {
-                            rolling_new[k] = rolling;
-                        }
-                        *o = PairOutput {
-                            force: r.force,
-                            arm: normal.cross(r.force) * (dist * inv_reach),
-                        };
                     }
                 },
             );

@@ -71,8 +71,10 @@ pub struct PairStore {
     pub pairs: Vec<[u32; 2]>,
     /// Committed state of the last completed step.
     pub state: PairState,
-    /// This step's output per pair (valid where touching).
+    /// This step's output per pair, zero where the pair does not touch.
     pub out: Vec<PairOutput>,
+    /// This step's rolling torque on the first body per pair (empty without rolling).
+    pub rolling_out: Vec<DVec3>,
     /// Pairs whose first body is b: `first_start[b]..first_start[b + 1]`.
     first_start: Vec<u32>,
     /// Pairs whose second body is b: `second[second_start[b]..second_start[b + 1]]`.
@@ -117,8 +119,10 @@ impl PairStore {
                 }
             }
         }
+        // carried-over contacts get their outputs back at the next evaluation
         self.state = fresh;
         self.out = vec![PairOutput::default(); new_pairs.len()];
+        self.rolling_out = vec![DVec3::ZERO; if keep.rolling { new_pairs.len() } else { 0 }];
         self.pairs = new_pairs;
         self.index(n_bodies);
     }
@@ -143,34 +147,35 @@ impl PairStore {
         }
     }
 
-    /// Sum of pair forces and torques on body `b` (radius `r`), in pair order,
-    /// from the outputs and the state `now` of this step.
+    /// Sum of pair forces and torques on body `b` (radius `r`), in pair order.
     #[inline]
-    pub fn gather(&self, now: &PairState, b: usize, r: f64) -> (DVec3, DVec3) {
-        let mut force = DVec3::ZERO;
-        let mut arm = DVec3::ZERO;
-        let mut rolling = DVec3::ZERO;
-        let with_rolling = !now.rolling.is_empty();
-        for p in self.first_start[b] as usize..self.first_start[b + 1] as usize {
-            if now.touching[p] {
-                force += self.out[p].force;
-                arm += self.out[p].arm;
-                if with_rolling {
-                    rolling += now.rolling[p];
-                }
+    pub fn gather(&self, b: usize, r: f64) -> (DVec3, DVec3) {
+        let first = self.first_start[b] as usize..self.first_start[b + 1] as usize;
+        let second = &self.second[self.second_start[b] as usize..self.second_start[b + 1] as usize];
+        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
+        for o in &self.out[first.clone()] {
+            force += o.force;
+            arm += o.arm;
+        }
+        for &p in second {
+            let o = &self.out[p as usize];
+            force -= o.force;
+            arm += o.arm;
+        }
+        let mut torque = arm * r;
+        if !self.rolling_out.is_empty() {
+            torque += self.rolling_out[first].iter().copied().sum::<DVec3>();
+            for &p in second {
+                torque -= self.rolling_out[p as usize];
             }
         }
-        for &p in &self.second[self.second_start[b] as usize..self.second_start[b + 1] as usize] {
-            let p = p as usize;
-            if now.touching[p] {
-                force -= self.out[p].force;
-                arm += self.out[p].arm;
-                if with_rolling {
-                    rolling -= now.rolling[p];
-                }
-            }
-        }
-        (force, arm * r + rolling)
+        (force, torque)
+    }
+
+    /// Zeroes every output (after a failed step, whose outputs are not state).
+    pub fn clear_outputs(&mut self) {
+        self.out.fill(PairOutput::default());
+        self.rolling_out.fill(DVec3::ZERO);
     }
 
     /// Number of touching pairs at the last completed step.
@@ -185,6 +190,7 @@ impl PairStore {
             + self.state.bonded.capacity()
             + (self.state.shear.capacity() + self.state.rolling.capacity()) * 24
             + self.out.capacity() * std::mem::size_of::<PairOutput>()
+            + self.rolling_out.capacity() * 24
             + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity())
                 * 4
     }
