@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::body::{Bodies, SphereSpec};
-use super::contact::law::{dispatch, dispatch_bonded, LawSet};
+use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
@@ -635,28 +635,33 @@ impl World {
             self.timers.rebuilds += 1;
         }
         let ctx = LawContext {
-            table: &self.table,
-            n_materials: self.materials.len(),
+            table: PairTable {
+                entries: &self.table,
+                n_materials: self.materials.len(),
+            },
             active: self.active,
             laws: self.laws,
             dt,
         };
         let s = &mut self.scratch;
-        let state = ContactState {
+        let bodies = &self.bodies;
+        let view = BodyView {
             position: &s.position,
             velocity: &s.velocity,
             angular_velocity: &s.angular_velocity,
+            radius: &bodies.radius,
+            inv_mass: &bodies.inv_mass,
+            material: &bodies.material,
         };
-        let (bodies, domain) = (&self.bodies, &self.config.domain);
+        let period = Periodicity::of(&self.config.domain);
         self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, &state, bodies, domain, &mut self.pairs, &mut s.pairs);
+            pair_stage(&ctx, view, period, &mut self.pairs, &mut s.pairs);
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
                 wall_stage(
                     &ctx,
-                    &state,
-                    bodies,
+                    view,
                     &self.walls,
                     &mut self.wall_contacts,
                     &mut s.wall_history,
@@ -839,17 +844,9 @@ impl World {
     }
 }
 
-/// Positions and half-step velocities the contacts see.
-struct ContactState<'a> {
-    position: &'a [DVec3],
-    velocity: &'a [DVec3],
-    angular_velocity: &'a [DVec3],
-}
-
 /// Pair parameters, effects and step shared by the contact stages.
 struct LawContext<'a> {
-    table: &'a [Option<PairParams>],
-    n_materials: usize,
+    table: PairTable<'a>,
     active: ActiveEffects,
     laws: LawSet,
     dt: f64,
@@ -857,9 +854,8 @@ struct LawContext<'a> {
 
 fn pair_stage(
     ctx: &LawContext,
-    state: &ContactState,
-    bodies: &Bodies,
-    domain: &Domain,
+    bodies: BodyView,
+    period: Periodicity,
     store: &mut PairStore,
     new: &mut PairState,
 ) {
@@ -872,15 +868,9 @@ fn pair_stage(
     } = store;
     new.resize(pairs.len(), old.histories());
     let inputs = PairInputs {
-        position: state.position,
-        velocity: state.velocity,
-        angular_velocity: state.angular_velocity,
-        radius: &bodies.radius,
-        inv_mass: &bodies.inv_mass,
-        material: &bodies.material,
+        bodies,
         table: ctx.table,
-        n_materials: ctx.n_materials,
-        period: Periodicity::of(domain),
+        period,
         dt: ctx.dt,
     };
     let stage = PairStage {
@@ -903,23 +893,16 @@ fn pair_stage(
 
 fn wall_stage(
     ctx: &LawContext,
-    state: &ContactState,
-    bodies: &Bodies,
+    bodies: BodyView,
     walls: &[Wall],
     store: &mut WallStore,
     history_new: &mut Vec<WallHistory>,
 ) {
     history_new.resize(store.history.len(), WallHistory::default());
     let inputs = WallInputs {
-        position: state.position,
-        velocity: state.velocity,
-        angular_velocity: state.angular_velocity,
-        radius: &bodies.radius,
-        mass: &bodies.mass,
-        material: &bodies.material,
+        bodies,
         walls,
         table: ctx.table,
-        n_materials: ctx.n_materials,
         dt: ctx.dt,
     };
     let WallStore {

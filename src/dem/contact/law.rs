@@ -60,6 +60,43 @@ impl NormalLaw for MixedLaw {
     }
 }
 
+/// What the contact stages read of the bodies: positions and half-step
+/// velocities of this step, and the per-body constants.
+#[derive(Clone, Copy)]
+pub struct BodyView<'a> {
+    /// Centres, m.
+    pub position: &'a [DVec3],
+    /// Half-step velocities, m/s.
+    pub velocity: &'a [DVec3],
+    /// Half-step angular velocities, rad/s.
+    pub angular_velocity: &'a [DVec3],
+    /// Radii, m.
+    pub radius: &'a [f64],
+    /// 1 / mass, 1/kg.
+    pub inv_mass: &'a [f64],
+    /// Material indices.
+    pub material: &'a [u16],
+}
+
+/// Pair parameters of every material pair, row-major `n_materials²`.
+#[derive(Clone, Copy)]
+pub struct PairTable<'a> {
+    /// Entries; `None` where two materials never meet.
+    pub entries: &'a [Option<PairParams>],
+    /// Number of materials.
+    pub n_materials: usize,
+}
+
+impl PairTable<'_> {
+    /// Parameters between materials `a` and `b` (checked to exist when the world was built).
+    #[inline(always)]
+    pub fn get(&self, a: u16, b: u16) -> &PairParams {
+        self.entries[a as usize * self.n_materials + b as usize]
+            .as_ref()
+            .expect("pair table checked at build")
+    }
+}
+
 /// Geometry and kinematics of one touching contact.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactGeom {

@@ -4,32 +4,19 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::bond::{bond_step, BondStep};
-use super::law::{evaluate, ContactGeom, Effects, KernelVisitor, NormalLaw};
+use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
 use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
-use crate::dem::material::PairParams;
 
 /// Pairs per parallel work item (fixed: results never depend on thread count).
 const CHUNK: usize = 1024;
 
 /// Read-only inputs of the pair stage.
 pub struct PairInputs<'a> {
-    /// Body centres, m.
-    pub position: &'a [DVec3],
-    /// Body velocities (half step), m/s.
-    pub velocity: &'a [DVec3],
-    /// Body angular velocities (half step), rad/s.
-    pub angular_velocity: &'a [DVec3],
-    /// Radii, m.
-    pub radius: &'a [f64],
-    /// 1 / mass, 1/kg.
-    pub inv_mass: &'a [f64],
-    /// Material indices.
-    pub material: &'a [u16],
-    /// Pair parameters, `n_materials²`, row-major.
-    pub table: &'a [Option<PairParams>],
-    /// Number of materials.
-    pub n_materials: usize,
+    /// The bodies.
+    pub bodies: BodyView<'a>,
+    /// Pair parameters.
+    pub table: PairTable<'a>,
     /// Minimum image.
     pub period: Periodicity,
     /// Time step, s.
@@ -86,8 +73,9 @@ fn pair<L: NormalLaw, E: Effects>(
     i: usize,
     j: usize,
 ) -> Option<Touch> {
-    let d = inp.period.min_image(inp.position[j] - inp.position[i]);
-    let (ri, rj) = (inp.radius[i], inp.radius[j]);
+    let b = &inp.bodies;
+    let d = inp.period.min_image(b.position[j] - b.position[i]);
+    let (ri, rj) = (b.radius[i], b.radius[j]);
     let reach = ri + rj;
     let dist2 = d.length_squared();
     let bonded = E::BONDS && old.bonded[p];
@@ -99,20 +87,18 @@ fn pair<L: NormalLaw, E: Effects>(
     let inv_reach = 1.0 / reach;
     let lever_i = dist * ri * inv_reach;
     let lever_j = dist - lever_i;
-    let (wi, wj) = (inp.angular_velocity[i], inp.angular_velocity[j]);
-    let v_i = inp.velocity[i] + wi.cross(normal * lever_i);
-    let v_j = inp.velocity[j] - wj.cross(normal * lever_j);
+    let (wi, wj) = (b.angular_velocity[i], b.angular_velocity[j]);
+    let v_i = b.velocity[i] + wi.cross(normal * lever_i);
+    let v_j = b.velocity[j] - wj.cross(normal * lever_j);
     let geom = ContactGeom {
         normal,
         overlap: reach - dist,
         rel_vel: v_j - v_i,
         rel_omega: wi - wj,
         r_star: ri * rj * inv_reach,
-        m_star: 1.0 / (inp.inv_mass[i] + inp.inv_mass[j]),
+        m_star: 1.0 / (b.inv_mass[i] + b.inv_mass[j]),
     };
-    let params = inp.table[inp.material[i] as usize * inp.n_materials + inp.material[j] as usize]
-        .as_ref()
-        .expect("pair table checked at build");
+    let params = inp.table.get(b.material[i], b.material[j]);
     let was = old.touching[p];
     let mut shear = if (E::FRICTION || E::BONDS) && was {
         old.shear[p]

@@ -12,8 +12,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::law::{evaluate, ContactGeom, Effects, KernelVisitor, NormalLaw};
-use crate::dem::material::PairParams;
+use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
 use crate::dem::mesh::{closest_point_on_triangle, Feature, TriMesh};
 use crate::dem::wall::{Wall, WallShape};
 
@@ -296,24 +295,12 @@ fn mesh_touches(
 
 /// Read-only inputs of the wall stage.
 pub struct WallInputs<'a> {
-    /// Body centres, m.
-    pub position: &'a [DVec3],
-    /// Half-step velocities, m/s.
-    pub velocity: &'a [DVec3],
-    /// Half-step angular velocities, rad/s.
-    pub angular_velocity: &'a [DVec3],
-    /// Radii, m.
-    pub radius: &'a [f64],
-    /// Masses, kg.
-    pub mass: &'a [f64],
-    /// Materials.
-    pub material: &'a [u16],
+    /// The bodies.
+    pub bodies: BodyView<'a>,
     /// Walls at their new pose.
     pub walls: &'a [Wall],
-    /// Pair parameters, row-major `n_materials²`.
-    pub table: &'a [Option<PairParams>],
-    /// Number of materials.
-    pub n_materials: usize,
+    /// Pair parameters.
+    pub table: PairTable<'a>,
     /// Time step, s.
     pub dt: f64,
 }
@@ -348,7 +335,8 @@ impl KernelVisitor for WallStage<'_, '_> {
             .for_each(|(s, (out, hist))| {
                 let slot = slots[s];
                 let (b, wall) = (slot.body as usize, &inp.walls[slot.wall as usize]);
-                let (x, r) = (inp.position[b], inp.radius[b]);
+                let bodies = &inp.bodies;
+                let (x, r) = (bodies.position[b], bodies.radius[b]);
                 let (touches, count) = match &wall.shape {
                     WallShape::Plane { .. } => {
                         let (p, n) = wall.plane().expect("plane");
@@ -369,15 +357,12 @@ impl KernelVisitor for WallStage<'_, '_> {
                         r,
                     ),
                 };
-                let params = inp.table
-                    [inp.material[b] as usize * inp.n_materials + wall.material as usize]
-                    .as_ref()
-                    .expect("pair table checked at build");
+                let params = inp.table.get(bodies.material[b], wall.material);
                 let prev = &old[s];
                 let mut used = [false; MAX_MESH_CONTACTS];
                 let mut next = WallHistory::default();
                 let mut o = WallOutput::default();
-                let (v, w) = (inp.velocity[b], inp.angular_velocity[b]);
+                let (v, w) = (bodies.velocity[b], bodies.angular_velocity[b]);
                 let pivot = wall.pivot + wall.pose.offset;
                 for t in &touches[..count] {
                     let mut shear = DVec3::ZERO;
@@ -403,7 +388,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                         rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
                         rel_omega: w - wall.angular_velocity,
                         r_star: r,
-                        m_star: inp.mass[b],
+                        m_star: 1.0 / bodies.inv_mass[b],
                     };
                     let f = evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt);
                     let c = next.count as usize;
