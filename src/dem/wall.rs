@@ -106,7 +106,6 @@ pub struct PathState {
 impl Path {
     /// Pose and rates at time `t` since the path started.
     pub fn at(&self, t: f64) -> PathState {
-        use std::f64::consts::TAU;
         let still = PathState {
             pose: Pose::default(),
             velocity: DVec3::ZERO,
@@ -135,13 +134,13 @@ impl Path {
                 frequency,
                 phase,
             } => {
-                let arg = TAU * frequency * t + phase;
+                let (value, rate) = sine(*amplitude, *frequency, *phase, t);
                 PathState {
                     pose: Pose {
-                        offset: *direction * (amplitude * arg.sin()),
+                        offset: *direction * value,
                         ..Pose::default()
                     },
-                    velocity: *direction * (amplitude * TAU * frequency * arg.cos()),
+                    velocity: *direction * rate,
                     ..still
                 }
             }
@@ -151,13 +150,13 @@ impl Path {
                 frequency,
                 phase,
             } => {
-                let arg = TAU * frequency * t + phase;
+                let (value, rate) = sine(*amplitude, *frequency, *phase, t);
                 PathState {
                     pose: Pose {
-                        rotation: DQuat::from_axis_angle(*axis, amplitude * arg.sin()),
+                        rotation: DQuat::from_axis_angle(*axis, value),
                         ..Pose::default()
                     },
-                    angular_velocity: *axis * (amplitude * TAU * frequency * arg.cos()),
+                    angular_velocity: *axis * rate,
                     ..still
                 }
             }
@@ -228,6 +227,15 @@ impl Path {
             Path::Sum(parts) => parts.iter().map(|p| p.max_speed(reach)).sum(),
         }
     }
+}
+
+/// A sin(2π f t + φ) and its time derivative.
+fn sine(amplitude: f64, frequency: f64, phase: f64, t: f64) -> (f64, f64) {
+    let arg = std::f64::consts::TAU * frequency * t + phase;
+    (
+        amplitude * arg.sin(),
+        amplitude * std::f64::consts::TAU * frequency * arg.cos(),
+    )
 }
 
 /// A force-controlled wall: moves along `direction` until the bodies push back
@@ -404,6 +412,63 @@ impl Wall {
             Motion::Prescribed { path, .. } => path.max_speed(reach),
             Motion::Velocity { linear, angular } => linear.length() + angular.length() * reach,
             Motion::Servo(s) => s.max_speed,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every path's rates are the time derivative of its pose (central differences, 1e-6).
+    #[test]
+    fn path_rates_are_derivatives_of_poses() {
+        let paths = [
+            Path::Vibrate {
+                direction: DVec3::X,
+                amplitude: 0.004,
+                frequency: 45.0,
+                phase: 0.3,
+            },
+            Path::Twist {
+                axis: DVec3::Z,
+                amplitude: 0.05,
+                frequency: 35.0,
+                phase: 0.0,
+            },
+            Path::Sum(vec![
+                Path::Translate {
+                    velocity: DVec3::new(0.0, 0.0, -0.5),
+                },
+                Path::Vibrate {
+                    direction: DVec3::Y,
+                    amplitude: 0.003,
+                    frequency: 50.0,
+                    phase: 0.0,
+                },
+            ]),
+            Path::Samples {
+                times: vec![0.0, 0.1, 0.3],
+                offsets: vec![DVec3::ZERO, DVec3::X * 0.01, DVec3::X * 0.03],
+            },
+        ];
+        let h = 1e-7;
+        for path in &paths {
+            for t in [0.013, 0.05, 0.2] {
+                let (a, b, mid) = (path.at(t - h), path.at(t + h), path.at(t));
+                let v = (b.pose.offset - a.pose.offset) / (2.0 * h);
+                assert!(
+                    (v - mid.velocity).length() < 1e-6 * (1.0 + v.length()),
+                    "{path:?} at {t}"
+                );
+                let turn =
+                    (b.pose.rotation * a.pose.rotation.inverse()).to_scaled_axis() / (2.0 * h);
+                assert!(
+                    (turn - mid.angular_velocity).length() < 1e-5 * (1.0 + turn.length()),
+                    "{path:?} at {t}"
+                );
+                assert!(path.max_speed(0.0) + 1e-12 >= mid.velocity.length());
+            }
         }
     }
 }
