@@ -185,8 +185,11 @@ pub struct BenchReport {
     pub timings: Vec<ThreadTiming>,
     /// World heap bytes per particle after the timed runs.
     pub heap_bytes_per_particle: f64,
-    /// Peak resident set size of the process, bytes (Linux only).
+    /// Peak resident set size of the process, bytes (Linux only). The benchmark
+    /// holds two worlds at once: the settled one and the copy being timed.
     pub peak_rss: Option<u64>,
+    /// Resident set size before the world was built, bytes (Linux only).
+    pub baseline_rss: Option<u64>,
 }
 
 /// Runs the benchmark, reporting progress through `log`.
@@ -194,6 +197,7 @@ pub fn run(
     opts: &BenchOptions,
     mut log: impl FnMut(&str),
 ) -> Result<BenchReport, crate::dem::DemError> {
+    let baseline_rss = resident("VmRSS:");
     let mut world = dense_packing(opts.seed);
     let n = world.bodies.len();
     let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
@@ -226,7 +230,7 @@ pub fn run(
         "settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"
     ));
     let mut timings = Vec::new();
-    let mut last = world.clone();
+    let mut heap_bytes = world.heap_bytes();
     for &threads in &opts.threads {
         let mut rates = Vec::new();
         let mut stages = Vec::new();
@@ -244,7 +248,7 @@ pub fn run(
             ));
             rates.push(rate);
             stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
-            last = w;
+            heap_bytes = w.heap_bytes();
         }
         let mut sorted = rates.clone();
         sorted.sort_by(f64::total_cmp);
@@ -267,15 +271,21 @@ pub fn run(
         coordination,
         slab_fraction,
         timings,
-        heap_bytes_per_particle: last.heap_bytes() as f64 / n as f64,
+        heap_bytes_per_particle: heap_bytes as f64 / n as f64,
         peak_rss: peak_rss(),
+        baseline_rss,
     })
 }
 
 /// Peak resident set size (VmHWM) of this process, bytes.
 pub fn peak_rss() -> Option<u64> {
+    resident("VmHWM:")
+}
+
+/// A memory line of /proc/self/status, bytes.
+fn resident(key: &str) -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
 }
@@ -322,12 +332,15 @@ impl std::fmt::Display for BenchReport {
             "world memory: {:.0} bytes per particle",
             self.heap_bytes_per_particle
         )?;
-        if let Some(rss) = self.peak_rss {
+        if let (Some(peak), Some(base)) = (self.peak_rss, self.baseline_rss) {
+            let grown = peak.saturating_sub(base) as f64;
             writeln!(
                 f,
-                "peak resident memory of the process: {:.1} MiB ({:.0} bytes per particle)",
-                rss as f64 / 1048576.0,
-                rss as f64 / self.particles as f64
+                "peak resident memory: {:.1} MiB, {:.1} MiB above the start; with two worlds held \
+                 that is {:.0} bytes per particle per world",
+                peak as f64 / 1048576.0,
+                grown / 1048576.0,
+                grown / 2.0 / self.particles as f64
             )?;
         }
         Ok(())
