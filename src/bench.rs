@@ -58,13 +58,13 @@ pub const CELL: f64 = 0.88;
 /// Time step, s.
 pub const DT: f64 = 5e-6;
 
-/// Initial sphere centres: the jittered lattice.
-pub fn initial_positions(seed: u64) -> Vec<DVec3> {
+/// Initial sphere centres: the jittered lattice of the given size.
+pub fn initial_positions(seed: u64, lattice: [usize; 3]) -> Vec<DVec3> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(LATTICE.iter().product());
-    for k in 0..LATTICE[2] {
-        for j in 0..LATTICE[1] {
-            for i in 0..LATTICE[0] {
+    let mut out = Vec::with_capacity(lattice.iter().product());
+    for k in 0..lattice[2] {
+        for j in 0..lattice[1] {
+            for i in 0..lattice[0] {
                 let jitter = DVec3::new(
                     rng.random_range(-0.002..=0.002),
                     rng.random_range(-0.002..=0.002),
@@ -83,8 +83,17 @@ pub fn initial_positions(seed: u64) -> Vec<DVec3> {
 
 /// The benchmark world at its initial state.
 pub fn dense_packing(seed: u64) -> World {
+    packing(seed, LATTICE, 0.0)
+}
+
+/// A packing like the benchmark's on a lattice of another size (periodic cell
+/// `lattice[0] × lattice[1]` spacings), with rolling friction `mu_r` available
+/// to the rolling-resistance effect.
+pub fn packing(seed: u64, lattice: [usize; 3], mu_r: f64) -> World {
+    let (cx, cy) = (lattice[0] as f64 * SPACING, lattice[1] as f64 * SPACING);
+    let height = (lattice[2] as f64 + 2.0) * SPACING;
     let mut b = WorldBuilder::new(WorldConfig {
-        domain: Domain::new(DVec3::ZERO, DVec3::new(CELL, CELL, 1.2))
+        domain: Domain::new(DVec3::ZERO, DVec3::new(cx, cy, height))
             .with_periodic([true, true, false]),
         skin: 0.005,
         time_step: TimeStep::Fixed(DT),
@@ -96,8 +105,10 @@ pub fn dense_packing(seed: u64) -> World {
         youngs_modulus: 50e9,
         poisson: 0.2,
     });
-    b.interaction(basalt, basalt, Interaction::hertz(0.6, 0.5));
-    for p in initial_positions(seed) {
+    let mut law = Interaction::hertz(0.6, 0.5);
+    law.rolling_friction = mu_r;
+    b.interaction(basalt, basalt, law);
+    for p in initial_positions(seed, lattice) {
         b.sphere(SphereSpec::at_rest(RADIUS, basalt, p));
     }
     b.wall(Wall::new(
@@ -112,7 +123,7 @@ pub fn dense_packing(seed: u64) -> World {
 
 /// Writes the initial state as a LAMMPS/LIGGGHTS `atom_style granular` data file.
 pub fn write_lammps_data(path: &std::path::Path, seed: u64) -> std::io::Result<()> {
-    let positions = initial_positions(seed);
+    let positions = initial_positions(seed, LATTICE);
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(f, "ballast dense-packing benchmark, seed {seed}\n")?;
     writeln!(f, "{} atoms\n1 atom types\n", positions.len())?;
@@ -275,6 +286,89 @@ pub fn run(
         peak_rss: peak_rss(),
         baseline_rss,
     })
+}
+
+/// Particle-steps per second of one effect set on a settled packing.
+#[derive(Debug, Clone)]
+pub struct EffectCost {
+    /// Which effects were on.
+    pub name: &'static str,
+    /// Median particle-steps per second.
+    pub rate: f64,
+}
+
+/// The cost of each effect: a 1728-sphere packing (12 × 12 × 12 lattice)
+/// settled with every default effect, then timed for `steps` steps with
+/// effects added one at a time, on the current thread pool.
+pub fn effect_costs(
+    steps: u64,
+    repeats: usize,
+    mut log: impl FnMut(&str),
+) -> Result<Vec<EffectCost>, crate::dem::DemError> {
+    use crate::dem::EffectSwitches;
+    let mut settled = packing(1, [12, 12, 12], 0.05);
+    settled.run(60_000)?;
+    let none = EffectSwitches {
+        friction: false,
+        rolling_resistance: false,
+        bonds: false,
+        viscous_damping: false,
+        local_damping: 0.0,
+    };
+    let variants = [
+        ("elastic, frictionless", none),
+        (
+            "+ viscous damping",
+            EffectSwitches {
+                viscous_damping: true,
+                ..none
+            },
+        ),
+        (
+            "+ friction (tangential history)",
+            EffectSwitches {
+                viscous_damping: true,
+                friction: true,
+                ..none
+            },
+        ),
+        (
+            "+ rolling resistance",
+            EffectSwitches {
+                viscous_damping: true,
+                friction: true,
+                rolling_resistance: true,
+                ..none
+            },
+        ),
+        (
+            "+ local damping 0.3",
+            EffectSwitches {
+                viscous_damping: true,
+                friction: true,
+                rolling_resistance: true,
+                local_damping: 0.3,
+                ..none
+            },
+        ),
+    ];
+    let n = settled.bodies.len() as f64;
+    let mut out = Vec::new();
+    for (name, switches) in variants {
+        let mut rates = Vec::new();
+        for _ in 0..repeats {
+            let mut w = settled.clone();
+            w.set_effects(switches)?;
+            let t0 = Instant::now();
+            w.run(steps)?;
+            rates.push(n * steps as f64 / t0.elapsed().as_secs_f64());
+        }
+        rates.sort_by(f64::total_cmp);
+        let rate = rates[rates.len() / 2];
+        log(&format!("{name}: {:.3} M particle-steps/s", rate / 1e6));
+        out.push(EffectCost { name, rate });
+    }
+    Ok(out)
 }
 
 /// Peak resident set size (VmHWM) of this process, bytes.

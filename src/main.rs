@@ -35,6 +35,9 @@ enum Command {
         /// Writes the initial state as a LIGGGHTS data file and exits.
         #[arg(long)]
         export_lammps: Option<PathBuf>,
+        /// Times each effect on a small settled packing instead.
+        #[arg(long)]
+        effects: bool,
     },
 }
 
@@ -47,7 +50,25 @@ fn main() -> ExitCode {
             repeats,
             threads,
             export_lammps,
+            effects,
         }) => {
+            if effects {
+                return match ballast::bench::effect_costs(timed_steps, repeats, |line| {
+                    eprintln!("{line}")
+                }) {
+                    Ok(costs) => {
+                        println!("cost of each effect (1728 settled spheres, {timed_steps} steps, median of {repeats}):");
+                        for c in costs {
+                            println!("  {:<34} {:.3} M particle-steps/s", c.name, c.rate / 1e6);
+                        }
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ExitCode::FAILURE
+                    }
+                };
+            }
             if let Some(path) = export_lammps {
                 return match ballast::bench::write_lammps_data(&path, 1) {
                     Ok(()) => ExitCode::SUCCESS,

@@ -389,6 +389,27 @@ impl World {
         Ok(())
     }
 
+    /// Switches effects on or off from the next step on. Histories of effects
+    /// switched on start from zero; those of effects switched off are dropped.
+    pub fn set_effects(&mut self, switches: EffectSwitches) -> Result<(), DemError> {
+        if !(0.0..1.0).contains(&switches.local_damping) {
+            return Err(DemError::InvalidParameter {
+                what: "local_damping".into(),
+                value: switches.local_damping,
+                allowed: "0 <= local_damping < 1".into(),
+            });
+        }
+        self.config.effects = switches;
+        self.active = ActiveEffects::resolve(&switches, &self.table);
+        let keep = self.active.histories();
+        let n = self.pairs.pairs.len();
+        self.pairs.state.resize(n, keep);
+        self.pairs
+            .rolling_out
+            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
+        Ok(())
+    }
+
     /// Gives wall `w` a new motion, starting now from its current pose.
     pub fn set_wall_motion(&mut self, w: usize, motion: Motion) {
         let wall = &mut self.walls[w];
