@@ -293,6 +293,19 @@ pub enum Motion {
     RigidBody(RigidWall),
 }
 
+/// The moving part of a wall's state, saved before a step so that a failed
+/// step can be undone.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct WallMotionState {
+    motion: Motion,
+    pose: Pose,
+    velocity: DVec3,
+    angular_velocity: DVec3,
+    force: DVec3,
+    moment: DVec3,
+    stiffness: f64,
+}
+
 /// A wall with its current state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
@@ -389,6 +402,31 @@ impl Wall {
             }
             WallShape::Mesh(mesh) => d.length() + angle * mesh.reach_from(self.pivot),
         }
+    }
+
+    /// Everything that changes as the wall moves (not its geometry).
+    pub(crate) fn motion_state(&self) -> WallMotionState {
+        WallMotionState {
+            motion: self.motion.clone(),
+            pose: self.pose,
+            velocity: self.velocity,
+            angular_velocity: self.angular_velocity,
+            force: self.force,
+            moment: self.moment,
+            stiffness: self.stiffness,
+        }
+    }
+
+    /// Puts back a state saved by [`Wall::motion_state`].
+    pub(crate) fn restore_motion(&mut self, saved: &WallMotionState) {
+        self.motion = saved.motion.clone();
+        self.pose = saved.pose;
+        self.velocity = saved.velocity;
+        self.angular_velocity = saved.angular_velocity;
+        self.force = saved.force;
+        self.moment = saved.moment;
+        self.stiffness = saved.stiffness;
+        self.update_geometry();
     }
 
     /// Recomputes mesh world vertices from the pose.

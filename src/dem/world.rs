@@ -22,7 +22,7 @@ use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, Critical};
-use super::wall::{Motion, Pose, Wall};
+use super::wall::{Motion, Pose, Wall, WallMotionState};
 
 /// Smallest number of bodies a parallel pass hands to one task: below it,
 /// waking another thread costs more than the work.
@@ -314,7 +314,7 @@ struct Scratch {
     torque: Vec<DVec3>,
     pairs: PairState,
     wall_history: Vec<WallHistory>,
-    wall_state: Vec<(Pose, DVec3, DVec3)>,
+    wall_state: Vec<WallMotionState>,
 }
 
 /// A DEM world: everything that defines its state, serialisable as a snapshot.
@@ -603,12 +603,10 @@ impl World {
             };
             kick_drift(&kick_inputs, &start, dt, out);
         });
+        // walls are few; a copy of their moving parts restores them after a failed step
         s.wall_state.clear();
-        s.wall_state.extend(
-            self.walls
-                .iter()
-                .map(|w| (w.pose, w.velocity, w.angular_velocity)),
-        );
+        s.wall_state
+            .extend(self.walls.iter().map(Wall::motion_state));
         let t_new = self.time + dt;
         let gravity = self.config.gravity;
         self.timers.time(Stage::Walls, || {
@@ -633,11 +631,8 @@ impl World {
                 Ok(())
             }
             Err(e) => {
-                for (w, (pose, v, omega)) in self.walls.iter_mut().zip(&self.scratch.wall_state) {
-                    w.pose = *pose;
-                    w.velocity = *v;
-                    w.angular_velocity = *omega;
-                    w.update_geometry();
+                for (w, saved) in self.walls.iter_mut().zip(&self.scratch.wall_state) {
+                    w.restore_motion(saved);
                 }
                 self.needs_rebuild = true;
                 self.pairs.clear_outputs();
