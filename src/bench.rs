@@ -201,6 +201,8 @@ pub struct BenchReport {
     pub peak_rss: Option<u64>,
     /// Resident set size before the world was built, bytes (Linux only).
     pub baseline_rss: Option<u64>,
+    /// Resident set size after settling, one world held, bytes (Linux only).
+    pub settled_rss: Option<u64>,
 }
 
 /// Runs the benchmark, reporting progress through `log`.
@@ -235,6 +237,7 @@ pub fn run(
         ));
     }
     let settle_time = start.elapsed();
+    let settled_rss = resident("VmRSS:");
     let coordination = coordination_number(&world);
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
     log(&format!(
@@ -285,6 +288,7 @@ pub fn run(
         heap_bytes_per_particle: heap_bytes as f64 / n as f64,
         peak_rss: peak_rss(),
         baseline_rss,
+        settled_rss,
     })
 }
 
@@ -426,6 +430,15 @@ impl std::fmt::Display for BenchReport {
             "world memory: {:.0} bytes per particle",
             self.heap_bytes_per_particle
         )?;
+        if let (Some(settled), Some(base)) = (self.settled_rss, self.baseline_rss) {
+            let grown = settled.saturating_sub(base) as f64;
+            writeln!(
+                f,
+                "resident memory after settling (one world): {:.1} MiB above the start, {:.0} bytes per particle",
+                grown / 1048576.0,
+                grown / self.particles as f64
+            )?;
+        }
         if let (Some(peak), Some(base)) = (self.peak_rss, self.baseline_rss) {
             let grown = peak.saturating_sub(base) as f64;
             writeln!(
