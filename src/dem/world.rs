@@ -899,11 +899,10 @@ fn pair_stage(
             rolling_out,
         },
     };
-    let a = &ctx.active;
-    if a.bonds {
-        dispatch_bonded(ctx.laws, a.friction, a.rolling, a.damping, stage);
+    if ctx.active.bonds {
+        dispatch_bonded(ctx.laws, &ctx.active, stage);
     } else {
-        dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+        dispatch(ctx.laws, &ctx.active, stage);
     }
 }
 
@@ -936,8 +935,7 @@ fn wall_stage(
         history_new,
         out,
     };
-    let a = &ctx.active;
-    dispatch(ctx.laws, a.friction, a.rolling, a.damping, stage);
+    dispatch(ctx.laws, &ctx.active, stage);
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order.

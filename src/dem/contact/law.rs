@@ -6,6 +6,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::rolling::rolling_torque;
+use crate::dem::effects::ActiveEffects;
 use crate::dem::material::{LawKind, PairParams};
 
 /// Normal force and tangent stiffnesses at an overlap.
@@ -303,52 +304,34 @@ pub trait KernelVisitor {
     fn visit<L: NormalLaw, E: Effects>(self) -> Self::Output;
 }
 
-/// Picks the compiled kernel once per step from the world's laws and effects
-/// (no bonds: the wall stage, and pair stages of scenes without bonds).
-pub fn dispatch<V: KernelVisitor>(
-    laws: LawSet,
-    friction: bool,
-    rolling: bool,
-    damping: bool,
-    v: V,
-) -> V::Output {
-    by_law::<V, false>(laws, friction, rolling, damping, v)
+/// Picks the compiled kernel once per step from the world's laws and effects,
+/// without bonds (the wall stage, and pair stages of scenes without bonds).
+pub fn dispatch<V: KernelVisitor>(laws: LawSet, effects: &ActiveEffects, v: V) -> V::Output {
+    by_law::<V, false>(laws, effects, v)
 }
 
 /// As [`dispatch`], with linear contact bonds.
-pub fn dispatch_bonded<V: KernelVisitor>(
-    laws: LawSet,
-    friction: bool,
-    rolling: bool,
-    damping: bool,
-    v: V,
-) -> V::Output {
-    by_law::<V, true>(laws, friction, rolling, damping, v)
+pub fn dispatch_bonded<V: KernelVisitor>(laws: LawSet, effects: &ActiveEffects, v: V) -> V::Output {
+    by_law::<V, true>(laws, effects, v)
 }
 
 fn by_law<V: KernelVisitor, const B: bool>(
     laws: LawSet,
-    friction: bool,
-    rolling: bool,
-    damping: bool,
+    effects: &ActiveEffects,
     v: V,
 ) -> V::Output {
     match laws {
-        LawSet::Hertz => by_effects::<super::hertz::HertzLaw, V, B>(friction, rolling, damping, v),
-        LawSet::Linear => {
-            by_effects::<super::linear::LinearLaw, V, B>(friction, rolling, damping, v)
-        }
-        LawSet::Mixed => by_effects::<MixedLaw, V, B>(friction, rolling, damping, v),
+        LawSet::Hertz => by_effects::<super::hertz::HertzLaw, V, B>(effects, v),
+        LawSet::Linear => by_effects::<super::linear::LinearLaw, V, B>(effects, v),
+        LawSet::Mixed => by_effects::<MixedLaw, V, B>(effects, v),
     }
 }
 
 fn by_effects<L: NormalLaw, V: KernelVisitor, const B: bool>(
-    friction: bool,
-    rolling: bool,
-    damping: bool,
+    effects: &ActiveEffects,
     v: V,
 ) -> V::Output {
-    match (friction, rolling, damping) {
+    match (effects.friction, effects.rolling, effects.damping) {
         (false, false, false) => v.visit::<L, With<false, false, false, B>>(),
         (false, false, true) => v.visit::<L, With<false, false, true, B>>(),
         (false, true, false) => v.visit::<L, With<false, true, false, B>>(),
