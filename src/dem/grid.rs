@@ -69,64 +69,102 @@ pub fn build_pairs(
     domain: &Domain,
     skin: f64,
 ) -> Result<Vec<[u32; 2]>, DemError> {
-    let n = positions.len();
-    if n < 2 {
-        return Ok(Vec::new());
-    }
-    let r_max = radii.iter().copied().fold(0.0, f64::max);
-    let range = 2.0 * r_max + skin;
-    for axis in 0..3 {
-        let length = domain.size()[axis];
-        if domain.periodic[axis] && length < 2.0 * range {
-            return Err(DemError::PeriodTooShort {
-                axis,
-                length,
-                range,
-            });
-        }
-    }
-    let grid = Grid::new(positions, domain, range);
-    let (cell_start, cell_bodies) = grid.bin(positions);
-    let period = Periodicity::of(domain);
+    let mut out = Vec::new();
+    PairBuilder::default().build(positions, radii, domain, skin, &mut out)?;
+    Ok(out)
+}
 
-    let chunks = n.div_ceil(CHUNK);
-    let pieces: Vec<Vec<[u32; 2]>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut out = Vec::new();
-            let mut row: Vec<u32> = Vec::new();
-            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                row.clear();
-                let pi = positions[i];
-                let ri = radii[i];
-                let cell = grid.cell_of(pi);
-                let around = grid.neighbour_cells(cell);
-                for &ix in around[0].as_slice() {
-                    for &iy in around[1].as_slice() {
-                        for &iz in around[2].as_slice() {
-                            let k = grid.flat([ix, iy, iz]);
-                            for &j in
-                                &cell_bodies[cell_start[k] as usize..cell_start[k + 1] as usize]
-                            {
-                                if (j as usize) <= i {
-                                    continue;
-                                }
-                                let d = period.min_image(positions[j as usize] - pi);
-                                let reach = ri + radii[j as usize] + skin;
-                                if d.length_squared() < reach * reach {
-                                    row.push(j);
+/// Builds Verlet pair lists into buffers kept from one rebuild to the next, so
+/// a running world stops allocating (and its resident memory stops growing)
+/// once the lists have reached their size.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PairBuilder {
+    /// Pairs found per chunk of bodies.
+    pieces: Vec<Vec<[u32; 2]>>,
+    /// Neighbours of one body, per chunk.
+    rows: Vec<Vec<u32>>,
+}
+
+impl PairBuilder {
+    /// Heap bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        self.pieces.iter().map(|p| p.capacity() * 8).sum::<usize>()
+            + self.rows.iter().map(|r| r.capacity() * 4).sum::<usize>()
+    }
+
+    /// Writes into `out` all pairs (i < j) with centre distance below
+    /// R_i + R_j + skin, sorted by (i, j). Positions must already be wrapped
+    /// into the domain on periodic axes.
+    pub fn build(
+        &mut self,
+        positions: &[DVec3],
+        radii: &[f64],
+        domain: &Domain,
+        skin: f64,
+        out: &mut Vec<[u32; 2]>,
+    ) -> Result<(), DemError> {
+        out.clear();
+        let n = positions.len();
+        if n < 2 {
+            return Ok(());
+        }
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let range = 2.0 * r_max + skin;
+        for axis in 0..3 {
+            let length = domain.size()[axis];
+            if domain.periodic[axis] && length < 2.0 * range {
+                return Err(DemError::PeriodTooShort {
+                    axis,
+                    length,
+                    range,
+                });
+            }
+        }
+        let grid = Grid::new(positions, domain, range);
+        let (cell_start, cell_bodies) = grid.bin(positions);
+        let period = Periodicity::of(domain);
+        let chunks = n.div_ceil(CHUNK);
+        self.pieces.resize_with(chunks, Vec::new);
+        self.rows.resize_with(chunks, Vec::new);
+        self.pieces[..chunks]
+            .par_iter_mut()
+            .zip(self.rows[..chunks].par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (piece, row))| {
+                piece.clear();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    row.clear();
+                    let pi = positions[i];
+                    let ri = radii[i];
+                    let around = grid.neighbour_cells(grid.cell_of(pi));
+                    for &ix in around[0].as_slice() {
+                        for &iy in around[1].as_slice() {
+                            for &iz in around[2].as_slice() {
+                                let k = grid.flat([ix, iy, iz]);
+                                for &j in
+                                    &cell_bodies[cell_start[k] as usize..cell_start[k + 1] as usize]
+                                {
+                                    if (j as usize) <= i {
+                                        continue;
+                                    }
+                                    let d = period.min_image(positions[j as usize] - pi);
+                                    let reach = ri + radii[j as usize] + skin;
+                                    if d.length_squared() < reach * reach {
+                                        row.push(j);
+                                    }
                                 }
                             }
                         }
                     }
+                    row.sort_unstable();
+                    piece.extend(row.iter().map(|&j| [i as u32, j]));
                 }
-                row.sort_unstable();
-                out.extend(row.iter().map(|&j| [i as u32, j]));
-            }
-            out
-        })
-        .collect();
-    Ok(pieces.concat())
+            });
+        for piece in &self.pieces[..chunks] {
+            out.extend_from_slice(piece);
+        }
+        Ok(())
+    }
 }
 
 /// Up to three distinct cell indices along one axis.

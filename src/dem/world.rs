@@ -17,7 +17,7 @@ use super::contact::{hertz::HertzLaw, law::NormalLaw, linear::LinearLaw};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
-use super::grid::{build_pairs, Periodicity};
+use super::grid::{PairBuilder, Periodicity};
 use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
@@ -315,6 +315,8 @@ struct Scratch {
     pairs: PairState,
     wall_history: Vec<WallHistory>,
     wall_state: Vec<WallMotionState>,
+    pair_builder: PairBuilder,
+    pair_list: Vec<[u32; 2]>,
 }
 
 /// A DEM world: everything that defines its state, serialisable as a snapshot.
@@ -523,6 +525,8 @@ impl World {
                 * v3
             + s.pairs.touching.capacity()
             + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
+            + s.pair_builder.heap_bytes()
+            + s.pair_list.capacity() * 8
     }
 
     /// Kinetic, gravitational and elastic (normal springs) energy.
@@ -790,9 +794,15 @@ impl World {
                 .with_min_len(PAR_MIN)
                 .for_each(|p| *p = domain.wrap(*p));
         }
-        let pairs = build_pairs(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
+        s.pair_builder.build(
+            &s.position,
+            &self.bodies.radius,
+            &domain,
+            self.config.skin,
+            &mut s.pair_list,
+        )?;
         self.pairs
-            .rebuild(pairs, self.bodies.len(), self.active.histories());
+            .rebuild(&mut s.pair_list, self.bodies.len(), self.active.histories());
         self.wall_contacts.rebuild(
             &s.position,
             &self.bodies.radius,

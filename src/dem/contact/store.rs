@@ -75,6 +75,9 @@ pub struct PairStore {
     pub out: Vec<PairOutput>,
     /// This step's rolling torque on the first body per pair (empty without rolling).
     pub rolling_out: Vec<DVec3>,
+    /// Buffer the next rebuild carries the state into (not state).
+    #[serde(skip)]
+    spare: PairState,
     /// Pairs whose first body is b: `first_start[b]..first_start[b + 1]`.
     first_start: Vec<u32>,
     /// Pairs whose second body is b: `second[second_start[b]..second_start[b + 1]]`.
@@ -83,9 +86,11 @@ pub struct PairStore {
 }
 
 impl PairStore {
-    /// Replaces the pair list, carrying over the state of pairs present in both.
-    /// Intact bonds stay listed however far their bodies have been pulled apart.
-    pub fn rebuild(&mut self, mut new_pairs: Vec<[u32; 2]>, n_bodies: usize, keep: Histories) {
+    /// Replaces the pair list by `new_pairs`, carrying over the state of pairs
+    /// present in both; `new_pairs` gets the old list back, so its buffer is
+    /// reused. Intact bonds stay listed however far their bodies have been
+    /// pulled apart.
+    pub fn rebuild(&mut self, new_pairs: &mut Vec<[u32; 2]>, n_bodies: usize, keep: Histories) {
         let old = &self.state;
         if keep.bonds {
             let bonded = self
@@ -98,7 +103,11 @@ impl PairStore {
             new_pairs.sort_unstable();
             new_pairs.dedup();
         }
-        let mut fresh = PairState::default();
+        let fresh = &mut self.spare;
+        fresh.touching.clear();
+        fresh.shear.clear();
+        fresh.rolling.clear();
+        fresh.bonded.clear();
         fresh.resize(new_pairs.len(), keep);
         let mut k = 0;
         for (p, pair) in new_pairs.iter().enumerate() {
@@ -120,16 +129,22 @@ impl PairStore {
             }
         }
         // carried-over contacts get their outputs back at the next evaluation
-        self.state = fresh;
-        self.out = vec![PairOutput::default(); new_pairs.len()];
-        self.rolling_out = vec![DVec3::ZERO; if keep.rolling { new_pairs.len() } else { 0 }];
-        self.pairs = new_pairs;
+        std::mem::swap(&mut self.state, &mut self.spare);
+        std::mem::swap(&mut self.pairs, new_pairs);
+        let n = self.pairs.len();
+        self.out.clear();
+        self.out.resize(n, PairOutput::default());
+        self.rolling_out.clear();
+        self.rolling_out
+            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
         self.index(n_bodies);
     }
 
     fn index(&mut self, n_bodies: usize) {
-        self.first_start = vec![0; n_bodies + 1];
-        self.second_start = vec![0; n_bodies + 1];
+        for v in [&mut self.first_start, &mut self.second_start] {
+            v.clear();
+            v.resize(n_bodies + 1, 0);
+        }
         for [i, j] in &self.pairs {
             self.first_start[*i as usize + 1] += 1;
             self.second_start[*j as usize + 1] += 1;
@@ -138,10 +153,12 @@ impl PairStore {
             self.first_start[b + 1] += self.first_start[b];
             self.second_start[b + 1] += self.second_start[b];
         }
-        let mut fill = self.second_start.clone();
-        self.second = vec![0; self.pairs.len()];
+        self.second.clear();
+        self.second.resize(self.pairs.len(), 0);
+        // fill the second-body lists in pair order, walking a cursor per body
+        let mut cursor = self.second_start.clone();
         for (p, [_, j]) in self.pairs.iter().enumerate() {
-            let slot = &mut fill[*j as usize];
+            let slot = &mut cursor[*j as usize];
             self.second[*slot as usize] = p as u32;
             *slot += 1;
         }
@@ -188,6 +205,9 @@ impl PairStore {
         self.pairs.capacity() * 8
             + self.state.touching.capacity()
             + self.state.bonded.capacity()
+            + self.spare.touching.capacity()
+            + self.spare.bonded.capacity()
+            + (self.spare.shear.capacity() + self.spare.rolling.capacity()) * 24
             + (self.state.shear.capacity() + self.state.rolling.capacity()) * 24
             + self.out.capacity() * std::mem::size_of::<PairOutput>()
             + self.rolling_out.capacity() * 24
