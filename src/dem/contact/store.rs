@@ -2,9 +2,10 @@
 //! the force it produced this step, plus the per-body index that gathers pair
 //! forces in a fixed order (no atomics, no order-dependent sums).
 //!
-//! A flag per pair says whether it touched; histories and outputs are only
-//! meaningful where it is set, so a pair that does not touch costs one byte
-//! written per step instead of a hundred.
+//! A flag per pair says whether it touched; histories are only meaningful
+//! where it is set, and outputs are kept zero where it is not (cleared when a
+//! pair lets go), so a pair that does not touch costs one byte written per
+//! step and the gather sums without looking at flags.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
