@@ -190,6 +190,8 @@ pub struct BenchReport {
     pub settle_time: Duration,
     /// Coordination number after settling.
     pub coordination: f64,
+    /// Verlet pairs per particle after settling.
+    pub pairs_per_particle: f64,
     /// Solid fraction of the central slab (z in [0.2, 0.5] m) after settling.
     pub slab_fraction: f64,
     /// Timings per thread count.
@@ -239,6 +241,7 @@ pub fn run(
     let settle_time = start.elapsed();
     let settled_rss = resident("VmRSS:");
     let coordination = coordination_number(&world);
+    let pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
     log(&format!(
         "settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"
@@ -283,6 +286,7 @@ pub fn run(
         particles: n,
         settle_time,
         coordination,
+        pairs_per_particle,
         slab_fraction,
         timings,
         heap_bytes_per_particle: heap_bytes as f64 / n as f64,
@@ -396,7 +400,11 @@ impl std::fmt::Display for BenchReport {
             self.particles,
             self.settle_time.as_secs_f64()
         )?;
-        writeln!(f, "settled coordination number: {:.3}", self.coordination)?;
+        writeln!(
+            f,
+            "settled coordination number: {:.3} ({:.2} Verlet pairs per particle)",
+            self.coordination, self.pairs_per_particle
+        )?;
         writeln!(
             f,
             "solid fraction of the slab 0.2 m < z < 0.5 m: {:.4}",

@@ -93,11 +93,6 @@ impl Bodies {
             .sum()
     }
 
-    /// Largest radius, m (0 when empty).
-    pub fn max_radius(&self) -> f64 {
-        self.radius.iter().copied().fold(0.0, f64::max)
-    }
-
     /// Smallest radius, m (∞ when empty).
     pub fn min_radius(&self) -> f64 {
         self.radius.iter().copied().fold(f64::INFINITY, f64::min)

@@ -10,10 +10,10 @@ use serde::{Deserialize, Serialize};
 
 use super::body::{Bodies, SphereSpec};
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
+use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
-use super::contact::{hertz::HertzLaw, law::NormalLaw, linear::LinearLaw};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
@@ -369,18 +369,6 @@ impl World {
         self.steps
     }
 
-    /// Effects the step runs.
-    pub fn active_effects(&self) -> ActiveEffects {
-        self.active
-    }
-
-    /// Parameters between two materials, if they interact.
-    pub fn pair_params(&self, a: usize, b: usize) -> Option<&PairParams> {
-        self.table
-            .get(a * self.materials.len() + b)
-            .and_then(Option::as_ref)
-    }
-
     /// Changes the time step (same rules as at build: refused above critical unless `force`).
     pub fn set_time_step(&mut self, choice: TimeStep) -> Result<(), DemError> {
         self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
@@ -484,19 +472,6 @@ impl World {
                 .sum::<usize>()
     }
 
-    /// Contacts per body (pairs and walls), in body order.
-    pub fn contacts_per_body(&self) -> Vec<u32> {
-        let mut count = vec![0u32; self.bodies.len()];
-        for (i, j, _, _) in self.pair_contacts() {
-            count[i] += 1;
-            count[j] += 1;
-        }
-        for (s, o) in self.wall_contacts.slots.iter().zip(&self.wall_contacts.out) {
-            count[s.body as usize] += o.contacts as u32;
-        }
-        count
-    }
-
     /// Deepest overlap of the last step, m.
     pub fn max_overlap(&self) -> f64 {
         let pairs = self.pair_contacts().map(|c| c.3).fold(0.0, f64::max);
@@ -537,10 +512,7 @@ impl World {
             .sum();
         let period = Periodicity::of(&self.config.domain);
         let n_mat = self.materials.len();
-        let spring = |p: &PairParams, overlap: f64, r_star: f64| match p.kind {
-            LawKind::Hertz => HertzLaw::elastic_energy(p, overlap, r_star),
-            LawKind::Linear => LinearLaw::elastic_energy(p, overlap, r_star),
-        };
+        let spring = MixedLaw::elastic_energy;
         let mut elastic = 0.0;
         for [i, j] in &self.pairs.pairs {
             let (i, j) = (*i as usize, *j as usize);
