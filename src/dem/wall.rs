@@ -266,6 +266,14 @@ pub struct RigidWall {
     pub free_axes: DVec3,
 }
 
+impl RigidWall {
+    /// Acceleration under the bodies' force `contact`, gravity and the applied
+    /// force, on the free axes only.
+    pub fn acceleration(&self, contact: DVec3, gravity: DVec3) -> DVec3 {
+        (contact + self.applied_force + gravity * self.mass) / self.mass * self.free_axes
+    }
+}
+
 /// How a wall moves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Motion {

@@ -1010,9 +1010,7 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
             w.pose.offset += w.velocity * dt;
         }
         Motion::RigidBody(body) => {
-            let accel =
-                (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
-            w.velocity += accel * (0.5 * dt);
+            w.velocity += body.acceleration(w.force, gravity) * (0.5 * dt);
             w.pose.offset += w.velocity * dt;
         }
     }
@@ -1022,8 +1020,6 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
 /// Second half kick of rigid-body walls from the new contact force.
 fn move_wall_second_half(w: &mut Wall, dt: f64, gravity: DVec3) {
     if let Motion::RigidBody(body) = &w.motion {
-        let accel =
-            (w.force + body.applied_force + gravity * body.mass) / body.mass * body.free_axes;
-        w.velocity += accel * (0.5 * dt);
+        w.velocity += body.acceleration(w.force, gravity) * (0.5 * dt);
     }
 }
