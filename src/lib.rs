@@ -28,3 +28,7 @@
 
 pub mod bench;
 pub mod dem;
+pub mod io;
+pub mod measure;
+pub mod run;
+pub mod scene;

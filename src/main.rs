@@ -1,5 +1,7 @@
 //! The `ballast` command line.
 
+mod cli;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,6 +20,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Runs a scene headless: outputs, checkpoints, progress, a summary.
+    Run(cli::run::RunArgs),
+    /// Lists the embedded example scenes, or prints one (to copy and edit).
+    Examples {
+        /// Example to print.
+        name: Option<String>,
+    },
     /// Times the engine on the dense-packing benchmark (10 000 spheres).
     Bench {
         /// Settling steps before timing.
@@ -44,6 +53,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Some(Command::Run(args)) => cli::run::run(&args),
+        Some(Command::Examples { name }) => cli::examples(name.as_deref()),
         Some(Command::Bench {
             settle_steps,
             timed_steps,
@@ -87,15 +98,12 @@ fn main() -> ExitCode {
             })
         }
         None => {
-            // Until the scene runner and the app land, the main job is the
-            // engine benchmark in its quick form.
-            eprintln!("ballast: no command given; running the quick engine benchmark (see --help)");
-            bench(&ballast::bench::BenchOptions {
-                settle_steps: 20_000,
-                timed_steps: 2_000,
-                repeats: 1,
-                ..Default::default()
-            })
+            // Until the app lands, the main job is the default scene, headless.
+            eprintln!(
+                "ballast: no command given; running the example scene '{}' headless into out/ (see --help)",
+                ballast::scene::examples::DEFAULT
+            );
+            cli::run::run(&cli::run::RunArgs::default_scene())
         }
     }
 }

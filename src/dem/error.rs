@@ -8,8 +8,10 @@ pub enum DemError {
     /// A parameter is outside its physical or allowed range.
     #[error("{what} = {value} is not allowed (allowed: {allowed})")]
     InvalidParameter {
-        /// Which parameter.
+        /// Which parameter, with what it belongs to.
         what: String,
+        /// The parameter's own name, as a scene file spells it.
+        key: &'static str,
         /// The value given.
         value: f64,
         /// The allowed range, in words.

@@ -31,8 +31,9 @@ impl Material {
 
     /// Checks every value is physical, naming the first one that is not.
     pub fn validate(&self) -> Result<(), DemError> {
-        let bad = |what: &str, value: f64, allowed: &str| DemError::InvalidParameter {
-            what: format!("material '{}': {what}", self.name),
+        let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
+            what: format!("material '{}': {key}", self.name),
+            key,
             value,
             allowed: allowed.to_string(),
         };
@@ -151,8 +152,9 @@ impl Interaction {
 
     /// Checks every value is in range, naming the first one that is not.
     pub fn validate(&self, between: &str) -> Result<(), DemError> {
-        let bad = |what: &str, value: f64, allowed: &str| DemError::InvalidParameter {
-            what: format!("interaction {between}: {what}"),
+        let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
+            what: format!("interaction {between}: {key}"),
+            key,
             value,
             allowed: allowed.to_string(),
         };
@@ -192,12 +194,17 @@ impl Interaction {
             if !matches!(self.model, ContactModel::Linear { .. }) {
                 return Err(DemError::InvalidParameter {
                     what: format!("interaction {between}: bond"),
+                    key: "bond",
                     value: b.tensile,
                     allowed: "bonds only with model = \"linear\"".into(),
                 });
             }
             if !(b.tensile >= 0.0 && b.shear >= 0.0 && b.creation_gap >= 0.0) {
-                return Err(bad("bond strength", b.tensile.min(b.shear), ">= 0 N"));
+                return Err(bad(
+                    "bond",
+                    b.tensile.min(b.shear),
+                    "strengths and gap >= 0",
+                ));
             }
         }
         Ok(())

@@ -43,6 +43,7 @@ impl TriMesh {
             if tri.iter().any(|p| !p.is_finite()) {
                 return Err(DemError::InvalidParameter {
                     what: "mesh vertex".into(),
+                    key: "stl",
                     value: f64::NAN,
                     allowed: "finite coordinates".into(),
                 });
@@ -65,6 +66,7 @@ impl TriMesh {
         if triangles.is_empty() {
             return Err(DemError::InvalidParameter {
                 what: "mesh triangles".into(),
+                key: "stl",
                 value: soup.len() as f64,
                 allowed: "at least one non-degenerate triangle".into(),
             });

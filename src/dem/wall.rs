@@ -9,7 +9,7 @@
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-use super::mesh::TriMesh;
+use super::mesh::{closest_point_on_triangle, TriMesh};
 
 /// Reference geometry of a wall.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -393,6 +393,23 @@ impl Wall {
                 Some((self.to_world(*point), self.pose.rotation * *normal))
             }
             WallShape::Mesh(_) => None,
+        }
+    }
+
+    /// Distance from `p` to the wall at its current pose, m: signed for a plane
+    /// (negative behind it), unsigned for a mesh. Placing bodies uses it.
+    pub fn distance_to(&self, p: DVec3) -> f64 {
+        match &self.shape {
+            WallShape::Plane { .. } => {
+                let (point, normal) = self.plane().expect("a plane wall");
+                (p - point).dot(normal)
+            }
+            WallShape::Mesh(mesh) => (0..mesh.triangles.len())
+                .map(|t| {
+                    let [a, b, c] = mesh.corners(t);
+                    closest_point_on_triangle(p, a, b, c).0.distance(p)
+                })
+                .fold(f64::INFINITY, f64::min),
         }
     }
 

@@ -120,6 +120,7 @@ impl WorldBuilder {
         }
         let bad_index = |what: &str, i: usize| DemError::InvalidParameter {
             what: what.into(),
+            key: "material",
             value: i as f64,
             allowed: format!("a material index below {n_mat}"),
         };
@@ -145,6 +146,7 @@ impl WorldBuilder {
             if !(s.radius > 0.0 && s.radius.is_finite()) {
                 return Err(DemError::InvalidParameter {
                     what: format!("body {i} radius"),
+                    key: "radius",
                     value: s.radius,
                     allowed: "> 0 m".into(),
                 });
@@ -153,6 +155,7 @@ impl WorldBuilder {
             {
                 return Err(DemError::InvalidParameter {
                     what: format!("body {i} position/velocity"),
+                    key: "position",
                     value: f64::NAN,
                     allowed: "finite values".into(),
                 });
@@ -190,6 +193,7 @@ impl WorldBuilder {
         if !(cfg.skin >= 0.0 && cfg.skin.is_finite()) {
             return Err(DemError::InvalidParameter {
                 what: "skin".into(),
+                key: "skin",
                 value: cfg.skin,
                 allowed: ">= 0 m".into(),
             });
@@ -197,6 +201,7 @@ impl WorldBuilder {
         if !(cfg.dt_safety > 0.0 && cfg.dt_safety <= 1.0) {
             return Err(DemError::InvalidParameter {
                 what: "dt_safety".into(),
+                key: "dt_safety",
                 value: cfg.dt_safety,
                 allowed: "0 < dt_safety <= 1".into(),
             });
@@ -204,6 +209,7 @@ impl WorldBuilder {
         if !(0.0..1.0).contains(&cfg.effects.local_damping) {
             return Err(DemError::InvalidParameter {
                 what: "local_damping".into(),
+                key: "local_damping",
                 value: cfg.effects.local_damping,
                 allowed: "0 <= local_damping < 1".into(),
             });
@@ -218,6 +224,7 @@ impl WorldBuilder {
             {
                 return Err(DemError::InvalidParameter {
                     what: "bond creation_gap".into(),
+                    key: "creation_gap",
                     value: gap,
                     allowed: format!("<= the neighbour skin ({} m)", cfg.skin),
                 });
@@ -266,12 +273,14 @@ fn choose_time_step(cfg: &WorldConfig, critical: &Critical) -> Result<f64, DemEr
         TimeStep::Auto if auto.is_finite() => Ok(auto),
         TimeStep::Auto => Err(DemError::InvalidParameter {
             what: "dt = \"auto\"".into(),
+            key: "dt",
             value: f64::INFINITY,
             allowed: "a world with contacts to estimate from, or a fixed dt".into(),
         }),
         TimeStep::Fixed(dt) | TimeStep::Forced(dt) if !(dt > 0.0 && dt.is_finite()) => {
             Err(DemError::InvalidParameter {
                 what: "dt".into(),
+                key: "dt",
                 value: dt,
                 allowed: "> 0 s".into(),
             })
@@ -385,6 +394,7 @@ impl World {
         if !(0.0..1.0).contains(&switches.local_damping) {
             return Err(DemError::InvalidParameter {
                 what: "local_damping".into(),
+                key: "local_damping",
                 value: switches.local_damping,
                 allowed: "0 <= local_damping < 1".into(),
             });
@@ -442,6 +452,17 @@ impl World {
                 let d = period.min_image(b.position[j] - b.position[i]).length();
                 (i, j, o.force, b.radius[i] + b.radius[j] - d)
             })
+    }
+
+    /// Touching sphere–wall contacts at the last step, one per (body, wall):
+    /// (body, engine wall index, force on the body, centre-to-contact arm).
+    pub fn wall_contacts(&self) -> impl Iterator<Item = (usize, usize, DVec3, DVec3)> + '_ {
+        self.wall_contacts
+            .slots
+            .iter()
+            .zip(&self.wall_contacts.out)
+            .filter(|(_, o)| o.contacts > 0)
+            .map(|(s, o)| (s.body as usize, s.wall as usize, o.force, o.arm))
     }
 
     /// Intact contact bonds: (first, second, force on first).

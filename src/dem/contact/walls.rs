@@ -63,6 +63,9 @@ pub struct WallOutput {
     pub overlap: f64,
     /// Number of contacts.
     pub contacts: u8,
+    /// Body centre to contact point, m: the mean over the slot's contacts
+    /// weighted by force magnitude (exact for one contact), for stress sums.
+    pub arm: DVec3,
 }
 
 /// Body–wall candidates with histories, sorted by (body, wall).
@@ -362,6 +365,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                 let mut used = [false; MAX_MESH_CONTACTS];
                 let mut next = WallHistory::default();
                 let mut o = WallOutput::default();
+                let mut weight = 0.0;
                 let (v, w) = (bodies.velocity[b], bodies.angular_velocity[b]);
                 let pivot = wall.pivot + wall.pose.offset;
                 for t in &touches[..count] {
@@ -402,6 +406,12 @@ impl KernelVisitor for WallStage<'_, '_> {
                     o.stiffness += f.normal_stiffness;
                     o.overlap = o.overlap.max(geom.overlap);
                     o.contacts += 1;
+                    let magnitude = f.force.length();
+                    o.arm += t.normal * t.lever * magnitude;
+                    weight += magnitude;
+                }
+                if weight > 0.0 {
+                    o.arm /= weight;
                 }
                 *hist = next;
                 *out = o;

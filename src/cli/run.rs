@@ -1,0 +1,155 @@
+//! `ballast run`: a scene from a file or the embedded examples, `--set`
+//! overrides, an end, a resume; Ctrl-C saves a checkpoint and exits.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use ballast::run::progress::{Bar, Lines};
+use ballast::run::{End, Outcome, Progress, RunOptions};
+use ballast::scene::{LoadedScene, SceneSource};
+
+/// Exit status after Ctrl-C (128 + SIGINT, as shells report it).
+const INTERRUPTED: u8 = 130;
+
+/// Arguments of `ballast run`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// Scene file (TOML).
+    #[arg(required_unless_present = "example", conflicts_with = "example")]
+    pub scene: Option<PathBuf>,
+    /// Runs an embedded example scene instead (`ballast examples` lists them).
+    #[arg(long)]
+    pub example: Option<String>,
+    /// Output folder (default: the scene's output.dir).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Changes one scene value, KEY.PATH=VALUE (repeatable), e.g. simulation.dt=1e-6.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Ends after this many steps since the start of the simulation.
+    #[arg(long, conflicts_with = "time")]
+    pub steps: Option<u64>,
+    /// Ends at this simulated time, s (default: simulation.duration).
+    #[arg(long)]
+    pub time: Option<f64>,
+    /// Continues from a checkpoint written by an earlier run of the same scene.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl RunArgs {
+    /// What `ballast` with no arguments runs.
+    pub fn default_scene() -> Self {
+        RunArgs {
+            scene: None,
+            example: Some(ballast::scene::examples::DEFAULT.to_string()),
+            out: None,
+            sets: Vec::new(),
+            steps: None,
+            time: None,
+            resume: None,
+            threads: None,
+        }
+    }
+}
+
+/// Runs `ballast run`, printing errors and the summary.
+pub fn run(args: &RunArgs) -> ExitCode {
+    match run_inner(args) {
+        Ok(code) => code,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
+    if let Some(n) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
+    }
+    let source = match (&args.scene, &args.example) {
+        (Some(path), _) => SceneSource::from_file(path),
+        (None, Some(name)) => SceneSource::example(name),
+        (None, None) => unreachable!("clap requires a scene or --example"),
+    }
+    .map_err(|e| e.to_string())?;
+    let loaded = LoadedScene::load(source, &args.sets).map_err(|e| e.to_string())?;
+    let end = match (args.steps, args.time) {
+        (Some(n), _) => End::Steps(n),
+        (None, Some(t)) if t.is_finite() && t >= 0.0 => End::Time(t),
+        (None, Some(t)) => return Err(format!("--time {t}: allowed: a simulated time >= 0 s")),
+        (None, None) => End::SceneDuration,
+    };
+    let options = RunOptions {
+        out: args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&loaded.scene.output.dir)),
+        end,
+        resume: args.resume.clone(),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .map_err(|e| format!("cannot catch Ctrl-C: {e}"))?;
+    let mut progress: Box<dyn Progress> = if std::io::stderr().is_terminal() {
+        Box::new(Bar::new())
+    } else {
+        Box::new(Lines::new(Duration::from_secs(5)))
+    };
+    eprintln!(
+        "ballast: {} → {}",
+        loaded.source.name,
+        options.out.display()
+    );
+    let summary = ballast::run::run(&loaded, &options, &stop, progress.as_mut())
+        .map_err(|e| e.to_string())?;
+    for w in &summary.warnings {
+        eprintln!("warning: {w}");
+    }
+    let secs = summary.wall.as_secs_f64();
+    let rate = summary.steps_run as f64 / secs.max(1e-9);
+    println!(
+        "{}: step {} (t = {:.6} s, dt = {:.3e} s), {} bodies, {} steps in {:.2} s ({:.0} steps/s, {:.3} M particle-steps/s)",
+        match summary.outcome {
+            Outcome::Finished => "finished",
+            Outcome::Interrupted => "interrupted",
+        },
+        summary.step,
+        summary.time,
+        summary.dt,
+        summary.bodies,
+        summary.steps_run,
+        secs,
+        rate,
+        rate * summary.bodies as f64 / 1e6
+    );
+    let stages: Vec<String> = summary
+        .stage_seconds
+        .iter()
+        .map(|(name, s)| format!("{name} {s:.2} s"))
+        .collect();
+    println!("stages: {}", stages.join(", "));
+    println!("checkpoint: {}", summary.checkpoint.display());
+    Ok(match summary.outcome {
+        Outcome::Finished => ExitCode::SUCCESS,
+        Outcome::Interrupted => {
+            eprintln!(
+                "interrupted: resume with --resume {}",
+                summary.checkpoint.display()
+            );
+            ExitCode::from(INTERRUPTED)
+        }
+    })
+}

@@ -1,0 +1,172 @@
+//! Checkpoints: the whole world plus the scene that made it, in one file that
+//! is either complete and verified or refused.
+//!
+//! Layout: magic `BALLAST\0`, format version (u32 LE), payload length (u64 LE),
+//! CRC-32 of the payload (u32 LE), payload (postcard). Floats are stored as
+//! their bits, so a resumed run continues bitwise. Writing goes to a temporary
+//! file in the same folder, synced, then renamed over the old checkpoint: a kill
+//! at any moment leaves either the old or the new file, never a torn one.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::dem::World;
+
+/// First bytes of every checkpoint.
+pub const MAGIC: [u8; 8] = *b"BALLAST\0";
+/// Format version this program writes and reads.
+pub const VERSION: u32 = 1;
+const HEADER: usize = 8 + 4 + 8 + 4;
+
+/// What a checkpoint holds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Program version that wrote it.
+    pub program: String,
+    /// The scene (TOML, `--set` values applied) the world was built from.
+    pub scene: String,
+    /// The world.
+    pub world: World,
+}
+
+/// Why a checkpoint cannot be written or read.
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    /// The file system refused.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Not a checkpoint at all.
+    #[error("{path} is not a ballast checkpoint (it does not start with the checkpoint header)")]
+    NotACheckpoint {
+        /// File.
+        path: PathBuf,
+    },
+    /// Written by a program with another format.
+    #[error(
+        "{path} is checkpoint format version {found}; this program reads version {VERSION} only"
+    )]
+    Version {
+        /// File.
+        path: PathBuf,
+        /// Version in the file.
+        found: u32,
+    },
+    /// Shorter (or longer) than its header says.
+    #[error("{path} is truncated or padded: the header announces {expected} payload bytes, the file has {found}")]
+    Truncated {
+        /// File.
+        path: PathBuf,
+        /// Payload bytes announced.
+        expected: u64,
+        /// Payload bytes present.
+        found: u64,
+    },
+    /// The payload does not match its checksum.
+    #[error("{path} is corrupted: its checksum does not match its contents")]
+    Corrupt {
+        /// File.
+        path: PathBuf,
+    },
+    /// The payload passed the checksum but does not decode.
+    #[error("{path} cannot be decoded: {message}")]
+    Decode {
+        /// File.
+        path: PathBuf,
+        /// Decoder's message.
+        message: String,
+    },
+}
+
+/// Encodes a checkpoint, header included.
+pub fn encode(checkpoint: &Checkpoint) -> Vec<u8> {
+    let payload = postcard::to_allocvec(checkpoint).expect("a world always serialises");
+    let mut bytes = Vec::with_capacity(HEADER + payload.len());
+    bytes.extend_from_slice(&MAGIC);
+    bytes.extend_from_slice(&VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
+    bytes.extend_from_slice(&payload);
+    bytes
+}
+
+/// Decodes and verifies the bytes of a checkpoint read from `path`.
+pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> {
+    let path = path.to_path_buf();
+    if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
+        return Err(CheckpointError::NotACheckpoint { path });
+    }
+    if bytes.len() < HEADER {
+        return Err(CheckpointError::Truncated {
+            path,
+            expected: 0,
+            found: 0,
+        });
+    }
+    let word = |at: usize, n: usize| {
+        let mut b = [0u8; 8];
+        b[..n].copy_from_slice(&bytes[at..at + n]);
+        u64::from_le_bytes(b)
+    };
+    let found = word(8, 4) as u32;
+    if found != VERSION {
+        return Err(CheckpointError::Version { path, found });
+    }
+    let expected = word(12, 8);
+    let crc = word(20, 4) as u32;
+    let payload = &bytes[HEADER..];
+    if payload.len() as u64 != expected {
+        return Err(CheckpointError::Truncated {
+            path,
+            expected,
+            found: payload.len() as u64,
+        });
+    }
+    if crc32fast::hash(payload) != crc {
+        return Err(CheckpointError::Corrupt { path });
+    }
+    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        path,
+        message: e.to_string(),
+    })
+}
+
+/// Writes `checkpoint` to `path` atomically (temporary file, sync, rename).
+pub fn write(path: &Path, checkpoint: &Checkpoint) -> Result<(), CheckpointError> {
+    let io = |source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let mut file = File::create(&tmp).map_err(io)?;
+    file.write_all(&encode(checkpoint)).map_err(io)?;
+    file.sync_all().map_err(io)?;
+    drop(file);
+    std::fs::rename(&tmp, path).map_err(io)?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // make the rename itself durable; not every file system allows it
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// Reads and verifies the checkpoint at `path`.
+pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    decode(&bytes, path)
+}

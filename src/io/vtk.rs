@@ -1,0 +1,148 @@
+//! Legacy VTK files (ASCII POLYDATA) for ParaView: particles with radius,
+//! velocity and force; contacts as lines with their force; walls as surfaces.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use glam::DVec3;
+
+use crate::dem::{WallShape, World};
+
+fn header(title: &str) -> String {
+    format!("# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET POLYDATA\n")
+}
+
+fn points(out: &mut String, pts: &[DVec3]) {
+    writeln!(out, "POINTS {} double", pts.len()).unwrap();
+    for p in pts {
+        writeln!(out, "{} {} {}", p.x, p.y, p.z).unwrap();
+    }
+}
+
+fn vectors(out: &mut String, name: &str, v: &[DVec3]) {
+    writeln!(out, "VECTORS {name} double").unwrap();
+    for p in v {
+        writeln!(out, "{} {} {}", p.x, p.y, p.z).unwrap();
+    }
+}
+
+fn scalars(out: &mut String, name: &str, v: impl Iterator<Item = f64>) {
+    writeln!(out, "SCALARS {name} double 1\nLOOKUP_TABLE default").unwrap();
+    for x in v {
+        writeln!(out, "{x}").unwrap();
+    }
+}
+
+/// Bodies as points: radius, velocity, force, id (scene order).
+pub fn particles(world: &World) -> String {
+    let b = &world.bodies;
+    let n = b.len();
+    let mut out = header(&format!("ballast particles, step {}", world.steps()));
+    points(&mut out, &b.position);
+    writeln!(out, "VERTICES {n} {}", 2 * n).unwrap();
+    for i in 0..n {
+        writeln!(out, "1 {i}").unwrap();
+    }
+    writeln!(out, "POINT_DATA {n}").unwrap();
+    scalars(&mut out, "radius", b.radius.iter().copied());
+    scalars(&mut out, "id", (0..n).map(|i| i as f64));
+    vectors(&mut out, "velocity", &b.velocity);
+    vectors(&mut out, "angular_velocity", &b.angular_velocity);
+    vectors(&mut out, "force", &b.force);
+    out
+}
+
+/// Contacts as lines from centre to centre (minimum image across periodic
+/// boundaries) and from centre to wall contact point, with their force.
+pub fn contacts(world: &World) -> String {
+    let b = &world.bodies;
+    let domain = &world.config.domain;
+    let mut ends = Vec::new();
+    let mut force = Vec::new();
+    for (i, j, f, _) in world.pair_contacts() {
+        let x = b.position[i];
+        ends.extend([x, x + domain.min_image(b.position[j] - x)]);
+        force.push(f);
+    }
+    for (body, _, f, arm) in world.wall_contacts() {
+        let x = b.position[body];
+        ends.extend([x, x + arm]);
+        force.push(f);
+    }
+    let m = force.len();
+    let mut out = header(&format!("ballast contacts, step {}", world.steps()));
+    points(&mut out, &ends);
+    writeln!(out, "LINES {m} {}", 3 * m).unwrap();
+    for c in 0..m {
+        writeln!(out, "2 {} {}", 2 * c, 2 * c + 1).unwrap();
+    }
+    writeln!(out, "CELL_DATA {m}").unwrap();
+    scalars(
+        &mut out,
+        "force_magnitude",
+        force.iter().map(|f| f.length()),
+    );
+    vectors(&mut out, "force", &force);
+    out
+}
+
+/// Walls as surfaces: meshes as their triangles, planes as the square patch
+/// that covers the domain, with the wall index as cell data.
+pub fn walls(world: &World) -> String {
+    let domain = &world.config.domain;
+    let centre = 0.5 * (domain.min + domain.max);
+    let half = 0.5 * domain.size().length();
+    let mut pts = Vec::new();
+    let mut polys: Vec<Vec<usize>> = Vec::new();
+    let mut owner = Vec::new();
+    for (w, wall) in world.walls.iter().enumerate() {
+        match &wall.shape {
+            WallShape::Plane { .. } => {
+                let (p, n) = wall.plane().expect("a plane");
+                let foot = centre - n * (centre - p).dot(n);
+                let (u, v) = n.any_orthonormal_pair();
+                let start = pts.len();
+                for (a, c) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    pts.push(foot + (u * a + v * c) * half);
+                }
+                polys.push((start..start + 4).collect());
+                owner.push(w);
+            }
+            WallShape::Mesh(mesh) => {
+                let start = pts.len();
+                pts.extend(&mesh.world);
+                for t in &mesh.triangles {
+                    polys.push(t.iter().map(|&i| start + i as usize).collect());
+                    owner.push(w);
+                }
+            }
+        }
+    }
+    let mut out = header(&format!("ballast walls, step {}", world.steps()));
+    points(&mut out, &pts);
+    let size: usize = polys.iter().map(|p| p.len() + 1).sum();
+    writeln!(out, "POLYGONS {} {size}", polys.len()).unwrap();
+    for p in &polys {
+        write!(out, "{}", p.len()).unwrap();
+        for i in p {
+            write!(out, " {i}").unwrap();
+        }
+        out.push('\n');
+    }
+    writeln!(out, "CELL_DATA {}", polys.len()).unwrap();
+    scalars(&mut out, "wall", owner.iter().map(|&w| w as f64));
+    out
+}
+
+/// Writes the three files of step `world.steps()` into `dir`.
+pub fn write_step(dir: &Path, world: &World) -> std::io::Result<()> {
+    let step = world.steps();
+    for (name, text) in [
+        ("particles", particles(world)),
+        ("contacts", contacts(world)),
+        ("walls", walls(world)),
+    ] {
+        std::fs::write(dir.join(format!("{name}_{step:010}.vtk")), text)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,8 @@
+//! What is measured from a world (never written back): measurement spheres
+//! and the rows of `history.csv`.
+
+pub mod history;
+pub mod sphere;
+
+pub use history::History;
+pub use sphere::{MeasureSphere, SphereSample};

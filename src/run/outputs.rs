@@ -1,0 +1,160 @@
+//! The files a run writes as it goes: `history.csv`, `trajectory.csv`, VTK.
+
+use std::path::{Path, PathBuf};
+
+use crate::dem::World;
+use crate::io::csv::{number, CsvTable};
+use crate::measure::History;
+use crate::scene::model::OutputSpec;
+
+/// Columns of `trajectory.csv` (`DESIGN.md`).
+pub const TRAJECTORY_COLUMNS: [&str; 22] = [
+    "step", "time", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz",
+    "tx", "ty", "tz", "qw", "qx", "qy", "qz",
+];
+
+/// An output file could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {source}")]
+pub struct OutputError {
+    /// File or folder.
+    pub path: PathBuf,
+    /// Cause.
+    pub source: std::io::Error,
+}
+
+fn at(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Open outputs and how often each is written.
+#[derive(Debug)]
+pub struct Outputs {
+    spec: OutputSpec,
+    history: Option<(CsvTable, History)>,
+    trajectory: Option<CsvTable>,
+    vtk: Option<PathBuf>,
+}
+
+impl Outputs {
+    /// Opens the outputs in `dir`: fresh, or continuing after `resume_step`.
+    pub fn open(
+        dir: &Path,
+        spec: &OutputSpec,
+        history: History,
+        resume_step: Option<u64>,
+    ) -> Result<Self, OutputError> {
+        std::fs::create_dir_all(dir).map_err(at(dir))?;
+        let table = |name: &str, columns: &[String]| {
+            let path = dir.join(name);
+            match resume_step {
+                Some(step) => CsvTable::resume(&path, columns, step),
+                None => CsvTable::create(&path, columns),
+            }
+            .map_err(|source| OutputError { path, source })
+        };
+        let history = match spec.history_every {
+            0 => None,
+            _ => Some((table("history.csv", &history.columns())?, history)),
+        };
+        let columns: Vec<String> = TRAJECTORY_COLUMNS.map(String::from).to_vec();
+        let trajectory = match spec.trajectory_every {
+            0 => None,
+            _ => Some(table("trajectory.csv", &columns)?),
+        };
+        let vtk = match spec.vtk_every {
+            0 => None,
+            _ => {
+                let d = dir.join("vtk");
+                std::fs::create_dir_all(&d).map_err(at(&d))?;
+                Some(d)
+            }
+        };
+        Ok(Outputs {
+            spec: spec.clone(),
+            history,
+            trajectory,
+            vtk,
+        })
+    }
+
+    /// Steps until the next step at which something is written, from `step`.
+    pub fn steps_to_next(&self, step: u64) -> u64 {
+        [
+            self.spec.history_every,
+            self.spec.trajectory_every,
+            self.spec.vtk_every,
+        ]
+        .into_iter()
+        .filter(|&e| e > 0)
+        .map(|e| e - step % e)
+        .min()
+        .unwrap_or(u64::MAX)
+    }
+
+    /// Writes whatever is due at the world's current step.
+    pub fn record(&mut self, world: &World) -> Result<(), OutputError> {
+        let step = world.steps();
+        let due = |every: u64| every > 0 && step % every == 0;
+        if let Some((table, history)) = self
+            .history
+            .as_mut()
+            .filter(|_| due(self.spec.history_every))
+        {
+            table.row(&history.row(world)).map_err(at(table.path()))?;
+        }
+        if let Some(table) = self
+            .trajectory
+            .as_mut()
+            .filter(|_| due(self.spec.trajectory_every))
+        {
+            for row in trajectory_rows(world) {
+                table.row(&row).map_err(at(table.path()))?;
+            }
+        }
+        if let Some(dir) = self.vtk.as_ref().filter(|_| due(self.spec.vtk_every)) {
+            crate::io::vtk::write_step(dir, world).map_err(at(dir))?;
+        }
+        Ok(())
+    }
+
+    /// Pushes everything buffered to disk.
+    pub fn flush(&mut self) -> Result<(), OutputError> {
+        for table in self
+            .history
+            .as_mut()
+            .map(|h| &mut h.0)
+            .into_iter()
+            .chain(self.trajectory.as_mut())
+        {
+            table.flush().map_err(at(table.path()))?;
+        }
+        Ok(())
+    }
+}
+
+/// One row per body. Spheres carry no orientation, so theirs is the identity.
+fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
+    let b = &world.bodies;
+    let (step, time) = (world.steps(), number(world.time()));
+    (0..b.len()).map(move |i| {
+        let mut row = format!("{step},{time},{i}");
+        for v in [
+            b.position[i],
+            b.velocity[i],
+            b.angular_velocity[i],
+            b.force[i],
+            b.torque[i],
+        ] {
+            for c in v.to_array() {
+                row.push(',');
+                row.push_str(&number(c));
+            }
+        }
+        row.push_str(",1,0,0,0");
+        row
+    })
+}

@@ -1,0 +1,113 @@
+//! How a run shows progress: a live bar on a terminal, plain periodic lines
+//! in a log, nothing in tests.
+
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::dem::World;
+
+/// Told about the world after every chunk of steps.
+pub trait Progress {
+    /// The world has advanced; the run ends at `end_step`.
+    fn update(&mut self, world: &World, end_step: u64);
+    /// The run is over.
+    fn finish(&mut self);
+}
+
+/// Shows nothing.
+#[derive(Debug, Default)]
+pub struct Silent;
+
+impl Progress for Silent {
+    fn update(&mut self, _: &World, _: u64) {}
+    fn finish(&mut self) {}
+}
+
+/// A progress bar with simulated time, steps/s and ETA (for terminals).
+#[derive(Debug)]
+pub struct Bar {
+    bar: Option<ProgressBar>,
+}
+
+impl Bar {
+    /// A bar drawn on stderr once the first update arrives.
+    pub fn new() -> Self {
+        Bar { bar: None }
+    }
+}
+
+impl Default for Bar {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Progress for Bar {
+    fn update(&mut self, world: &World, end_step: u64) {
+        let bar = self.bar.get_or_insert_with(|| {
+            let b = ProgressBar::new(end_step);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{bar:30} {pos}/{len} steps  t = {msg}  {per_sec}  ETA {eta}",
+                )
+                .expect("a valid template"),
+            );
+            b.set_position(world.steps());
+            b.reset_eta();
+            b
+        });
+        bar.set_position(world.steps());
+        bar.set_message(format!("{:.6} s", world.time()));
+    }
+
+    fn finish(&mut self) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// One plain line every `every` of wall time (for logs and pipes).
+#[derive(Debug)]
+pub struct Lines {
+    every: Duration,
+    started: Instant,
+    last: Instant,
+    first_step: Option<u64>,
+}
+
+impl Lines {
+    /// A line at most every `every`.
+    pub fn new(every: Duration) -> Self {
+        let now = Instant::now();
+        Lines {
+            every,
+            started: now,
+            last: now,
+            first_step: None,
+        }
+    }
+}
+
+impl Progress for Lines {
+    fn update(&mut self, world: &World, end_step: u64) {
+        let first = *self.first_step.get_or_insert(world.steps());
+        if self.last.elapsed() < self.every {
+            return;
+        }
+        self.last = Instant::now();
+        let done = world.steps() - first;
+        let rate = done as f64 / self.started.elapsed().as_secs_f64();
+        let eta = (end_step - world.steps()) as f64 / rate.max(1e-9);
+        eprintln!(
+            "step {}/{end_step}  t = {:.6} s  {:.0} steps/s  ETA {:.0} s",
+            world.steps(),
+            world.time(),
+            rate,
+            eta
+        );
+    }
+
+    fn finish(&mut self) {}
+}

@@ -1,0 +1,661 @@
+//! Turns a checked-as-it-goes scene into a `World`: materials, interactions,
+//! walls, explicit bodies, then fills placed around everything before them.
+
+use std::ops::Range;
+
+use glam::{DQuat, DVec3};
+
+use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
+use super::error::Invalid;
+use super::fill::{self, Placed};
+use super::key::KeyPath;
+use super::model::{
+    Dt, InteractionSpec, MeasureSpec, ModelName, MotionSpec, Scene, StiffnessName, WallKind,
+    WallSpec,
+};
+use super::source::SceneSource;
+use crate::dem::Damping;
+use crate::dem::{
+    BondStrength, ContactModel, DemError, Domain, EffectSwitches, HertzStiffness, Interaction,
+    Material, Motion, Path, RigidWall, Servo, SphereSpec, TimeStep, TriMesh, Wall, WallShape,
+    World, WorldBuilder, WorldConfig,
+};
+use crate::measure::MeasureSphere;
+
+/// A scene built into a world, with what the outputs need to know about it.
+#[derive(Debug, Clone)]
+pub struct Built {
+    /// The world at step 0.
+    pub world: World,
+    /// Engine walls each scene wall became (a box is up to six planes).
+    pub wall_ranges: Vec<Range<usize>>,
+    /// Measurement spheres, in scene order.
+    pub measures: Vec<MeasureSphere>,
+    /// Things that are allowed but probably not meant.
+    pub warnings: Vec<String>,
+}
+
+/// Cylinder facets when a scene does not say.
+const CYLINDER_SEGMENTS: usize = 48;
+
+/// Builds `scene`, reading the files it names through `source`.
+pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
+    let mut warnings = Vec::new();
+    let config = world_config(scene)?;
+    let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let mut builder = WorldBuilder::new(config);
+    if scene.materials.is_empty() {
+        return Err(Invalid::at(
+            KeyPath::root("materials"),
+            "allowed: at least one [[materials]]",
+        ));
+    }
+    for (i, m) in scene.materials.iter().enumerate() {
+        let key = KeyPath::root("materials").index(i);
+        if names[..i].contains(&m.name) {
+            return Err(Invalid::new(
+                key.key("name"),
+                format!("\"{}\"", m.name),
+                "material names must be unique",
+            ));
+        }
+        let material = Material {
+            name: m.name.clone(),
+            density: m.density,
+            youngs_modulus: m.youngs_modulus,
+            poisson: m.poisson,
+        };
+        material
+            .validate()
+            .map_err(|e| check::from_engine(key, e))?;
+        builder.material(material);
+    }
+    let mut seen: Vec<(usize, usize)> = Vec::new();
+    for (i, spec) in scene.interactions.iter().enumerate() {
+        let key = KeyPath::root("interactions").index(i);
+        let a = check::material(key.key("between").index(0), &spec.between[0], &names)?;
+        let b = check::material(key.key("between").index(1), &spec.between[1], &names)?;
+        if seen.contains(&(a.min(b), a.max(b))) {
+            return Err(Invalid::new(
+                key.key("between"),
+                format!("{:?}", spec.between),
+                "this pair already has an interaction",
+            ));
+        }
+        seen.push((a.min(b), a.max(b)));
+        let law = interaction(&key, spec)?;
+        let between = format!("'{}'–'{}'", names[a], names[b]);
+        law.validate(&between)
+            .map_err(|e| check::from_engine(key.clone(), e))?;
+        if law.rolling_friction > 0.0 && !scene.effects.rolling_resistance {
+            warnings.push(format!("{key}.rolling_friction is set but effects.rolling_resistance = false: it is not simulated"));
+        }
+        if law.bond.is_some() && !scene.effects.bonds {
+            warnings.push(format!(
+                "{key}.bond is set but effects.bonds = false: no bonds are made"
+            ));
+        }
+        builder.interaction(a, b, law);
+    }
+    let mut walls = Vec::new();
+    let mut wall_ranges = Vec::new();
+    for (i, spec) in scene.walls.iter().enumerate() {
+        let key = KeyPath::root("walls").index(i);
+        let start = walls.len();
+        walls.extend(wall(&key, spec, &names, source)?);
+        wall_ranges.push(start..walls.len());
+    }
+    let domain = config.domain;
+    let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
+    for (i, b) in scene.bodies.iter().enumerate() {
+        let key = KeyPath::root("bodies").index(i);
+        let radius = positive(key.key("radius"), b.radius, "m")?;
+        let material = check::material(key.key("material"), &b.material, &names)?;
+        let position = finite(key.key("position"), b.position)?;
+        if (0..3).any(|a| position[a] < domain.min[a] || position[a] > domain.max[a]) {
+            return Err(Invalid::new(
+                key.key("position"),
+                format!("{:?}", b.position),
+                "allowed: inside the domain (domain.min to domain.max)",
+            ));
+        }
+        let velocity = finite(key.key("velocity"), b.velocity)?;
+        let spin = finite(key.key("angular_velocity"), b.angular_velocity)?;
+        placed.push((Placed { position, radius }, material, velocity, spin));
+    }
+    for (i, f) in scene.fills.iter().enumerate() {
+        let key = KeyPath::root("fills").index(i);
+        let material = check::material(key.key("material"), &f.material, &names)?;
+        let velocity = finite(key.key("velocity"), f.velocity)?;
+        let existing: Vec<Placed> = placed.iter().map(|p| p.0).collect();
+        let seed = f
+            .seed
+            .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
+        for p in fill::place(&key, f, &existing, &walls, &domain, seed)? {
+            placed.push((p, material, velocity, DVec3::ZERO));
+        }
+    }
+    for (p, material, velocity, angular_velocity) in placed {
+        builder.sphere(SphereSpec {
+            radius: p.radius,
+            material,
+            position: p.position,
+            velocity,
+            angular_velocity,
+        });
+    }
+    for w in walls {
+        builder.wall(w);
+    }
+    let measures = scene
+        .measure
+        .iter()
+        .enumerate()
+        .map(|(i, m)| measure(KeyPath::root("measure").index(i), m))
+        .collect::<Checked<Vec<_>>>()?;
+    let world = builder.build().map_err(|e| engine_error(e, scene))?;
+    Ok(Built {
+        world,
+        wall_ranges,
+        measures,
+        warnings,
+    })
+}
+
+fn world_config(scene: &Scene) -> Checked<WorldConfig> {
+    let sim = KeyPath::root("simulation");
+    let s = &scene.simulation;
+    let time_step = match s.dt {
+        Dt::Auto => TimeStep::Auto,
+        Dt::Seconds(dt) => {
+            let dt = positive(sim.key("dt"), dt, "s (or \"auto\")")?;
+            if s.force_dt {
+                TimeStep::Forced(dt)
+            } else {
+                TimeStep::Fixed(dt)
+            }
+        }
+    };
+    if !(s.dt_safety > 0.0 && s.dt_safety <= 1.0) {
+        return Err(Invalid::new(
+            sim.key("dt_safety"),
+            s.dt_safety,
+            "allowed: 0 < dt_safety <= 1",
+        ));
+    }
+    positive(sim.key("duration"), s.duration, "s")?;
+    let gravity = finite(sim.key("gravity"), s.gravity)?;
+    let skin = non_negative(sim.key("skin"), s.skin, "m")?;
+    let d = KeyPath::root("domain");
+    let min = finite(d.key("min"), scene.domain.min)?;
+    let max = finite(d.key("max"), scene.domain.max)?;
+    if (0..3).any(|a| max[a] <= min[a]) {
+        return Err(Invalid::new(
+            d.key("max"),
+            format!("{:?}", scene.domain.max),
+            "allowed: above domain.min on every axis",
+        ));
+    }
+    let e = &scene.effects;
+    if !(0.0..1.0).contains(&e.local_damping) {
+        return Err(Invalid::new(
+            KeyPath::root("effects").key("local_damping"),
+            e.local_damping,
+            "allowed: 0 <= local_damping < 1",
+        ));
+    }
+    Ok(WorldConfig {
+        gravity,
+        domain: Domain::new(min, max).with_periodic(scene.domain.periodic),
+        skin,
+        time_step,
+        dt_safety: s.dt_safety,
+        effects: EffectSwitches {
+            friction: e.friction,
+            rolling_resistance: e.rolling_resistance,
+            bonds: e.bonds,
+            viscous_damping: e.viscous_damping,
+            local_damping: e.local_damping,
+        },
+    })
+}
+
+fn interaction(key: &KeyPath, spec: &InteractionSpec) -> Checked<Interaction> {
+    let model = match spec.model {
+        ModelName::Hertz => {
+            absent(
+                key.key("normal_stiffness"),
+                &spec.normal_stiffness,
+                "model = \"hertz\"",
+            )?;
+            absent(
+                key.key("shear_stiffness"),
+                &spec.shear_stiffness,
+                "model = \"hertz\"",
+            )?;
+            ContactModel::Hertz {
+                stiffness: match spec.stiffness.unwrap_or_default() {
+                    StiffnessName::Textbook => HertzStiffness::Textbook,
+                    StiffnessName::Pfc => HertzStiffness::Pfc,
+                },
+            }
+        }
+        ModelName::Linear => {
+            absent(key.key("stiffness"), &spec.stiffness, "model = \"linear\"")?;
+            ContactModel::Linear {
+                normal_stiffness: required(
+                    key.key("normal_stiffness"),
+                    &spec.normal_stiffness,
+                    "model = \"linear\"",
+                )?,
+                shear_stiffness: required(
+                    key.key("shear_stiffness"),
+                    &spec.shear_stiffness,
+                    "model = \"linear\"",
+                )?,
+            }
+        }
+    };
+    let damping = match (spec.restitution, spec.damping_normal, spec.damping_shear) {
+        (Some(e), None, None) => Damping::Restitution(e),
+        (None, Some(normal), Some(shear)) => Damping::Ratio { normal, shear },
+        (Some(_), _, _) => {
+            return Err(Invalid::at(key.key("restitution"), "give either restitution or damping_normal + damping_shear, not both"))
+        }
+        _ => {
+            return Err(Invalid::at(key.clone(), "missing damping: give restitution (0 < e <= 1) or both damping_normal and damping_shear (>= 0)"))
+        }
+    };
+    Ok(Interaction {
+        model,
+        friction: spec.friction,
+        damping,
+        rolling_friction: spec.rolling_friction,
+        bond: spec.bond.as_ref().map(|b| BondStrength {
+            tensile: b.tensile,
+            shear: b.shear,
+            creation_gap: b.creation_gap,
+        }),
+    })
+}
+
+/// Which optional keys each wall kind takes.
+fn wall_keys(kind: WallKind) -> &'static [&'static str] {
+    match kind {
+        WallKind::Plane => &["point", "normal"],
+        WallKind::Box => &["min", "max", "open"],
+        WallKind::Cylinder => &["center", "radius", "height", "segments"],
+        WallKind::Mesh => &["stl", "scale", "position", "orientation"],
+    }
+}
+
+fn wall(
+    key: &KeyPath,
+    spec: &WallSpec,
+    names: &[String],
+    source: &SceneSource,
+) -> Checked<Vec<Wall>> {
+    let kind = format!("kind = \"{}\"", kind_name(spec.kind));
+    let given: [(&str, bool); 13] = [
+        ("point", spec.point.is_some()),
+        ("normal", spec.normal.is_some()),
+        ("min", spec.min.is_some()),
+        ("max", spec.max.is_some()),
+        ("open", spec.open.is_some()),
+        ("center", spec.center.is_some()),
+        ("radius", spec.radius.is_some()),
+        ("height", spec.height.is_some()),
+        ("segments", spec.segments.is_some()),
+        ("stl", spec.stl.is_some()),
+        ("scale", spec.scale.is_some()),
+        ("position", spec.position.is_some()),
+        ("orientation", spec.orientation.is_some()),
+    ];
+    if let Some((name, _)) = given
+        .iter()
+        .find(|(n, g)| *g && !wall_keys(spec.kind).contains(n))
+    {
+        return Err(Invalid::at(
+            key.key(name),
+            format!(
+                "not used by {kind} (it takes: {})",
+                wall_keys(spec.kind).join(", ")
+            ),
+        ));
+    }
+    let material = check::material(key.key("material"), &spec.material, names)?;
+    let motion = match &spec.motion {
+        Some(m) => motion(&key.key("motion"), m)?,
+        None => Motion::Static,
+    };
+    let (shapes, default_pivot): (Vec<WallShape>, DVec3) = match spec.kind {
+        WallKind::Plane => {
+            let point = finite(
+                key.key("point"),
+                required(key.key("point"), &spec.point, &kind)?,
+            )?;
+            let normal = direction(
+                key.key("normal"),
+                required(key.key("normal"), &spec.normal, &kind)?,
+            )?;
+            (vec![WallShape::Plane { point, normal }], point)
+        }
+        WallKind::Box => {
+            let min = finite(key.key("min"), required(key.key("min"), &spec.min, &kind)?)?;
+            let max = finite(key.key("max"), required(key.key("max"), &spec.max, &kind)?)?;
+            if (0..3).any(|a| max[a] <= min[a]) {
+                return Err(Invalid::new(
+                    key.key("max"),
+                    format!("{:?}", max.to_array()),
+                    "allowed: above min on every axis",
+                ));
+            }
+            if !matches!(motion, Motion::Static | Motion::Prescribed { .. }) {
+                return Err(Invalid::at(
+                    key.key("motion"),
+                    "a box moves as six planes: only static or prescribed motion",
+                ));
+            }
+            let open = spec.open.clone().unwrap_or_default();
+            const FACES: [&str; 6] = ["-x", "+x", "-y", "+y", "-z", "+z"];
+            if let Some(bad) = open.iter().find(|f| !FACES.contains(&f.as_str())) {
+                return Err(Invalid::new(
+                    key.key("open"),
+                    format!("\"{bad}\""),
+                    "allowed faces: \"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"",
+                ));
+            }
+            let planes = FACES
+                .iter()
+                .enumerate()
+                .filter(|(_, f)| !open.iter().any(|o| o == *f))
+                .map(|(i, _)| {
+                    let axis = DVec3::AXES[i / 2];
+                    let (point, normal) = if i % 2 == 0 {
+                        (min, axis)
+                    } else {
+                        (max, -axis)
+                    };
+                    WallShape::Plane { point, normal }
+                })
+                .collect();
+            (planes, 0.5 * (min + max))
+        }
+        WallKind::Cylinder => {
+            let center = finite(
+                key.key("center"),
+                required(key.key("center"), &spec.center, &kind)?,
+            )?;
+            let radius = positive(
+                key.key("radius"),
+                required(key.key("radius"), &spec.radius, &kind)?,
+                "m",
+            )?;
+            let height = positive(
+                key.key("height"),
+                required(key.key("height"), &spec.height, &kind)?,
+                "m",
+            )?;
+            let segments = spec.segments.unwrap_or(CYLINDER_SEGMENTS);
+            if segments < 3 {
+                return Err(Invalid::new(key.key("segments"), segments, "allowed: >= 3"));
+            }
+            let mesh = TriMesh::from_soup(
+                &cylinder_soup(center, radius, height, segments),
+                1e-9 * radius,
+            )
+            .map_err(|e| check::from_engine(key.clone(), e))?;
+            (vec![WallShape::Mesh(mesh)], center)
+        }
+        WallKind::Mesh => {
+            let stl = required(key.key("stl"), &spec.stl, &kind)?;
+            let scale = positive(
+                key.key("scale"),
+                spec.scale.unwrap_or(1.0),
+                "(STL units to metres)",
+            )?;
+            let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
+            let orientation = match spec.orientation {
+                None => DQuat::IDENTITY,
+                Some([w, x, y, z]) => {
+                    let q = DQuat::from_xyzw(x, y, z, w);
+                    if !(q.is_finite() && q.length() > 0.0) {
+                        return Err(Invalid::new(
+                            key.key("orientation"),
+                            format!("{:?}", [w, x, y, z]),
+                            "allowed: a non-zero quaternion w, x, y, z",
+                        ));
+                    }
+                    q.normalize()
+                }
+            };
+            let bytes = source
+                .read_relative(&stl)
+                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
+            let soup = crate::io::stl::read_placed(&bytes, scale, orientation, position)
+                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
+            let size = soup
+                .iter()
+                .flatten()
+                .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+            let mesh = TriMesh::from_soup(&soup, 1e-9 * size.max(1e-3))
+                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e.to_string()))?;
+            (vec![WallShape::Mesh(mesh)], position)
+        }
+    };
+    let pivot = match spec.pivot {
+        Some(p) => finite(key.key("pivot"), p)?,
+        None => default_pivot,
+    };
+    Ok(shapes
+        .into_iter()
+        .map(|s| {
+            Wall::new(s, material)
+                .with_pivot(pivot)
+                .with_motion(motion.clone())
+        })
+        .collect())
+}
+
+fn kind_name(kind: WallKind) -> &'static str {
+    match kind {
+        WallKind::Plane => "plane",
+        WallKind::Box => "box",
+        WallKind::Cylinder => "cylinder",
+        WallKind::Mesh => "mesh",
+    }
+}
+
+fn cylinder_soup(base: DVec3, radius: f64, height: f64, segments: usize) -> Vec<[DVec3; 3]> {
+    let at = |i: usize, z: f64| {
+        let a = std::f64::consts::TAU * (i % segments) as f64 / segments as f64;
+        base + DVec3::new(radius * a.cos(), radius * a.sin(), z)
+    };
+    (0..segments)
+        .flat_map(|i| {
+            let (a0, a1, b0, b1) = (at(i, 0.0), at(i + 1, 0.0), at(i, height), at(i + 1, height));
+            [[a0, a1, b1], [a0, b1, b0]]
+        })
+        .collect()
+}
+
+fn motion(key: &KeyPath, spec: &MotionSpec) -> Checked<Motion> {
+    Ok(match spec {
+        MotionSpec::Static => Motion::Static,
+        MotionSpec::Servo {
+            direction: d,
+            target_force,
+            gain,
+            max_speed,
+        } => {
+            if !target_force.is_finite() {
+                return Err(Invalid::new(
+                    key.key("target_force"),
+                    target_force,
+                    "allowed: a finite force in N",
+                ));
+            }
+            if !(*gain > 0.0 && *gain <= 1.0) {
+                return Err(Invalid::new(
+                    key.key("gain"),
+                    gain,
+                    "allowed: 0 < gain <= 1 (0.02 holds a Hertz bed)",
+                ));
+            }
+            Motion::Servo(Servo {
+                direction: direction(key.key("direction"), *d)?,
+                target: *target_force,
+                gain: *gain,
+                max_speed: positive(key.key("max_speed"), *max_speed, "m/s")?,
+            })
+        }
+        MotionSpec::RigidBody {
+            mass,
+            applied_force,
+            free_axes,
+        } => Motion::RigidBody(RigidWall {
+            mass: positive(key.key("mass"), *mass, "kg")?,
+            applied_force: finite(key.key("applied_force"), *applied_force)?,
+            free_axes: DVec3::from_array(free_axes.map(|f| if f { 1.0 } else { 0.0 })),
+        }),
+        prescribed => Motion::Prescribed {
+            path: path(key, prescribed)?,
+            start_time: 0.0,
+            start_pose: Default::default(),
+        },
+    })
+}
+
+fn path(key: &KeyPath, spec: &MotionSpec) -> Checked<Path> {
+    let wave = |amplitude: f64, frequency: f64, phase: f64| -> Checked<()> {
+        non_negative(key.key("amplitude"), amplitude, "")?;
+        non_negative(key.key("frequency"), frequency, "Hz")?;
+        if !phase.is_finite() {
+            return Err(Invalid::new(
+                key.key("phase"),
+                phase,
+                "allowed: a finite angle in rad",
+            ));
+        }
+        Ok(())
+    };
+    Ok(match spec {
+        MotionSpec::Translate { velocity } => Path::Translate {
+            velocity: finite(key.key("velocity"), *velocity)?,
+        },
+        MotionSpec::Rotate { axis, rate } => Path::Rotate {
+            axis: direction(key.key("axis"), *axis)?,
+            rate: if rate.is_finite() {
+                *rate
+            } else {
+                return Err(Invalid::new(
+                    key.key("rate"),
+                    rate,
+                    "allowed: a finite rate in rad/s",
+                ));
+            },
+        },
+        MotionSpec::Vibrate {
+            direction: d,
+            amplitude,
+            frequency,
+            phase,
+        } => {
+            wave(*amplitude, *frequency, *phase)?;
+            Path::Vibrate {
+                direction: direction(key.key("direction"), *d)?,
+                amplitude: *amplitude,
+                frequency: *frequency,
+                phase: *phase,
+            }
+        }
+        MotionSpec::Twist {
+            axis,
+            amplitude,
+            frequency,
+            phase,
+        } => {
+            wave(*amplitude, *frequency, *phase)?;
+            Path::Twist {
+                axis: direction(key.key("axis"), *axis)?,
+                amplitude: *amplitude,
+                frequency: *frequency,
+                phase: *phase,
+            }
+        }
+        MotionSpec::Samples { times, offsets } => {
+            if times.is_empty() || times.len() != offsets.len() {
+                return Err(Invalid::at(
+                    key.clone(),
+                    format!(
+                        "times ({}) and offsets ({}) need the same, non-zero length",
+                        times.len(),
+                        offsets.len()
+                    ),
+                ));
+            }
+            if let Some(i) = times.windows(2).position(|w| w[1] <= w[0] || w[1].is_nan()) {
+                return Err(Invalid::new(
+                    key.key("times").index(i + 1),
+                    times[i + 1],
+                    "allowed: strictly increasing times",
+                ));
+            }
+            let offsets = offsets
+                .iter()
+                .enumerate()
+                .map(|(i, o)| finite(key.key("offsets").index(i), *o))
+                .collect::<Checked<Vec<_>>>()?;
+            Path::Samples {
+                times: times.clone(),
+                offsets,
+            }
+        }
+        MotionSpec::Sum { parts } => Path::Sum(
+            parts
+                .iter()
+                .enumerate()
+                .map(|(i, p)| path(&key.key("parts").index(i), p))
+                .collect::<Checked<Vec<_>>>()?,
+        ),
+        MotionSpec::Static | MotionSpec::Servo { .. } | MotionSpec::RigidBody { .. } => {
+            return Err(Invalid::at(
+                key.key("kind"),
+                "allowed in a sum: translate, rotate, vibrate, twist, samples, sum",
+            ))
+        }
+    })
+}
+
+fn measure(key: KeyPath, spec: &MeasureSpec) -> Checked<MeasureSphere> {
+    Ok(MeasureSphere {
+        center: finite(key.key("center"), spec.center)?,
+        radius: positive(key.key("radius"), spec.radius, "m")?,
+    })
+}
+
+/// Places an engine error from the final build under the key it comes from.
+fn engine_error(e: DemError, scene: &Scene) -> Invalid {
+    let sim = KeyPath::root("simulation");
+    match e {
+        DemError::TimeStepTooLarge { given, .. } => Invalid::new(
+            sim.key("dt"),
+            given,
+            format!("{e}; (to force it: simulation.force_dt = true)"),
+        ),
+        DemError::InvalidParameter { key: "dt", value, allowed, .. } => {
+            Invalid::new(sim.key("dt"), value, format!("allowed: {allowed}"))
+        }
+        DemError::InvalidParameter { key: "creation_gap", value, allowed, .. } => {
+            let i = scene.interactions.iter().position(|s| s.bond.as_ref().is_some_and(|b| b.creation_gap == value));
+            let at = KeyPath::root("interactions").index(i.unwrap_or(0)).key("bond").key("creation_gap");
+            Invalid::new(at, value, format!("allowed: {allowed} (simulation.skin)"))
+        }
+        DemError::MissingInteraction { a, b } => Invalid::at(
+            KeyPath::root("interactions"),
+            format!("no interaction between \"{a}\" and \"{b}\"; add [[interactions]] with between = [\"{a}\", \"{b}\"]"),
+        ),
+        DemError::PeriodTooShort { .. } => Invalid::at(KeyPath::root("domain").key("periodic"), e.to_string()),
+        other => Invalid::at(KeyPath::default(), other.to_string()),
+    }
+}

@@ -1,0 +1,108 @@
+//! Small range checks shared by everything that reads a scene; each names the
+//! key and the allowed range when it fails.
+
+use glam::DVec3;
+
+use super::error::Invalid;
+use super::key::KeyPath;
+use crate::dem::DemError;
+
+/// Result of checking one value.
+pub type Checked<T> = Result<T, Invalid>;
+
+/// `value > 0` and finite.
+pub fn positive(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
+    if value > 0.0 && value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Invalid::new(key, value, format!("allowed: > 0 {unit}")))
+    }
+}
+
+/// `value >= 0` and finite.
+pub fn non_negative(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Invalid::new(key, value, format!("allowed: >= 0 {unit}")))
+    }
+}
+
+/// Every component finite.
+pub fn finite(key: KeyPath, v: [f64; 3]) -> Checked<DVec3> {
+    let d = DVec3::from_array(v);
+    if d.is_finite() {
+        Ok(d)
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{v:?}"),
+            "allowed: finite numbers",
+        ))
+    }
+}
+
+/// A finite, non-zero direction, normalised.
+pub fn direction(key: KeyPath, v: [f64; 3]) -> Checked<DVec3> {
+    let d = finite(key.clone(), v)?;
+    if d.length() > 0.0 {
+        Ok(d.normalize())
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{v:?}"),
+            "allowed: a non-zero direction",
+        ))
+    }
+}
+
+/// A key that must be given for this kind of table.
+pub fn required<T: Clone>(key: KeyPath, value: &Option<T>, for_what: &str) -> Checked<T> {
+    value
+        .clone()
+        .ok_or_else(|| Invalid::at(key, format!("missing; {for_what} needs it")))
+}
+
+/// A key that must not be given for this kind of table.
+pub fn absent<T>(key: KeyPath, value: &Option<T>, for_what: &str) -> Checked<()> {
+    match value {
+        Some(_) => Err(Invalid::at(
+            key,
+            format!("not used by {for_what}; remove it"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Index of the material called `name`.
+pub fn material(key: KeyPath, name: &str, names: &[String]) -> Checked<usize> {
+    names.iter().position(|n| n == name).ok_or_else(|| {
+        Invalid::new(
+            key,
+            format!("\"{name}\""),
+            format!("unknown material; allowed: {}", quoted(names)),
+        )
+    })
+}
+
+/// `"a", "b", "c"`.
+pub fn quoted(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// An engine parameter error, placed under the scene table `at`.
+pub fn from_engine(at: KeyPath, e: DemError) -> Invalid {
+    match e {
+        DemError::InvalidParameter {
+            key,
+            value,
+            allowed,
+            ..
+        } => Invalid::new(at.key(key), value, format!("allowed: {allowed}")),
+        other => Invalid::at(at, other.to_string()),
+    }
+}

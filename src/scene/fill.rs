@@ -1,0 +1,305 @@
+//! Fills: bodies placed at random in a region, without overlaps, by count or
+//! up to a solid fraction, reproducibly for a seed.
+//!
+//! Random sequential insertion, largest bodies first: each body is tried at
+//! uniformly random centres until it touches nothing (bodies, walls, the region
+//! boundary). Such packings stop near a solid fraction of 0.3 for equal spheres
+//! (more with a wide gradation); denser beds come from letting them settle.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::check::{positive, Checked};
+use super::error::Invalid;
+use super::gradation::Gradation;
+use super::key::KeyPath;
+use super::model::{FillSpec, RegionSpec};
+use crate::dem::{Domain, Wall};
+
+/// A placed sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placed {
+    /// Centre, m.
+    pub position: DVec3,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// Largest solid fraction a fill may ask for.
+pub const MAX_SOLID_FRACTION: f64 = 0.55;
+
+/// A checked fill region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Region {
+    Box {
+        min: DVec3,
+        max: DVec3,
+    },
+    Cylinder {
+        base: DVec3,
+        radius: f64,
+        height: f64,
+    },
+}
+
+impl Region {
+    fn from_spec(key: KeyPath, spec: &RegionSpec, domain: &Domain) -> Checked<Self> {
+        let region = match spec {
+            RegionSpec::Box { min, max } => {
+                let (min, max) = (DVec3::from_array(*min), DVec3::from_array(*max));
+                for a in 0..3 {
+                    if max[a] <= min[a] || !min[a].is_finite() || !max[a].is_finite() {
+                        return Err(Invalid::new(
+                            key.key("max"),
+                            format!("{:?}", max.to_array()),
+                            "allowed: above min on every axis",
+                        ));
+                    }
+                }
+                Region::Box { min, max }
+            }
+            RegionSpec::Cylinder {
+                center,
+                radius,
+                height,
+            } => Region::Cylinder {
+                base: DVec3::from_array(*center),
+                radius: positive(key.key("radius"), *radius, "m")?,
+                height: positive(key.key("height"), *height, "m")?,
+            },
+        };
+        let (lo, hi) = region.bounds();
+        if (0..3).any(|a| lo[a] < domain.min[a] || hi[a] > domain.max[a]) || !lo.is_finite() {
+            return Err(Invalid::at(
+                key,
+                format!(
+                    "the region {:?}..{:?} reaches outside the domain {:?}..{:?}",
+                    lo.to_array(),
+                    hi.to_array(),
+                    domain.min.to_array(),
+                    domain.max.to_array()
+                ),
+            ));
+        }
+        Ok(region)
+    }
+
+    fn bounds(&self) -> (DVec3, DVec3) {
+        match *self {
+            Region::Box { min, max } => (min, max),
+            Region::Cylinder {
+                base,
+                radius,
+                height,
+            } => (
+                base - DVec3::new(radius, radius, 0.0),
+                base + DVec3::new(radius, radius, height),
+            ),
+        }
+    }
+
+    fn volume(&self) -> f64 {
+        match *self {
+            Region::Box { min, max } => (max - min).element_product(),
+            Region::Cylinder { radius, height, .. } => {
+                std::f64::consts::PI * radius * radius * height
+            }
+        }
+    }
+
+    /// A random centre for a sphere of radius `r` wholly inside the region
+    /// (except along periodic axes, where the region may wrap), or None when
+    /// the sphere cannot fit.
+    fn sample(&self, r: f64, periodic: [bool; 3], rng: &mut ChaCha8Rng) -> Option<DVec3> {
+        let inset = |a: usize| if periodic[a] { 0.0 } else { r };
+        let range = |lo: f64, hi: f64, rng: &mut ChaCha8Rng| {
+            if hi > lo {
+                Some(rng.random_range(lo..hi))
+            } else {
+                None
+            }
+        };
+        match *self {
+            Region::Box { min, max } => Some(DVec3::new(
+                range(min.x + inset(0), max.x - inset(0), rng)?,
+                range(min.y + inset(1), max.y - inset(1), rng)?,
+                range(min.z + inset(2), max.z - inset(2), rng)?,
+            )),
+            Region::Cylinder {
+                base,
+                radius,
+                height,
+            } => {
+                let reach = radius - r;
+                if reach <= 0.0 {
+                    return None;
+                }
+                let z = range(base.z + r, base.z + height - r, rng)?;
+                loop {
+                    let x = rng.random_range(-reach..reach);
+                    let y = rng.random_range(-reach..reach);
+                    if x * x + y * y <= reach * reach {
+                        return Some(DVec3::new(base.x + x, base.y + y, z));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Uniform hash grid of placed spheres, for overlap checks.
+struct Occupancy {
+    cell: f64,
+    domain: Domain,
+    cells: HashMap<[i64; 3], Vec<usize>>,
+    spheres: Vec<Placed>,
+}
+
+impl Occupancy {
+    fn new(cell: f64, domain: Domain, spheres: &[Placed]) -> Self {
+        let mut o = Occupancy {
+            cell,
+            domain,
+            cells: HashMap::new(),
+            spheres: Vec::new(),
+        };
+        for s in spheres {
+            o.insert(*s);
+        }
+        o
+    }
+
+    fn cell_of(&self, p: DVec3) -> [i64; 3] {
+        let q = self.domain.wrap(p);
+        [0, 1, 2].map(|a| ((q[a] - self.domain.min[a]) / self.cell).floor() as i64)
+    }
+
+    /// Cells on periodic axes wrap around; the count along a periodic axis is
+    /// rounded down so that no cell is narrower than `cell`.
+    fn wrapped(&self, mut c: [i64; 3]) -> [i64; 3] {
+        for (a, ca) in c.iter_mut().enumerate() {
+            if self.domain.periodic[a] {
+                let n = ((self.domain.size()[a] / self.cell).floor() as i64).max(1);
+                *ca = ca.rem_euclid(n);
+            }
+        }
+        c
+    }
+
+    fn insert(&mut self, s: Placed) {
+        let c = self.wrapped(self.cell_of(s.position));
+        self.cells.entry(c).or_default().push(self.spheres.len());
+        self.spheres.push(s);
+    }
+
+    fn is_free(&self, p: DVec3, r: f64) -> bool {
+        let c = self.cell_of(p);
+        let mut seen: Vec<[i64; 3]> = Vec::with_capacity(27);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let n = self.wrapped([c[0] + dx, c[1] + dy, c[2] + dz]);
+                    if seen.contains(&n) {
+                        continue;
+                    }
+                    seen.push(n);
+                    let Some(list) = self.cells.get(&n) else {
+                        continue;
+                    };
+                    for &i in list {
+                        let s = &self.spheres[i];
+                        if self.domain.min_image(p - s.position).length() < r + s.radius {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Places the bodies of fill `spec` (at key `key`) among `existing` bodies and
+/// `walls`, drawing from `seed`.
+pub fn place(
+    key: &KeyPath,
+    spec: &FillSpec,
+    existing: &[Placed],
+    walls: &[Wall],
+    domain: &Domain,
+    seed: u64,
+) -> Checked<Vec<Placed>> {
+    let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
+    let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
+    if spec.max_attempts == 0 {
+        return Err(Invalid::new(key.key("max_attempts"), 0, "allowed: >= 1"));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut sampler = gradation.sampler();
+    let mut diameters = Vec::new();
+    match (spec.count, spec.solid_fraction) {
+        (Some(n), None) if n > 0 => diameters.extend((0..n).map(|_| sampler.next(&mut rng))),
+        (None, Some(f)) if f > 0.0 && f <= MAX_SOLID_FRACTION => {
+            let target = f * region.volume();
+            let mut volume = 0.0;
+            while volume < target {
+                let d = sampler.next(&mut rng);
+                volume += std::f64::consts::PI / 6.0 * d * d * d;
+                diameters.push(d);
+            }
+        }
+        (Some(0), None) => return Err(Invalid::new(key.key("count"), 0, "allowed: >= 1")),
+        (None, Some(f)) => {
+            return Err(Invalid::new(
+                key.key("solid_fraction"),
+                f,
+                format!("allowed: 0 < solid_fraction <= {MAX_SOLID_FRACTION}"),
+            ))
+        }
+        _ => {
+            return Err(Invalid::at(
+                key.clone(),
+                "give exactly one of count or solid_fraction",
+            ))
+        }
+    }
+    // largest first: small bodies fill the gaps big ones leave, not the reverse
+    diameters.sort_by(|a, b| b.total_cmp(a));
+    let largest = existing
+        .iter()
+        .map(|p| 2.0 * p.radius)
+        .fold(gradation.max_diameter(), f64::max);
+    let mut grid = Occupancy::new(largest, *domain, existing);
+    let mut placed = Vec::with_capacity(diameters.len());
+    for (n, d) in diameters.iter().enumerate() {
+        let r = 0.5 * d;
+        let spot = (0..spec.max_attempts).find_map(|_| {
+            let p = region.sample(r, domain.periodic, &mut rng)?;
+            let p = domain.wrap(p);
+            (grid.is_free(p, r) && walls.iter().all(|w| w.distance_to(p) >= r)).then_some(p)
+        });
+        let Some(p) = spot else {
+            return Err(Invalid::at(
+                key.clone(),
+                format!(
+                    "placed {n} of {} bodies, then found no free spot for a {:.1} mm body in {} tries; \
+                     enlarge the region, ask for fewer bodies or a lower solid fraction \
+                     (random placement stops near 0.3 for equal spheres), or raise max_attempts",
+                    diameters.len(),
+                    d * 1e3,
+                    spec.max_attempts
+                ),
+            ));
+        };
+        let s = Placed {
+            position: p,
+            radius: r,
+        };
+        grid.insert(s);
+        placed.push(s);
+    }
+    Ok(placed)
+}

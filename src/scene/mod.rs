@@ -1,0 +1,91 @@
+//! The scene file (TOML): its model, `--set` overrides, checks that name the
+//! file, line and key of every bad value, fills, and the builder of a `World`.
+
+pub mod build;
+pub mod check;
+pub mod error;
+pub mod examples;
+pub mod fill;
+pub mod gradation;
+pub mod key;
+pub mod model;
+pub mod overrides;
+pub mod source;
+
+pub use build::Built;
+pub use error::{Origin, SceneError};
+pub use key::KeyPath;
+pub use model::Scene;
+pub use source::SceneSource;
+
+use error::{Invalid, Locator};
+
+/// A parsed scene, ready to build, that still knows where each value came from.
+#[derive(Debug, Clone)]
+pub struct LoadedScene {
+    /// The scene, `--set` values applied.
+    pub scene: Scene,
+    /// Its text and where its relative paths point.
+    pub source: SceneSource,
+    locator: Locator,
+}
+
+impl LoadedScene {
+    /// Parses `source` and applies `sets` (`key.path=value` each).
+    pub fn load(source: SceneSource, sets: &[String]) -> Result<Self, SceneError> {
+        let mut locator = Locator::new(source.name.clone(), source.text.clone(), Vec::new());
+        let mut table: toml::Table = toml::from_str(&source.text)
+            .map_err(|e| locator.at_offset(e.span().map(|s| s.start), e.message().to_string()))?;
+        let mut overridden = Vec::new();
+        for s in sets {
+            let key = overrides::apply(&mut table, s).map_err(|problem| SceneError {
+                file: source.name.clone(),
+                origin: Origin::CommandLine,
+                key: String::new(),
+                value: None,
+                problem,
+            })?;
+            overridden.push(key);
+        }
+        locator = Locator::new(source.name.clone(), source.text.clone(), overridden);
+        let scene: Scene = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| locator.locate(from_serde(&e)))?;
+        Ok(LoadedScene {
+            scene,
+            source,
+            locator,
+        })
+    }
+
+    /// Builds the world, placing fills; errors are located in the scene file.
+    pub fn build(&self) -> Result<Built, SceneError> {
+        build::build(&self.scene, &self.source).map_err(|e| self.locator.locate(e))
+    }
+
+    /// The scene as TOML, with every default written out.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.scene).expect("a scene always serialises")
+    }
+}
+
+/// Turns a serde error with its path into a located problem; an unknown key is
+/// placed at the key itself.
+fn from_serde(e: &serde_path_to_error::Error<toml::de::Error>) -> Invalid {
+    use serde_path_to_error::Segment as S;
+    let mut key = KeyPath::default();
+    for seg in e.path().iter() {
+        key = match seg {
+            S::Seq { index } => key.index(*index),
+            S::Map { key: k } => key.key(k),
+            S::Enum { .. } | S::Unknown => key,
+        };
+    }
+    let message = e.inner().message().to_string();
+    if let Some(unknown) = message
+        .strip_prefix("unknown field `")
+        .and_then(|m| m.split('`').next())
+    {
+        key = key.key(unknown);
+    }
+    Invalid::at(key, message)
+}
