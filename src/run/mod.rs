@@ -178,7 +178,7 @@ pub fn run(
             });
         }
         outputs.record(&world)?;
-        if spec.checkpoint_every > 0 && world.steps() % spec.checkpoint_every == 0 {
+        if spec.checkpoint_every > 0 && world.steps().is_multiple_of(spec.checkpoint_every) {
             outputs.flush()?;
             save(&world)?;
         }

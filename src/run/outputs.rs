@@ -98,7 +98,7 @@ impl Outputs {
     /// Writes whatever is due at the world's current step.
     pub fn record(&mut self, world: &World) -> Result<(), OutputError> {
         let step = world.steps();
-        let due = |every: u64| every > 0 && step % every == 0;
+        let due = |every: u64| every > 0 && step.is_multiple_of(every);
         if let Some((table, history)) = self
             .history
             .as_mut()
