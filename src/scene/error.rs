@@ -184,10 +184,11 @@ mod tests {
             e.to_string(),
             "s.toml:9: materials[1].poisson = 0.6: must be below 0.5"
         );
+        // a missing key points at the header of its table
         let missing = KeyPath::root("materials").index(0).key("density");
         assert_eq!(
             loc.locate(Invalid::at(missing, "missing")).origin,
-            Origin::Line(5)
+            Origin::Line(4)
         );
     }
 }
