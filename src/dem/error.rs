@@ -27,13 +27,13 @@ pub enum DemError {
     },
     /// A user time step above the critical estimate, without `force`.
     #[error(
-        "time step {given:e} s is above the critical estimate {critical:e} s \
-         (safety {safety} × {limit}); use dt <= {critical:e} s or force it"
+        "time step {given:e} s is above the critical estimate {critical:e} s ({limit}); \
+         use dt <= {critical:e} s (the automatic step is {safety} × it) or force it"
     )]
     TimeStepTooLarge {
         /// Time step asked for, s.
         given: f64,
-        /// Critical estimate times safety, s.
+        /// Critical estimate (before the safety factor), s.
         critical: f64,
         /// Safety factor used.
         safety: f64,

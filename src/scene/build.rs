@@ -147,6 +147,13 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     for w in walls {
         builder.wall(w);
     }
+    if scene.output.frames_every > 0 {
+        return Err(Invalid::new(
+            KeyPath::root("output").key("frames_every"),
+            scene.output.frames_every,
+            "PNG frames need the renderer, which is not built yet; allowed: 0 (vtk_every writes files for ParaView)",
+        ));
+    }
     let measures = scene
         .measure
         .iter()
@@ -638,10 +645,18 @@ fn measure(key: KeyPath, spec: &MeasureSpec) -> Checked<MeasureSphere> {
 fn engine_error(e: DemError, scene: &Scene) -> Invalid {
     let sim = KeyPath::root("simulation");
     match e {
-        DemError::TimeStepTooLarge { given, .. } => Invalid::new(
+        DemError::TimeStepTooLarge {
+            given,
+            critical,
+            safety,
+            limit,
+        } => Invalid::new(
             sim.key("dt"),
             given,
-            format!("{e}; (to force it: simulation.force_dt = true)"),
+            format!(
+                "above the critical time step {critical:.4e} s ({limit}; safety {safety} is applied only to dt = \"auto\"); \
+                 allowed: dt <= {critical:.4e} s, or set simulation.force_dt = true to run it anyway"
+            ),
         ),
         DemError::InvalidParameter { key: "dt", value, allowed, .. } => {
             Invalid::new(sim.key("dt"), value, format!("allowed: {allowed}"))

@@ -15,7 +15,11 @@ pub fn positive(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
     if value > 0.0 && value.is_finite() {
         Ok(value)
     } else {
-        Err(Invalid::new(key, value, format!("allowed: > 0 {unit}")))
+        Err(Invalid::new(
+            key,
+            value,
+            format!("allowed: > 0 {unit}").trim_end().to_string(),
+        ))
     }
 }
 
@@ -24,7 +28,11 @@ pub fn non_negative(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
     if value >= 0.0 && value.is_finite() {
         Ok(value)
     } else {
-        Err(Invalid::new(key, value, format!("allowed: >= 0 {unit}")))
+        Err(Invalid::new(
+            key,
+            value,
+            format!("allowed: >= 0 {unit}").trim_end().to_string(),
+        ))
     }
 }
 

@@ -85,7 +85,9 @@ fn from_serde(e: &serde_path_to_error::Error<toml::de::Error>) -> Invalid {
         .strip_prefix("unknown field `")
         .and_then(|m| m.split('`').next())
     {
-        key = key.key(unknown);
+        if key.0.last() != Some(&key::Segment::Key(unknown.to_string())) {
+            key = key.key(unknown);
+        }
     }
     Invalid::at(key, message)
 }

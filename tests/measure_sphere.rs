@@ -1,0 +1,73 @@
+//! Measurement spheres against closed forms: the solid fraction of spheres
+//! wholly inside and cut in half, and the stress of one sphere pressed into a
+//! floor (σ_zz = F·l / V with the Hertz force). Tolerance 1e-12 relative.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
+use ballast::measure::MeasureSphere;
+use common::{basalt, config, floor};
+use glam::DVec3;
+
+#[test]
+fn solid_fraction_of_whole_and_halved_spheres() {
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let r: f64 = 0.01;
+    b.sphere(SphereSpec::at_rest(r, m, DVec3::ZERO));
+    // centre on the measurement sphere's surface: with R ≫ r nearly half inside
+    b.sphere(SphereSpec::at_rest(r, m, DVec3::new(0.1, 0.0, 0.0)));
+    let world = b.build().unwrap();
+    let big: f64 = 0.1;
+    let s = MeasureSphere {
+        center: DVec3::ZERO,
+        radius: big,
+    }
+    .sample(&world);
+    // exact lens volume of the cut sphere: d = R
+    let h = r; // R + r − d
+    let lens =
+        PI * h * h * (big * big + 2.0 * big * (big + r) - 3.0 * (big - r).powi(2)) / (12.0 * big);
+    let expected = (4.0 / 3.0 * PI * r.powi(3) + lens) / (4.0 / 3.0 * PI * big.powi(3));
+    assert!(
+        (s.solid_fraction - expected).abs() < 1e-12 * expected,
+        "{} vs {expected}",
+        s.solid_fraction
+    );
+    assert!(lens < 0.5 * 4.0 / 3.0 * PI * r.powi(3));
+    assert_eq!(s.coordination, 0.0);
+}
+
+#[test]
+fn stress_of_a_sphere_pressed_into_the_floor() {
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let (r, delta): (f64, f64) = (0.02, 1e-5);
+    b.sphere(SphereSpec::at_rest(r, m, DVec3::new(0.0, 0.0, r - delta)));
+    b.wall(floor());
+    let world = b.build().unwrap();
+    let e = basalt().youngs_modulus;
+    let nu = basalt().poisson;
+    let e_star = 1.0 / (2.0 * (1.0 - nu * nu) / e);
+    let force = 4.0 / 3.0 * e_star * r.sqrt() * delta.powf(1.5);
+    let big: f64 = 0.05;
+    let volume = 4.0 / 3.0 * PI * big.powi(3);
+    let s = MeasureSphere {
+        center: DVec3::new(0.0, 0.0, 0.01),
+        radius: big,
+    }
+    .sample(&world);
+    // force on the body +z, arm from its centre to the contact point −(r − δ) z
+    let expected = -force * (r - delta) / volume;
+    let szz = s.stress.z_axis.z;
+    assert!(
+        (szz - expected).abs() < 1e-9 * expected.abs(),
+        "{szz} vs {expected}"
+    );
+    assert!(s.stress.x_axis.x.abs() < 1e-12 * expected.abs());
+    assert_eq!(s.coordination, 1.0, "one body inside, one contact");
+}
