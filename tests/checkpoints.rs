@@ -1,0 +1,226 @@
+//! Checkpoints through the real `ballast run`: resuming continues bitwise
+//! (outputs and final state) even on another thread count, Ctrl-C saves and
+//! exits, a kill at any moment leaves a readable checkpoint, and damaged
+//! checkpoints are refused with a clear message.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use ballast::io::checkpoint;
+
+fn ballast(args: &[&str], out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ballast"))
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+const SCENE: [&str; 8] = [
+    "run",
+    "--example",
+    "settle_box",
+    "--set",
+    "output.history_every=50",
+    "--set",
+    "output.trajectory_every=400",
+    "--set=output.checkpoint_every=0",
+];
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn resume_equals_uninterrupted_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, split) = (dir.path().join("whole"), dir.path().join("split"));
+    let mut args = SCENE.to_vec();
+    args.extend(["--steps", "1600", "--threads", "1"]);
+    ok(&ballast(&args, &whole));
+
+    let mut first = SCENE.to_vec();
+    first.extend(["--steps", "700", "--threads", "1"]);
+    ok(&ballast(&first, &split));
+    let ckpt = split.join("checkpoint.ckpt");
+    let ckpt = ckpt.to_str().unwrap();
+    let mut second = SCENE.to_vec();
+    second.extend(["--steps", "1600", "--threads", "2", "--resume", ckpt]);
+    ok(&ballast(&second, &split));
+
+    for file in ["history.csv", "trajectory.csv", "checkpoint.ckpt"] {
+        let a = std::fs::read(whole.join(file)).unwrap();
+        let b = std::fs::read(split.join(file)).unwrap();
+        assert!(
+            a == b,
+            "{file} differs between the whole run and the resumed one"
+        );
+    }
+    let end = checkpoint::read(&whole.join("checkpoint.ckpt")).unwrap();
+    assert_eq!(end.world.steps(), 1600);
+}
+
+#[test]
+fn ctrl_c_saves_a_checkpoint_and_exits_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_ballast"))
+        .args([
+            "run",
+            "--example",
+            "settle_box",
+            "--steps",
+            "100000000",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait until it is stepping (history rows appear), then interrupt
+    let history = out.join("history.csv");
+    let start = Instant::now();
+    while std::fs::metadata(&history).map(|m| m.len()).unwrap_or(0) < 2000 {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+    let saved = checkpoint::read(&out.join("checkpoint.ckpt")).unwrap();
+    let step = saved.world.steps();
+    assert!(step > 0);
+    // and it resumes from there
+    let resume = out.join("checkpoint.ckpt");
+    let until = (step + 100).to_string();
+    let o = ballast(
+        &[
+            "run",
+            "--example",
+            "settle_box",
+            "--steps",
+            &until,
+            "--resume",
+            resume.to_str().unwrap(),
+        ],
+        &out,
+    );
+    ok(&o);
+    assert_eq!(checkpoint::read(&resume).unwrap().world.steps(), step + 100);
+}
+
+#[test]
+fn a_kill_at_any_moment_leaves_a_readable_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let ckpt = out.join("checkpoint.ckpt");
+    let mut seen = 0;
+    for delay_ms in [150u64, 230, 310, 390, 470, 550, 630, 710] {
+        // a checkpoint every 10 steps: most of the time is spent writing one
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ballast"))
+            .args([
+                "run",
+                "--example",
+                "settle_box",
+                "--steps",
+                "100000000",
+                "--set",
+                "output.checkpoint_every=10",
+                "--out",
+            ])
+            .arg(&out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        child.kill().unwrap(); // SIGKILL: no chance to clean up
+        child.wait().unwrap();
+        if ckpt.exists() {
+            let c = checkpoint::read(&ckpt).unwrap_or_else(|e| panic!("after {delay_ms} ms: {e}"));
+            assert_eq!(c.world.steps() % 10, 0);
+            seen += 1;
+        }
+    }
+    assert!(
+        seen >= 4,
+        "only {seen} kills happened after a first checkpoint"
+    );
+}
+
+#[test]
+fn damaged_checkpoints_are_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    ok(&ballast(
+        &["run", "--example", "drop", "--steps", "50"],
+        &out,
+    ));
+    let good = std::fs::read(out.join("checkpoint.ckpt")).unwrap();
+    let mut flipped = good.clone();
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 0x10;
+    let mut version = good.clone();
+    version[8] = 99;
+    let cases: [(&str, Vec<u8>, &str); 4] = [
+        ("truncated", good[..good.len() - 7].to_vec(), "truncated"),
+        ("flipped", flipped, "corrupted"),
+        ("version", version, "version 99"),
+        ("garbage", b"hello".to_vec(), "not a ballast checkpoint"),
+    ];
+    for (name, bytes, expect) in cases {
+        let path = dir.path().join(format!("{name}.ckpt"));
+        std::fs::write(&path, bytes).unwrap();
+        let o = ballast(
+            &[
+                "run",
+                "--example",
+                "drop",
+                "--steps",
+                "100",
+                "--resume",
+                path.to_str().unwrap(),
+            ],
+            &dir.path().join(name),
+        );
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+        assert!(stderr.contains(expect), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    // a checkpoint of another scene
+    let o = ballast(
+        &[
+            "run",
+            "--example",
+            "drop",
+            "--steps",
+            "100",
+            "--set",
+            "materials[0].density=3000",
+            "--resume",
+            out.join("checkpoint.ckpt").to_str().unwrap(),
+        ],
+        &dir.path().join("other"),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("another scene ([materials] differ)"),
+        "{stderr}"
+    );
+}

@@ -1,0 +1,162 @@
+//! Fills reach their count or solid fraction with no overlap beyond 1e-9 m,
+//! inside their region, reproducibly for a seed; an impossible fill says why.
+
+use ballast::dem::World;
+use ballast::scene::{LoadedScene, SceneSource};
+
+const HEAD: &str = r#"
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [0.4, 0.4, 0.4]
+periodic = [PERIODIC]
+[[materials]]
+name = "basalt"
+density = 2750.0
+youngs_modulus = 50e9
+poisson = 0.2
+[[interactions]]
+between = ["basalt", "basalt"]
+friction = 0.6
+restitution = 0.5
+"#;
+
+fn build(periodic: &str, fill: &str, sets: &[&str]) -> Result<World, String> {
+    let text = format!(
+        "{}\n[[fills]]\nmaterial = \"basalt\"\n{fill}\n",
+        HEAD.replace("PERIODIC", periodic)
+    );
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    LoadedScene::load(
+        SceneSource::from_text("fill.toml", &text, std::path::Path::new(".")),
+        &sets,
+    )
+    .and_then(|l| l.build())
+    .map(|b| b.world)
+    .map_err(|e| e.to_string())
+}
+
+/// Largest overlap between any two bodies (minimum image), m.
+fn worst_overlap(w: &World) -> f64 {
+    let b = &w.bodies;
+    let mut worst = f64::NEG_INFINITY;
+    for i in 0..b.len() {
+        for j in i + 1..b.len() {
+            let d = w
+                .config
+                .domain
+                .min_image(b.position[j] - b.position[i])
+                .length();
+            worst = worst.max(b.radius[i] + b.radius[j] - d);
+        }
+    }
+    worst
+}
+
+#[test]
+fn fill_by_count_is_exact_disjoint_inside_and_seeded() {
+    let fill = r#"region = { kind = "box", min = [0.05, 0.05, 0.05], max = [0.35, 0.35, 0.35] }
+gradation = { kind = "fixed", diameter = 0.02 }
+count = 600"#;
+    let a = build("false, false, false", fill, &[]).unwrap();
+    assert_eq!(a.bodies.len(), 600);
+    assert!(worst_overlap(&a) <= 1e-9, "{}", worst_overlap(&a));
+    for (p, r) in a.bodies.position.iter().zip(&a.bodies.radius) {
+        assert!(
+            p.min_element() - r >= 0.05 - 1e-12 && p.max_element() + r <= 0.35 + 1e-12,
+            "{p}"
+        );
+    }
+    let again = build("false, false, false", fill, &[]).unwrap();
+    assert!(
+        a.bodies.position == again.bodies.position,
+        "same seed, same fill"
+    );
+    let other = build("false, false, false", fill, &["simulation.seed=2"]).unwrap();
+    assert!(
+        a.bodies.position != other.bodies.position,
+        "another seed, another fill"
+    );
+}
+
+#[test]
+fn fill_by_solid_fraction_meets_the_target_in_a_cylinder() {
+    let fill = r#"region = { kind = "cylinder", center = [0.2, 0.2, 0.0], radius = 0.18, height = 0.35 }
+gradation = { kind = "sieve", sizes = [0.016, 0.022, 0.032], passing = [0.0, 30.0, 100.0] }
+solid_fraction = 0.25"#;
+    let w = build("false, false, false", fill, &[]).unwrap();
+    let region = std::f64::consts::PI * 0.18 * 0.18 * 0.35;
+    let volume: f64 = w
+        .bodies
+        .radius
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .sum();
+    let largest = 4.0 / 3.0 * std::f64::consts::PI * 0.016f64.powi(3);
+    assert!(
+        volume / region >= 0.25 && volume / region < 0.25 + largest / region,
+        "{}",
+        volume / region
+    );
+    assert!(worst_overlap(&w) <= 1e-9);
+    for (p, r) in w.bodies.position.iter().zip(&w.bodies.radius) {
+        let radial = ((p.x - 0.2).powi(2) + (p.y - 0.2).powi(2)).sqrt();
+        assert!(radial + r <= 0.18 + 1e-12 && p.z - r >= -1e-12 && p.z + r <= 0.35 + 1e-12);
+    }
+    // the curve is met by mass: 30 % below 22 mm
+    let mass_small: f64 = w
+        .bodies
+        .radius
+        .iter()
+        .filter(|r| **r <= 0.011)
+        .map(|r| r.powi(3))
+        .sum();
+    let mass: f64 = w.bodies.radius.iter().map(|r| r.powi(3)).sum();
+    assert!(
+        (mass_small / mass - 0.3).abs() < 0.02,
+        "{}",
+        mass_small / mass
+    );
+}
+
+#[test]
+fn periodic_fill_respects_images_and_gaussian_bands_their_counts() {
+    let fill = r#"region = { kind = "box", min = [0.0, 0.0, 0.0], max = [0.4, 0.4, 0.4] }
+gradation = { kind = "gaussian", bands = [
+  { fraction = 0.1, min = 0.020, max = 0.036 },
+  { fraction = 0.8, min = 0.036, max = 0.044 },
+  { fraction = 0.1, min = 0.044, max = 0.070 } ] }
+count = 500"#;
+    let w = build("true, true, true", fill, &[]).unwrap();
+    assert_eq!(w.bodies.len(), 500);
+    assert!(worst_overlap(&w) <= 1e-9, "{}", worst_overlap(&w));
+    let d: Vec<f64> = w.bodies.radius.iter().map(|r| 2.0 * r).collect();
+    let small = d.iter().filter(|&&d| d < 0.036).count();
+    let large = d.iter().filter(|&&d| d > 0.044).count();
+    assert!(
+        small.abs_diff(50) <= 1 && large.abs_diff(50) <= 1,
+        "{small} {large}"
+    );
+}
+
+#[test]
+fn an_impossible_fill_says_what_to_change() {
+    let fill = r#"region = { kind = "box", min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }
+gradation = { kind = "fixed", diameter = 0.02 }
+count = 400
+max_attempts = 200"#;
+    let e = build("false, false, false", fill, &[]).unwrap_err();
+    assert!(e.starts_with("fill.toml:"), "{e}");
+    assert!(
+        e.contains("fills[0]") && e.contains("of 400 bodies") && e.contains("enlarge the region"),
+        "{e}"
+    );
+    let both = "region = { kind = \"box\", min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }\ngradation = { kind = \"fixed\", diameter = 0.02 }\ncount = 4\nsolid_fraction = 0.1";
+    let e = build("false, false, false", both, &[]).unwrap_err();
+    assert!(e.contains("exactly one of count or solid_fraction"), "{e}");
+    let dense = "region = { kind = \"box\", min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }\ngradation = { kind = \"fixed\", diameter = 0.02 }\nsolid_fraction = 0.7";
+    let e = build("false, false, false", dense, &[]).unwrap_err();
+    assert!(
+        e.contains("fills[0].solid_fraction = 0.7") && e.contains("0 < solid_fraction <= 0.55"),
+        "{e}"
+    );
+}
