@@ -70,3 +70,26 @@ fn every_example_runs_and_writes_design_columns() {
         assert_eq!(ckpt.world.steps(), 300, "{name}");
     }
 }
+
+#[test]
+fn the_readme_walkthrough_scene_builds_and_runs() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme
+        .find("```toml\n[simulation]")
+        .expect("the walkthrough block")
+        + 8;
+    let end = start + readme[start..].find("```").unwrap();
+    let source =
+        SceneSource::from_text("README.md", &readme[start..end], std::path::Path::new("."));
+    let loaded = LoadedScene::load(source, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        out: dir.path().to_path_buf(),
+        end: End::Steps(50),
+        resume: None,
+    };
+    let summary = ballast::run::run(&loaded, &options, &AtomicBool::new(false), &mut Silent)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.bodies, 251);
+}
