@@ -4,7 +4,7 @@
 //! checkpoints are refused with a clear message.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use ballast::io::checkpoint;
@@ -28,6 +28,19 @@ const SCENE: [&str; 8] = [
     "output.trajectory_every=400",
     "--set=output.checkpoint_every=0",
 ];
+
+/// Starts the settling example with no end in sight.
+fn endless_run(out: &Path, extra: &[&str], output: impl Fn() -> Stdio) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_ballast"))
+        .args(["run", "--example", "settle_box", "--steps", "100000000"])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .stdout(output())
+        .stderr(output())
+        .spawn()
+        .unwrap()
+}
 
 fn ok(o: &Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -66,20 +79,7 @@ fn resume_equals_uninterrupted_bitwise() {
 fn ctrl_c_saves_a_checkpoint_and_exits_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_ballast"))
-        .args([
-            "run",
-            "--example",
-            "settle_box",
-            "--steps",
-            "100000000",
-            "--out",
-        ])
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = endless_run(&out, &[], Stdio::piped);
     // wait until it is stepping (history rows appear), then interrupt
     let history = out.join("history.csv");
     let start = Instant::now();
@@ -131,22 +131,7 @@ fn a_kill_at_any_moment_leaves_a_readable_checkpoint() {
     let mut seen = 0;
     for delay_ms in [150u64, 230, 310, 390, 470, 550, 630, 710] {
         // a checkpoint every 10 steps: most of the time is spent writing one
-        let mut child = Command::new(env!("CARGO_BIN_EXE_ballast"))
-            .args([
-                "run",
-                "--example",
-                "settle_box",
-                "--steps",
-                "100000000",
-                "--set",
-                "output.checkpoint_every=10",
-                "--out",
-            ])
-            .arg(&out)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+        let mut child = endless_run(&out, &["--set", "output.checkpoint_every=10"], Stdio::null);
         std::thread::sleep(Duration::from_millis(delay_ms));
         child.kill().unwrap(); // SIGKILL: no chance to clean up
         child.wait().unwrap();
@@ -182,43 +167,25 @@ fn damaged_checkpoints_are_refused_clearly() {
         ("version", version, "version 99"),
         ("garbage", b"hello".to_vec(), "not a ballast checkpoint"),
     ];
+    let refused = |resume: &Path, extra: &[&str], out: &str| {
+        let mut args = vec!["run", "--example", "drop", "--steps", "100", "--resume"];
+        args.push(resume.to_str().unwrap());
+        args.extend(extra);
+        let o = ballast(&args, &dir.path().join(out));
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(1), "{out}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        stderr
+    };
     for (name, bytes, expect) in cases {
         let path = dir.path().join(format!("{name}.ckpt"));
         std::fs::write(&path, bytes).unwrap();
-        let o = ballast(
-            &[
-                "run",
-                "--example",
-                "drop",
-                "--steps",
-                "100",
-                "--resume",
-                path.to_str().unwrap(),
-            ],
-            &dir.path().join(name),
-        );
-        let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+        let stderr = refused(&path, &[], name);
         assert!(stderr.contains(expect), "{name}: {stderr}");
-        assert!(!stderr.contains("panicked"), "{stderr}");
     }
     // a checkpoint of another scene
-    let o = ballast(
-        &[
-            "run",
-            "--example",
-            "drop",
-            "--steps",
-            "100",
-            "--set",
-            "materials[0].density=3000",
-            "--resume",
-            out.join("checkpoint.ckpt").to_str().unwrap(),
-        ],
-        &dir.path().join("other"),
-    );
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    let other = ["--set", "materials[0].density=3000"];
+    let stderr = refused(&out.join("checkpoint.ckpt"), &other, "other");
     assert!(
         stderr.contains("another scene ([materials] differ)"),
         "{stderr}"

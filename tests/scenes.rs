@@ -4,8 +4,21 @@
 use std::sync::atomic::AtomicBool;
 
 use ballast::run::progress::Silent;
-use ballast::run::{End, RunOptions};
+use ballast::run::{End, RunOptions, Summary};
 use ballast::scene::{examples, LoadedScene, SceneSource};
+
+/// Runs `loaded` to step `steps` into a fresh folder.
+fn run_steps(loaded: &LoadedScene, steps: u64) -> (tempfile::TempDir, Summary) {
+    let dir = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        out: dir.path().to_path_buf(),
+        end: End::Steps(steps),
+        resume: None,
+    };
+    let summary = ballast::run::run(loaded, &options, &AtomicBool::new(false), &mut Silent)
+        .unwrap_or_else(|e| panic!("{}: {e}", loaded.source.name));
+    (dir, summary)
+}
 
 const HISTORY_START: [&str; 5] = ["step", "time", "kinetic_energy", "contacts", "max_overlap"];
 const TRAJECTORY: &str = "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz,qw,qx,qy,qz";
@@ -15,7 +28,6 @@ fn every_example_runs_and_writes_design_columns() {
     let names: Vec<&str> = examples::names().collect();
     assert_eq!(names.len(), 3, "{names:?}");
     for name in names {
-        let dir = tempfile::tempdir().unwrap();
         // write every output often so each one is exercised
         let sets = [
             "output.history_every=50",
@@ -26,13 +38,7 @@ fn every_example_runs_and_writes_design_columns() {
         .map(String::from);
         let loaded = LoadedScene::load(SceneSource::example(name).unwrap(), &sets)
             .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let options = RunOptions {
-            out: dir.path().to_path_buf(),
-            end: End::Steps(300),
-            resume: None,
-        };
-        let summary = ballast::run::run(&loaded, &options, &AtomicBool::new(false), &mut Silent)
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let (dir, summary) = run_steps(&loaded, 300);
         assert_eq!(summary.step, 300, "{name}");
         assert!(summary.bodies > 0, "{name}");
 
@@ -83,13 +89,6 @@ fn the_readme_walkthrough_scene_builds_and_runs() {
     let source =
         SceneSource::from_text("README.md", &readme[start..end], std::path::Path::new("."));
     let loaded = LoadedScene::load(source, &[]).unwrap_or_else(|e| panic!("{e}"));
-    let dir = tempfile::tempdir().unwrap();
-    let options = RunOptions {
-        out: dir.path().to_path_buf(),
-        end: End::Steps(50),
-        resume: None,
-    };
-    let summary = ballast::run::run(&loaded, &options, &AtomicBool::new(false), &mut Silent)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let (_dir, summary) = run_steps(&loaded, 50);
     assert_eq!(summary.bodies, 251);
 }

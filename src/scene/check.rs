@@ -12,27 +12,20 @@ pub type Checked<T> = Result<T, Invalid>;
 
 /// `value > 0` and finite.
 pub fn positive(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
-    if value > 0.0 && value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Invalid::new(
-            key,
-            value,
-            format!("allowed: > 0 {unit}").trim_end().to_string(),
-        ))
-    }
+    bounded(key, value, value > 0.0, "> 0", unit)
 }
 
 /// `value >= 0` and finite.
 pub fn non_negative(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
-    if value >= 0.0 && value.is_finite() {
+    bounded(key, value, value >= 0.0, ">= 0", unit)
+}
+
+fn bounded(key: KeyPath, value: f64, ok: bool, bound: &str, unit: &str) -> Checked<f64> {
+    if ok && value.is_finite() {
         Ok(value)
     } else {
-        Err(Invalid::new(
-            key,
-            value,
-            format!("allowed: >= 0 {unit}").trim_end().to_string(),
-        ))
+        let allowed = format!("allowed: {bound} {unit}");
+        Err(Invalid::new(key, value, allowed.trim_end()))
     }
 }
 
