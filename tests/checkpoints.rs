@@ -131,7 +131,11 @@ fn a_kill_at_any_moment_leaves_a_readable_checkpoint() {
     let mut seen = 0;
     for delay_ms in [150u64, 230, 310, 390, 470, 550, 630, 710] {
         // a checkpoint every 10 steps: most of the time is spent writing one
-        let mut child = endless_run(&out, &["--set", "output.checkpoint_every=10"], Stdio::null);
+        let mut child = endless_run(
+            &out,
+            &["--set", "output.checkpoint_every=10", "--overwrite"],
+            Stdio::null,
+        );
         std::thread::sleep(Duration::from_millis(delay_ms));
         child.kill().unwrap(); // SIGKILL: no chance to clean up
         child.wait().unwrap();
@@ -190,4 +194,70 @@ fn damaged_checkpoints_are_refused_clearly() {
         stderr.contains("another scene ([materials] differ)"),
         "{stderr}"
     );
+}
+
+#[test]
+fn a_new_run_never_replaces_results_silently() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    ok(&ballast(
+        &["run", "--example", "drop", "--steps", "200"],
+        &out,
+    ));
+    let before = std::fs::read(out.join("history.csv")).unwrap();
+    let o = ballast(&["run", "--example", "drop", "--steps", "100"], &out);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("already holds the results") && stderr.contains("--overwrite"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(out.join("history.csv")).unwrap(), before);
+    ok(&ballast(
+        &["run", "--example", "drop", "--steps", "100", "--overwrite"],
+        &out,
+    ));
+    assert_eq!(
+        checkpoint::read(&out.join("checkpoint.ckpt"))
+            .unwrap()
+            .world
+            .steps(),
+        100
+    );
+}
+
+#[test]
+fn a_blow_up_names_body_and_step_and_saves_the_last_good_state() {
+    // a sphere so fast that one (forced, long) step takes it past the largest
+    // float: the position is not finite, so step 1 must fail and step 0 be kept
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = ballast(
+        &[
+            "run",
+            "--example",
+            "drop",
+            "--set",
+            "simulation.dt=1000.0",
+            "--set",
+            "simulation.force_dt=true",
+            "--set",
+            "bodies[0].velocity=[0.0, 0.0, -1e306]",
+            "--steps",
+            "5",
+        ],
+        &out,
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("step 1 blew up at body 0"), "{stderr}");
+    assert!(stderr.contains("not finite"), "{stderr}");
+    let saved = checkpoint::read(&out.join("checkpoint.ckpt")).unwrap();
+    assert_eq!(saved.world.steps(), 0);
+    assert!(
+        stderr.contains(&format!("last good state (step {})", saved.world.steps())),
+        "{stderr}"
+    );
+    assert!(saved.world.bodies.position.iter().all(|p| p.is_finite()));
 }

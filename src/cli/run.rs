@@ -42,6 +42,9 @@ pub struct RunArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Replaces the results of an earlier run in the output folder.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
 }
 
 impl RunArgs {
@@ -56,6 +59,8 @@ impl RunArgs {
             time: None,
             resume: None,
             threads: None,
+            // the main job is a demonstration, rerun at will
+            overwrite: true,
         }
     }
 }
@@ -98,6 +103,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
             .unwrap_or_else(|| PathBuf::from(&loaded.scene.output.dir)),
         end,
         resume: args.resume.clone(),
+        overwrite: args.overwrite,
     };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();

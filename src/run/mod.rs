@@ -45,6 +45,8 @@ pub struct RunOptions {
     pub end: End,
     /// Checkpoint to continue from.
     pub resume: Option<PathBuf>,
+    /// A fresh run may replace the results of an earlier run in `out`.
+    pub overwrite: bool,
 }
 
 /// How a run ended.
@@ -101,6 +103,14 @@ pub enum RunError {
         /// Which sections differ.
         differs: String,
     },
+    /// A fresh run would replace an earlier run's results.
+    #[error("{} already holds the results of a run ({}); continue it with --resume {}, write elsewhere with --out, or replace it with --overwrite", folder.display(), found.join(", "), folder.join(CHECKPOINT).display())]
+    WouldOverwrite {
+        /// Output folder.
+        folder: PathBuf,
+        /// Result files found there.
+        found: Vec<String>,
+    },
     /// The simulation blew up; the last good state was saved.
     #[error("{error}\nthe last good state (step {saved_step}) is saved in {}", saved.display())]
     Engine {
@@ -120,6 +130,19 @@ pub fn run(
     stop: &AtomicBool,
     progress: &mut dyn Progress,
 ) -> Result<Summary, RunError> {
+    if options.resume.is_none() && !options.overwrite {
+        let found: Vec<String> = [CHECKPOINT, "history.csv", "trajectory.csv"]
+            .into_iter()
+            .filter(|f| options.out.join(f).exists())
+            .map(String::from)
+            .collect();
+        if !found.is_empty() {
+            return Err(RunError::WouldOverwrite {
+                folder: options.out.clone(),
+                found,
+            });
+        }
+    }
     let built = loaded.build()?;
     let scene_toml = loaded.to_toml();
     let (mut world, resume_step) = match &options.resume {

@@ -65,12 +65,14 @@ impl Outputs {
             0 => None,
             _ => Some(table("trajectory.csv", &columns)?),
         };
+        let vtk_dir = dir.join("vtk");
+        remove_stale_vtk(&vtk_dir, resume_step.unwrap_or(0), resume_step.is_some())
+            .map_err(at(&vtk_dir))?;
         let vtk = match spec.vtk_every {
             0 => None,
             _ => {
-                let d = dir.join("vtk");
-                std::fs::create_dir_all(&d).map_err(at(&d))?;
-                Some(d)
+                std::fs::create_dir_all(&vtk_dir).map_err(at(&vtk_dir))?;
+                Some(vtk_dir)
             }
         };
         Ok(Outputs {
@@ -134,6 +136,30 @@ impl Outputs {
         }
         Ok(())
     }
+}
+
+/// Removes VTK files an earlier run left that this run would not rewrite: all
+/// of them for a fresh run, those after the checkpoint's step for a resume.
+fn remove_stale_vtk(dir: &Path, step: u64, resuming: bool) -> std::io::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for entry in entries {
+        let path = entry?.path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let Some(written) = ["particles_", "contacts_", "walls_"]
+            .iter()
+            .find_map(|p| name.strip_prefix(p))
+            .and_then(|rest| rest.strip_suffix(".vtk"))
+            .and_then(|s| s.parse::<u64>().ok())
+        else {
+            continue;
+        };
+        if !resuming || written > step {
+            std::fs::remove_file(&path)?;
+        }
+    }
+    Ok(())
 }
 
 /// One row per body. Spheres carry no orientation, so theirs is the identity.
