@@ -27,6 +27,7 @@
 //! ```
 
 pub mod bench;
+pub mod check;
 pub mod dem;
 pub mod io;
 pub mod measure;

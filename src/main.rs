@@ -22,6 +22,8 @@ struct Cli {
 enum Command {
     /// Runs a scene headless: outputs, checkpoints, progress, a summary.
     Run(cli::run::RunArgs),
+    /// Checks scenes against stored baselines (bitwise unless tolerated), or blesses them.
+    Check(cli::check::CheckArgs),
     /// Lists the embedded example scenes, or prints one (to copy and edit).
     Examples {
         /// Example to print.
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(args)) => cli::run::run(&args),
+        Some(Command::Check(args)) => cli::check::run(&args),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),
         Some(Command::Bench {
             settle_steps,

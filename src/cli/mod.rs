@@ -1,5 +1,6 @@
 //! Command handlers of the `ballast` binary that are more than a call.
 
+pub mod check;
 pub mod run;
 
 use std::process::ExitCode;

@@ -162,8 +162,9 @@ fn remove_stale_vtk(dir: &Path, step: u64, resuming: bool) -> std::io::Result<()
     Ok(())
 }
 
-/// One row per body. Spheres carry no orientation, so theirs is the identity.
-fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
+/// `trajectory.csv` rows of the current step, one per body. Spheres carry no
+/// orientation, so theirs is the identity.
+pub fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
     let b = &world.bodies;
     let (step, time) = (world.steps(), number(world.time()));
     (0..b.len()).map(move |i| {
