@@ -28,12 +28,18 @@ impl Progress for Silent {
 #[derive(Debug)]
 pub struct Bar {
     bar: Option<ProgressBar>,
+    started: Instant,
+    first_step: u64,
 }
 
 impl Bar {
     /// A bar drawn on stderr once the first update arrives.
     pub fn new() -> Self {
-        Bar { bar: None }
+        Bar {
+            bar: None,
+            started: Instant::now(),
+            first_step: 0,
+        }
     }
 }
 
@@ -45,20 +51,22 @@ impl Default for Bar {
 
 impl Progress for Bar {
     fn update(&mut self, world: &World, end_step: u64) {
-        let bar = self.bar.get_or_insert_with(|| {
+        if self.bar.is_none() {
             let b = ProgressBar::new(end_step);
             b.set_style(
-                ProgressStyle::with_template(
-                    "{bar:30} {pos}/{len} steps  t = {msg}  {per_sec}  ETA {eta}",
-                )
-                .expect("a valid template"),
+                ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}  ETA {eta}")
+                    .expect("a valid template"),
             );
             b.set_position(world.steps());
             b.reset_eta();
-            b
-        });
+            self.started = Instant::now();
+            self.first_step = world.steps();
+            self.bar = Some(b);
+        }
+        let rate = (world.steps() - self.first_step) as f64 / self.started.elapsed().as_secs_f64();
+        let bar = self.bar.as_ref().expect("set above");
         bar.set_position(world.steps());
-        bar.set_message(format!("{:.6} s", world.time()));
+        bar.set_message(format!("t = {:.6} s  {rate:.0} steps/s", world.time()));
     }
 
     fn finish(&mut self) {
