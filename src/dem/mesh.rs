@@ -32,37 +32,11 @@ impl TriMesh {
     /// Builds a mesh from a triangle soup, welding vertices closer than
     /// `weld_tolerance` (m) and dropping triangles of (near) zero area.
     pub fn from_soup(soup: &[[DVec3; 3]], weld_tolerance: f64) -> Result<Self, DemError> {
-        let mut welder = Welder {
-            vertices: Vec::new(),
-            lookup: std::collections::HashMap::new(),
-            cell: weld_tolerance.max(1e-12) * 4.0,
-            tolerance: weld_tolerance,
-        };
-        let mut triangles = Vec::with_capacity(soup.len());
-        for tri in soup {
-            if tri.iter().any(|p| !p.is_finite()) {
-                return Err(DemError::InvalidParameter {
-                    what: "mesh vertex".into(),
-                    key: "stl",
-                    value: f64::NAN,
-                    allowed: "finite coordinates".into(),
-                });
-            }
-            let ids = [
-                welder.weld(tri[0]),
-                welder.weld(tri[1]),
-                welder.weld(tri[2]),
-            ];
-            if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
-                continue;
-            }
-            let [a, b, c] = ids.map(|i| welder.vertices[i as usize]);
-            let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-            if (b - a).cross(c - a).length() <= 1e-12 * longest * longest {
-                continue;
-            }
-            triangles.push(ids);
-        }
+        let (vertices, all) = weld(soup, weld_tolerance)?;
+        let triangles: Vec<[u32; 3]> = all
+            .into_iter()
+            .filter(|t| !is_degenerate(&vertices, *t))
+            .collect();
         if triangles.is_empty() {
             return Err(DemError::InvalidParameter {
                 what: "mesh triangles".into(),
@@ -71,7 +45,6 @@ impl TriMesh {
                 allowed: "at least one non-degenerate triangle".into(),
             });
         }
-        let vertices = welder.vertices;
         Ok(TriMesh {
             world: vertices.clone(),
             vertices,
@@ -105,6 +78,41 @@ impl TriMesh {
             |(lo, hi), p| (lo.min(*p), hi.max(*p)),
         )
     }
+}
+
+/// Welds a triangle soup: vertices closer than `tolerance` (m) become one, and
+/// each triangle becomes three vertex indices (degenerate ones included).
+pub fn weld(soup: &[[DVec3; 3]], tolerance: f64) -> Result<(Vec<DVec3>, Vec<[u32; 3]>), DemError> {
+    let mut welder = Welder {
+        vertices: Vec::new(),
+        lookup: std::collections::HashMap::new(),
+        cell: tolerance.max(1e-12) * 4.0,
+        tolerance,
+    };
+    let mut triangles = Vec::with_capacity(soup.len());
+    for tri in soup {
+        if tri.iter().any(|p| !p.is_finite()) {
+            return Err(DemError::InvalidParameter {
+                what: "mesh vertex".into(),
+                key: "stl",
+                value: f64::NAN,
+                allowed: "finite coordinates".into(),
+            });
+        }
+        triangles.push(tri.map(|p| welder.weld(p)));
+    }
+    Ok((welder.vertices, triangles))
+}
+
+/// Whether triangle `t` has (near) zero area: repeated vertices, or an area
+/// below 1e-12 of its longest edge squared.
+pub fn is_degenerate(vertices: &[DVec3], t: [u32; 3]) -> bool {
+    if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+        return true;
+    }
+    let [a, b, c] = t.map(|i| vertices[i as usize]);
+    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+    (b - a).cross(c - a).length() <= 1e-12 * longest * longest
 }
 
 /// Merges vertices closer than a tolerance, through a hash of coarse cells.

@@ -2,6 +2,7 @@
 //! and time integration. No files, no GUI, no threads beyond rayon.
 
 pub mod body;
+pub mod clump;
 pub mod contact;
 pub mod domain;
 pub mod effects;

@@ -1,0 +1,7 @@
+//! Rigid clumps: the solids they represent (closed meshes and their exact mass
+//! properties) and, in time, their sphere templates and dynamics.
+
+pub mod eigen;
+pub mod solid;
+
+pub use solid::{MassProperties, Solid, SolidError};
