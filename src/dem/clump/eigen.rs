@@ -24,16 +24,14 @@ pub fn symmetric_eigen(m: DMat3) -> (DVec3, DMat3) {
             let t = if tau == 0.0 { 1.0 } else { t };
             let c = 1.0 / (1.0 + t * t).sqrt();
             let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            for col in &mut a {
+                let (kp, kq) = (col[p], col[q]);
+                col[p] = c * kp - s * kq;
+                col[q] = s * kp + c * kq;
             }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
+            let (cp, cq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * cp[k] - s * cq[k]);
+            a[q] = std::array::from_fn(|k| s * cp[k] + c * cq[k]);
             for row in &mut v {
                 let (vp, vq) = (row[p], row[q]);
                 row[p] = c * vp - s * vq;
