@@ -65,11 +65,10 @@ fn box_mass_properties_are_exact() {
     }
     let expected = DVec3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (v / 12.0);
     // principal moments ascending: about the long axis a is smallest
-    let sorted = DVec3::new(expected.x, expected.y, expected.z);
-    let mut want = sorted.to_array();
+    let mut want = expected.to_array();
     want.sort_by(f64::total_cmp);
-    for k in 0..3 {
-        close(m.principal[k], want[k], "principal moment");
+    for (got, want) in m.principal.to_array().iter().zip(want) {
+        close(*got, want, "principal moment");
     }
     // the full tensor is R diag Rᵀ in the mesh frame
     let r = DMat3::from_quat(q);
