@@ -33,3 +33,4 @@ pub mod io;
 pub mod measure;
 pub mod run;
 pub mod scene;
+pub mod stones;

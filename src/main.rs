@@ -24,6 +24,18 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Checks scenes against stored baselines (bitwise unless tolerated), or blesses them.
     Check(cli::check::CheckArgs),
+    /// Generates the stone library (STL files and index.toml), seeded.
+    Stones {
+        /// Seed of the library.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Number of stones.
+        #[arg(long, default_value_t = 24)]
+        count: usize,
+        /// Output folder.
+        #[arg(long, default_value = "assets/stones")]
+        out: PathBuf,
+    },
     /// Lists the embedded example scenes, or prints one (to copy and edit).
     Examples {
         /// Example to print.
@@ -58,6 +70,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => cli::run::run(&args),
         Some(Command::Check(args)) => cli::check::run(&args),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),
+        Some(Command::Stones { seed, count, out }) => cli::stones(seed, count, &out),
         Some(Command::Bench {
             settle_steps,
             timed_steps,
