@@ -2,6 +2,8 @@
 //! properties) and, in time, their sphere templates and dynamics.
 
 pub mod eigen;
+pub mod pack;
 pub mod solid;
 
+pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
 pub use solid::{MassProperties, Solid, SolidError};
