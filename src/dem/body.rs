@@ -87,8 +87,13 @@ impl Bodies {
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.len())
             .map(|i| {
-                0.5 * self.mass[i] * self.velocity[i].length_squared()
-                    + 0.5 * self.angular_velocity[i].length_squared() / self.inv_inertia[i]
+                // clump members carry no mass or inertia of their own
+                let spin = if self.inv_inertia[i] > 0.0 {
+                    0.5 * self.angular_velocity[i].length_squared() / self.inv_inertia[i]
+                } else {
+                    0.0
+                };
+                0.5 * self.mass[i] * self.velocity[i].length_squared() + spin
             })
             .sum()
     }

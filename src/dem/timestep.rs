@@ -48,7 +48,13 @@ pub fn critical_time_step(
     let mut min_radius = vec![f64::INFINITY; n_mat];
     for i in 0..bodies.len() {
         let m = bodies.material[i] as usize;
-        min_mass[m] = min_mass[m].min(bodies.mass[i]);
+        // a clump member has no mass of its own; its contacts move the clump's
+        let mass = if bodies.mass[i] > 0.0 {
+            bodies.mass[i]
+        } else {
+            1.0 / bodies.inv_mass[i]
+        };
+        min_mass[m] = min_mass[m].min(mass);
         min_radius[m] = min_radius[m].min(bodies.radius[i]);
     }
     for a in 0..n_mat {

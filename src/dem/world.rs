@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::body::{Bodies, SphereSpec};
+use super::clump::rigid::{ClumpSpec, Clumps, FREE};
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
@@ -76,6 +77,7 @@ pub struct WorldBuilder {
     materials: Vec<Material>,
     interactions: Vec<(usize, usize, Interaction)>,
     spheres: Vec<SphereSpec>,
+    clumps: Vec<ClumpSpec>,
     walls: Vec<Wall>,
 }
 
@@ -104,6 +106,13 @@ impl WorldBuilder {
     pub fn sphere(&mut self, spec: SphereSpec) -> usize {
         self.spheres.push(spec);
         self.spheres.len() - 1
+    }
+
+    /// Adds a rigid clump, returning its clump index. Its member spheres follow
+    /// all free spheres in the world's sphere order.
+    pub fn clump(&mut self, spec: ClumpSpec) -> usize {
+        self.clumps.push(spec);
+        self.clumps.len() - 1
     }
 
     /// Adds a wall, returning its index.
@@ -162,6 +171,7 @@ impl WorldBuilder {
             }
             bodies.push_sphere(s, self.materials[s.material].density);
         }
+        let clumps = add_clumps(&self.clumps, n_mat, &self.materials, &mut bodies)?;
         for (w, wall) in self.walls.iter().enumerate() {
             if wall.material as usize >= n_mat {
                 return Err(bad_index(
@@ -247,6 +257,7 @@ impl WorldBuilder {
             table,
             laws,
             bodies,
+            clumps,
             walls: self.walls,
             dt,
             critical,
@@ -326,6 +337,7 @@ struct Scratch {
     wall_state: Vec<WallMotionState>,
     pair_builder: PairBuilder,
     pair_list: Vec<[u32; 2]>,
+    clumps: Clumps,
 }
 
 /// A DEM world: everything that defines its state, serialisable as a snapshot.
@@ -338,8 +350,10 @@ pub struct World {
     table: Vec<Option<PairParams>>,
     laws: LawSet,
     active: ActiveEffects,
-    /// Bodies.
+    /// Spheres: free ones, then clump members.
     pub bodies: Bodies,
+    /// Rigid clumps (their members are spheres in `bodies`).
+    pub clumps: Clumps,
     /// Walls.
     pub walls: Vec<Wall>,
     dt: f64,
@@ -528,9 +542,13 @@ impl World {
     /// Kinetic, gravitational and elastic (normal springs) energy.
     pub fn energy(&self) -> Energy {
         let b = &self.bodies;
+        let c = &self.clumps;
         let potential = (0..b.len())
             .map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i]))
-            .sum();
+            .sum::<f64>()
+            + (0..c.len())
+                .map(|k| -c.mass[k] * self.config.gravity.dot(c.position[k]))
+                .sum::<f64>();
         let period = Periodicity::of(&self.config.domain);
         let n_mat = self.materials.len();
         let spring = MixedLaw::elastic_energy;
@@ -557,7 +575,7 @@ impl World {
             }
         }
         Energy {
-            kinetic: b.kinetic_energy(),
+            kinetic: self.kinetic_energy(),
             potential,
             elastic,
         }
@@ -599,6 +617,17 @@ impl World {
                 angular_velocity: &mut s.angular_velocity,
             };
             kick_drift(&kick_inputs, &start, dt, out);
+            if !self.clumps.is_empty() {
+                s.clumps.clone_from(&self.clumps);
+                s.clumps.half_kick(self.config.gravity, dt);
+                s.clumps.drift(dt);
+                s.clumps.place_members(
+                    &self.config.domain,
+                    &mut s.position,
+                    &mut s.velocity,
+                    &mut s.angular_velocity,
+                );
+            }
         });
         // walls are few; a copy of their moving parts restores them after a failed step
         s.wall_state.clear();
@@ -623,6 +652,7 @@ impl World {
                 std::mem::swap(&mut b.torque, &mut s.torque);
                 std::mem::swap(&mut self.pairs.state, &mut s.pairs);
                 std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
+                std::mem::swap(&mut self.clumps, &mut s.clumps);
                 self.time = t_new;
                 self.steps += 1;
                 Ok(())
@@ -729,6 +759,16 @@ impl World {
                 &mut s.velocity,
                 &mut s.angular_velocity,
             );
+            if !s.clumps.is_empty() {
+                s.clumps.gather(&s.force, &s.torque);
+                s.clumps.half_kick(gravity, dt);
+                s.clumps.place_members(
+                    &self.config.domain,
+                    &mut s.position,
+                    &mut s.velocity,
+                    &mut s.angular_velocity,
+                );
+            }
         });
         for w in &mut self.walls {
             move_wall_second_half(w, dt, gravity);
@@ -794,6 +834,14 @@ impl World {
             self.config.skin,
             &mut s.pair_list,
         )?;
+        if !self.clumps.is_empty() {
+            // members of one clump never touch each other
+            let owner = &self.clumps.owner;
+            s.pair_list.retain(|[i, j]| {
+                let o = owner[*i as usize];
+                o == FREE || o != owner[*j as usize]
+            });
+        }
         self.pairs
             .rebuild(&mut s.pair_list, self.bodies.len(), self.active.histories());
         self.wall_contacts.rebuild(
@@ -859,8 +907,97 @@ impl World {
         std::mem::swap(&mut self.bodies.torque, &mut s.torque);
         std::mem::swap(&mut self.pairs.state, &mut s.pairs);
         std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
+        self.clumps.gather(&self.bodies.force, &self.bodies.torque);
         Ok(())
     }
+
+    /// Kinetic energy of spheres and clumps, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.bodies.kinetic_energy() + self.clumps.kinetic_energy()
+    }
+}
+
+/// Appends the member spheres of `specs` to `bodies` and builds the clump
+/// state. Members carry no mass of their own (the clump does); their inverse
+/// mass is the clump's, which is what a contact with them feels.
+fn add_clumps(
+    specs: &[ClumpSpec],
+    n_mat: usize,
+    materials: &[Material],
+    bodies: &mut Bodies,
+) -> Result<Clumps, DemError> {
+    let mut c = Clumps {
+        owner: vec![FREE; bodies.len()],
+        offset: vec![DVec3::ZERO; bodies.len()],
+        ..Clumps::default()
+    };
+    for (k, spec) in specs.iter().enumerate() {
+        let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
+            what: format!("clump {k} {key}"),
+            key,
+            value,
+            allowed: allowed.into(),
+        };
+        if spec.material >= n_mat {
+            return Err(bad("material", spec.material as f64, "a material index"));
+        }
+        if !(spec.mass > 0.0 && spec.mass.is_finite()) {
+            return Err(bad("mass", spec.mass, "> 0 kg"));
+        }
+        if !(spec.inertia.min_element() > 0.0 && spec.inertia.is_finite()) {
+            return Err(bad(
+                "inertia",
+                spec.inertia.min_element(),
+                "> 0 kg m² on every axis",
+            ));
+        }
+        if spec.members.is_empty() {
+            return Err(bad("members", 0.0, "at least one sphere"));
+        }
+        let q = spec.orientation.normalize();
+        if !(q.is_finite()
+            && spec.position.is_finite()
+            && spec.velocity.is_finite()
+            && spec.angular_velocity.is_finite())
+        {
+            return Err(bad("position", f64::NAN, "finite pose and velocities"));
+        }
+        c.first.push(bodies.len() as u32);
+        c.count.push(spec.members.len() as u32);
+        for &(offset, radius) in &spec.members {
+            if !(radius > 0.0 && radius.is_finite() && offset.is_finite()) {
+                return Err(bad("members", radius, "finite offsets and radii > 0 m"));
+            }
+            let arm = q * offset;
+            let member = SphereSpec {
+                radius,
+                material: spec.material,
+                position: spec.position + arm,
+                velocity: spec.velocity + spec.angular_velocity.cross(arm),
+                angular_velocity: spec.angular_velocity,
+            };
+            bodies.push_sphere(&member, materials[spec.material].density);
+            let p = bodies.len() - 1;
+            bodies.mass[p] = 0.0;
+            bodies.inv_mass[p] = 1.0 / spec.mass;
+            bodies.inv_inertia[p] = 0.0;
+            c.owner.push(k as u32);
+            c.offset.push(offset);
+        }
+        c.position.push(spec.position);
+        c.velocity.push(spec.velocity);
+        c.orientation.push(q);
+        c.momentum
+            .push(spec.inertia * (q.inverse() * spec.angular_velocity));
+        c.force.push(DVec3::ZERO);
+        c.torque.push(DVec3::ZERO);
+        c.mass.push(spec.mass);
+        c.inertia.push(spec.inertia);
+    }
+    if specs.is_empty() {
+        return Ok(Clumps::default());
+    }
+    Ok(c)
 }
 
 /// Pair parameters, effects and step shared by the contact stages.

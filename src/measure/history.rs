@@ -44,7 +44,7 @@ impl History {
             "{},{},{},{},{}",
             world.steps(),
             number(world.time()),
-            number(world.bodies.kinetic_energy()),
+            number(world.kinetic_energy()),
             world.contact_count(),
             number(world.max_overlap())
         );

@@ -3,7 +3,9 @@
 
 pub mod eigen;
 pub mod pack;
+pub mod rigid;
 pub mod solid;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
+pub use rigid::{ClumpSpec, Clumps};
 pub use solid::{MassProperties, Solid, SolidError};
