@@ -217,3 +217,106 @@ fn a_clump_hitting_with_one_member_rebounds_like_that_sphere() {
         "clump {clump} vs sphere {sphere}"
     );
 }
+
+/// Twelve rods in a box periodic in x and y, thrown onto a floor and each other.
+fn rods_world() -> ballast::dem::World {
+    let cfg = WorldConfig {
+        gravity: DVec3::new(0.0, 0.0, -9.81),
+        domain: ballast::dem::Domain::new(DVec3::ZERO, DVec3::new(0.25, 0.25, 0.5))
+            .with_periodic([true, true, false]),
+        ..WorldConfig::default()
+    };
+    let mut b = WorldBuilder::new(cfg);
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.6, 0.5));
+    for k in 0..12 {
+        let (i, j, l) = (k % 2, (k / 2) % 2, k / 4);
+        // half of them straddle the periodic boundaries from the start
+        let at = DVec3::new(
+            0.01 + 0.125 * i as f64,
+            0.125 * j as f64,
+            0.06 + 0.11 * l as f64,
+        );
+        let spin = DVec3::new((k % 7) as f64 - 3.0, (k % 5) as f64 - 2.0, 1.0);
+        let mut c = rod(
+            at,
+            DVec3::new(0.3, -0.2, -1.5),
+            spin,
+            DVec3::new(4e-5, 1.2e-4, 1.3e-4),
+        );
+        c.material = m;
+        c.orientation = DQuat::from_euler(glam::EulerRot::XYZ, 0.7 * k as f64, 0.3 * k as f64, 0.0);
+        b.clump(c);
+    }
+    b.wall(floor());
+    b.build().unwrap()
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
+    let steps = 60_000;
+    let (one, touched) = in_pool(1, || {
+        let mut w = rods_world();
+        let mut touched = 0;
+        for _ in 0..steps / 100 {
+            w.run(100).unwrap();
+            touched = touched.max(w.contact_count());
+        }
+        (w, touched)
+    });
+    let two = in_pool(2, || {
+        let mut w = rods_world();
+        w.run(steps / 2).unwrap();
+        // through a checkpoint's bytes and back
+        let ckpt = ballast::io::checkpoint::Checkpoint {
+            program: "test".into(),
+            scene: String::new(),
+            world: w,
+        };
+        let bytes = ballast::io::checkpoint::encode(&ckpt);
+        let mut w = ballast::io::checkpoint::decode(&bytes, std::path::Path::new("mem"))
+            .unwrap()
+            .world;
+        w.run(steps - steps / 2).unwrap();
+        w
+    });
+    assert!(
+        touched >= 6,
+        "the rods hit the floor and each other ({touched} contacts at most)"
+    );
+    assert!(
+        one.bodies.position == two.bodies.position,
+        "positions differ between runs"
+    );
+    assert!(
+        one.clumps.momentum == two.clumps.momentum
+            && one.clumps.orientation == two.clumps.orientation
+    );
+    // members keep their distances (minimum image), even those that wrapped
+    let d = &one.config.domain;
+    for c in 0..one.clumps.len() {
+        let p: Vec<DVec3> = one
+            .clumps
+            .members(c)
+            .map(|i| one.bodies.position[i])
+            .collect();
+        let gap = d.min_image(p[2] - p[0]).length();
+        assert!(
+            (gap - 0.06).abs() < 1e-12,
+            "clump {c}: end members {gap} m apart"
+        );
+        let arm = d.min_image(p[1] - one.clumps.position[c]).length();
+        assert!(
+            arm < 1e-12,
+            "clump {c}: middle member off the centre by {arm}"
+        );
+    }
+}
