@@ -6,7 +6,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const SCENES: [&str; 3] = ["example:drop", "example:settle_box", "example:pour_on_mesh"];
+const SCENES: [&str; 4] = [
+    "example:drop",
+    "example:settle_box",
+    "example:pour_on_mesh",
+    "example:stones_drop",
+];
 
 fn stored() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/baselines")
@@ -69,7 +74,7 @@ fn perturb(path: &Path, step: &str, body: Option<&str>, column: &str, factor: f6
 fn stored_baselines_pass_on_one_and_two_threads_and_through_a_resume() {
     let (code, out, err) = check(&SCENES, &stored(), &["--threads", "1"]);
     assert_eq!(code, Some(0), "{out}{err}");
-    assert!(out.contains("3 passed, 0 failed"), "{out}");
+    assert!(out.contains("4 passed, 0 failed"), "{out}");
     let (code, out, err) = check(
         &SCENES,
         &stored(),

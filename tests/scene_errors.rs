@@ -170,3 +170,45 @@ fn bad_value_from_the_command_line_names_the_option() {
     let e = fails_with(|t| t.to_string(), &["--set", "materials[4].poisson=0.3"]);
     assert!(e.contains("materials has 2 entries"), "{e}");
 }
+
+#[test]
+fn a_clump_from_an_open_mesh_is_refused() {
+    // the ridge is an open surface: fine as a wall, not as a stone
+    let text = examples::scene_text("stones_drop").unwrap().replacen(
+        "stl = \"../stones/s04.stl\"",
+        "stl = \"../meshes/ridge.stl\"",
+        1,
+    );
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let source = ballast::scene::SceneSource::from_text("bad.toml", &text, &dir);
+    let e = ballast::scene::LoadedScene::load(source, &[])
+        .unwrap()
+        .build()
+        .unwrap_err()
+        .to_string();
+    let line = text.lines().position(|l| l.contains("ridge.stl")).unwrap() + 1;
+    names(
+        &e,
+        line,
+        &[
+            "bodies[0].stl = \"../meshes/ridge.stl\"",
+            "not a closed solid",
+            "open",
+        ],
+    );
+    let with_radius = examples::scene_text("stones_drop").unwrap().replacen(
+        "scale = 0.001\nmin_radius_ratio",
+        "radius = 0.02\nscale = 0.001\nmin_radius_ratio",
+        1,
+    );
+    let source = ballast::scene::SceneSource::from_text("bad.toml", &with_radius, &dir);
+    let e = ballast::scene::LoadedScene::load(source, &[])
+        .unwrap()
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bodies[0].radius: not used by shape = \"clump\""),
+        "{e}"
+    );
+}

@@ -121,6 +121,9 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
     );
     let summary = ballast::run::run(&loaded, &options, &stop, progress.as_mut())
         .map_err(|e| e.to_string())?;
+    for t in &summary.templates {
+        eprintln!("note: {t}");
+    }
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }

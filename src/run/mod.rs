@@ -81,6 +81,8 @@ pub struct Summary {
     pub stage_seconds: [(&'static str, f64); 4],
     /// Scene warnings (allowed but probably not meant).
     pub warnings: Vec<String>,
+    /// One line per clump template.
+    pub templates: Vec<String>,
 }
 
 /// Why a run failed.
@@ -228,6 +230,7 @@ pub fn run(
             )
         }),
         warnings: built.warnings,
+        templates: built.templates,
     })
 }
 

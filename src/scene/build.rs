@@ -6,14 +6,17 @@ use std::ops::Range;
 use glam::{DQuat, DVec3};
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
+use super::clump::clump_body;
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
+use super::model::BodyShape;
 use super::model::{
     Dt, InteractionSpec, MeasureSpec, ModelName, MotionSpec, Scene, StiffnessName, WallKind,
     WallSpec,
 };
 use super::source::SceneSource;
+use crate::dem::clump::ClumpSpec;
 use crate::dem::Damping;
 use crate::dem::{
     BondStrength, ContactModel, DemError, Domain, EffectSwitches, HertzStiffness, Interaction,
@@ -33,6 +36,8 @@ pub struct Built {
     pub measures: Vec<MeasureSphere>,
     /// Things that are allowed but probably not meant.
     pub warnings: Vec<String>,
+    /// One line per clump body: its template and how well it fits its STL.
+    pub templates: Vec<String>,
 }
 
 /// Cylinder facets when a scene does not say.
@@ -107,11 +112,39 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     }
     let domain = config.domain;
     let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
+    let mut clumps = Vec::new();
+    let mut templates = Vec::new();
     for (i, b) in scene.bodies.iter().enumerate() {
         let key = KeyPath::root("bodies").index(i);
-        let radius = positive(key.key("radius"), b.radius, "m")?;
         let material = check::material(key.key("material"), &b.material, &names)?;
         let position = finite(key.key("position"), b.position)?;
+        if b.shape == BodyShape::Clump {
+            let density = scene.materials[material].density;
+            let (clump, line) = clump_body(&key, b, material, density, source)?;
+            clumps.push(clump);
+            templates.push(line);
+            continue;
+        }
+        let sphere = "shape = \"sphere\"";
+        for (name, given) in [
+            ("stl", b.stl.is_some()),
+            ("scale", b.scale.is_some()),
+            ("min_radius_ratio", b.min_radius_ratio.is_some()),
+            ("smoothness", b.smoothness.is_some()),
+            ("orientation", b.orientation.is_some()),
+        ] {
+            if given {
+                return Err(Invalid::at(
+                    key.key(name),
+                    format!("not used by {sphere} (it is for shape = \"clump\")"),
+                ));
+            }
+        }
+        let radius = positive(
+            key.key("radius"),
+            required(key.key("radius"), &b.radius, sphere)?,
+            "m",
+        )?;
         if (0..3).any(|a| position[a] < domain.min[a] || position[a] > domain.max[a]) {
             return Err(Invalid::new(
                 key.key("position"),
@@ -127,7 +160,14 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         let key = KeyPath::root("fills").index(i);
         let material = check::material(key.key("material"), &f.material, &names)?;
         let velocity = finite(key.key("velocity"), f.velocity)?;
-        let existing: Vec<Placed> = placed.iter().map(|p| p.0).collect();
+        let mut existing: Vec<Placed> = placed.iter().map(|p| p.0).collect();
+        for c in &clumps {
+            let c: &ClumpSpec = c;
+            existing.extend(c.members.iter().map(|(o, r)| Placed {
+                position: c.position + c.orientation * *o,
+                radius: *r,
+            }));
+        }
         let seed = f
             .seed
             .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
@@ -143,6 +183,9 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
             velocity,
             angular_velocity,
         });
+    }
+    for c in clumps {
+        builder.clump(c);
     }
     for w in walls {
         builder.wall(w);
@@ -166,6 +209,7 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         wall_ranges,
         measures,
         warnings,
+        templates,
     })
 }
 

@@ -18,7 +18,12 @@ const ASSETS: &[(&str, &[u8])] = &[
     asset!("scenes/drop.toml"),
     asset!("scenes/settle_box.toml"),
     asset!("scenes/pour_on_mesh.toml"),
+    asset!("scenes/stones_drop.toml"),
     asset!("meshes/ridge.stl"),
+    asset!("stones/s04.stl"),
+    asset!("stones/s09.stl"),
+    asset!("stones/s14.stl"),
+    asset!("stones/s19.stl"),
 ];
 
 /// The example the program runs when given no arguments.

@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod check;
+pub mod clump;
 pub mod error;
 pub mod examples;
 pub mod fill;

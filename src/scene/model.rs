@@ -248,19 +248,22 @@ pub struct InteractionSpec {
 pub enum BodyShape {
     /// A sphere.
     Sphere,
+    /// A rigid clump of spheres packed into a closed STL.
+    Clump,
 }
 
-/// `[[bodies]]`.
+/// `[[bodies]]`: one table for both shapes; each says which keys it takes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Shape.
     pub shape: BodyShape,
-    /// m.
-    pub radius: f64,
+    /// Sphere: radius, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
     /// Material name.
     pub material: String,
-    /// Centre, m.
+    /// Centre (of mass, for a clump), m.
     pub position: [f64; 3],
     /// m/s.
     #[serde(default)]
@@ -268,6 +271,21 @@ pub struct BodySpec {
     /// World frame, rad/s.
     #[serde(default)]
     pub angular_velocity: [f64; 3],
+    /// Clump: closed STL of the stone, relative to the scene file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stl: Option<String>,
+    /// Clump: STL units to metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+    /// Clump: smallest / largest member radius, (0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_ratio: Option<f64>,
+    /// Clump: PFC-style smoothness, [0, 180).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoothness: Option<f64>,
+    /// Clump: rotation of the STL frame, unit quaternion w, x, y, z.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<[f64; 4]>,
 }
 
 /// Where a fill puts its bodies.
