@@ -65,7 +65,13 @@ fn every_example_runs_and_writes_design_columns() {
             "{name}: steps 0, 100, 200, 300"
         );
 
-        for kind in ["particles", "contacts", "walls"] {
+        let clumps = summary.bodies != summary.spheres;
+        let kinds: &[&str] = if clumps {
+            &["particles", "contacts", "walls", "clumps"]
+        } else {
+            &["particles", "contacts", "walls"]
+        };
+        for kind in kinds {
             let f = dir.path().join(format!("vtk/{kind}_0000000300.vtk"));
             let text = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{f:?}: {e}"));
             assert!(

@@ -130,7 +130,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
     let secs = summary.wall.as_secs_f64();
     let rate = summary.steps_run as f64 / secs.max(1e-9);
     println!(
-        "{}: step {} (t = {:.6} s, dt = {:.3e} s), {} bodies, {} steps in {:.2} s ({:.0} steps/s, {:.3} M particle-steps/s)",
+        "{}: step {} (t = {:.6} s, dt = {:.3e} s), {} bodies ({} spheres), {} steps in {:.2} s ({:.0} steps/s, {:.3} M sphere-steps/s)",
         match summary.outcome {
             Outcome::Finished => "finished",
             Outcome::Interrupted => "interrupted",
@@ -139,10 +139,11 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         summary.time,
         summary.dt,
         summary.bodies,
+        summary.spheres,
         summary.steps_run,
         secs,
         rate,
-        rate * summary.bodies as f64 / 1e6
+        rate * summary.spheres as f64 / 1e6
     );
     let stages: Vec<String> = summary
         .stage_seconds

@@ -21,7 +21,7 @@ pub struct KickInputs<'a> {
 
 /// Reduces each component of `f` by α|f| against the velocity component.
 #[inline(always)]
-fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
+pub(crate) fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
     let damp = |f: f64, v: f64| {
         if v == 0.0 {
             f

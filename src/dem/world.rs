@@ -619,7 +619,8 @@ impl World {
             kick_drift(&kick_inputs, &start, dt, out);
             if !self.clumps.is_empty() {
                 s.clumps.clone_from(&self.clumps);
-                s.clumps.half_kick(self.config.gravity, dt);
+                s.clumps
+                    .half_kick(self.config.gravity, self.active.local_damping, dt);
                 s.clumps.drift(dt);
                 s.clumps.place_members(
                     &self.config.domain,
@@ -761,7 +762,7 @@ impl World {
             );
             if !s.clumps.is_empty() {
                 s.clumps.gather(&s.force, &s.torque);
-                s.clumps.half_kick(gravity, dt);
+                s.clumps.half_kick(gravity, self.active.local_damping, dt);
                 s.clumps.place_members(
                     &self.config.domain,
                     &mut s.position,
@@ -909,6 +910,12 @@ impl World {
         std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
         self.clumps.gather(&self.bodies.force, &self.bodies.torque);
         Ok(())
+    }
+
+    /// Bodies: free spheres plus clumps (a clump's members are one body).
+    pub fn body_count(&self) -> usize {
+        let members: usize = self.clumps.count.iter().map(|&n| n as usize).sum();
+        self.bodies.len() - members + self.clumps.len()
     }
 
     /// Kinetic energy of spheres and clumps, J.

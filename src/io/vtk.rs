@@ -134,14 +134,41 @@ pub fn walls(world: &World) -> String {
     out
 }
 
-/// Writes the three files of step `world.steps()` into `dir`.
+/// Clump poses as points at the centres of mass, with their principal axes,
+/// velocity and mass (their member spheres are in the particles file).
+pub fn clumps(world: &World) -> String {
+    let c = &world.clumps;
+    let n = c.len();
+    let mut out = header(&format!("ballast clumps, step {}", world.steps()));
+    points(&mut out, &c.position);
+    writeln!(out, "VERTICES {n} {}", 2 * n).unwrap();
+    for i in 0..n {
+        writeln!(out, "1 {i}").unwrap();
+    }
+    writeln!(out, "POINT_DATA {n}").unwrap();
+    scalars(&mut out, "mass", c.mass.iter().copied());
+    for (k, name) in ["axis_1", "axis_2", "axis_3"].iter().enumerate() {
+        let axes: Vec<DVec3> = c.orientation.iter().map(|q| *q * DVec3::AXES[k]).collect();
+        vectors(&mut out, name, &axes);
+    }
+    vectors(&mut out, "velocity", &c.velocity);
+    let spin: Vec<DVec3> = (0..n).map(|k| c.angular_velocity(k)).collect();
+    vectors(&mut out, "angular_velocity", &spin);
+    out
+}
+
+/// Writes the files of step `world.steps()` into `dir` (clumps only when there are some).
 pub fn write_step(dir: &Path, world: &World) -> std::io::Result<()> {
     let step = world.steps();
-    for (name, text) in [
+    let mut files = vec![
         ("particles", particles(world)),
         ("contacts", contacts(world)),
         ("walls", walls(world)),
-    ] {
+    ];
+    if !world.clumps.is_empty() {
+        files.push(("clumps", clumps(world)));
+    }
+    for (name, text) in files {
         std::fs::write(dir.join(format!("{name}_{step:010}.vtk")), text)?;
     }
     Ok(())

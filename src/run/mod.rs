@@ -71,8 +71,10 @@ pub struct Summary {
     pub time: f64,
     /// Time step, s.
     pub dt: f64,
-    /// Bodies.
+    /// Bodies (free spheres and clumps).
     pub bodies: usize,
+    /// Spheres (free ones and clump members): what contact detection sees.
+    pub spheres: usize,
     /// Wall-clock time of the stepping loop.
     pub wall: Duration,
     /// Checkpoint written last.
@@ -220,7 +222,8 @@ pub fn run(
         steps_run: world.steps() - first,
         time: world.time(),
         dt: world.dt(),
-        bodies: world.bodies.len(),
+        bodies: world.body_count(),
+        spheres: world.bodies.len(),
         wall,
         checkpoint: ckpt_path,
         stage_seconds: std::array::from_fn(|i| {

@@ -2,6 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
+use glam::DQuat;
+
+use crate::dem::clump::rigid::FREE;
 use crate::dem::World;
 use crate::io::csv::{number, CsvTable};
 use crate::measure::History;
@@ -147,7 +150,7 @@ fn remove_stale_vtk(dir: &Path, step: u64, resuming: bool) -> std::io::Result<()
     for entry in entries {
         let path = entry?.path();
         let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        let Some(written) = ["particles_", "contacts_", "walls_"]
+        let Some(written) = ["particles_", "contacts_", "walls_", "clumps_"]
             .iter()
             .find_map(|p| name.strip_prefix(p))
             .and_then(|rest| rest.strip_suffix(".vtk"))
@@ -162,26 +165,48 @@ fn remove_stale_vtk(dir: &Path, step: u64, resuming: bool) -> std::io::Result<()
     Ok(())
 }
 
-/// `trajectory.csv` rows of the current step, one per body. Spheres carry no
-/// orientation, so theirs is the identity.
+/// `trajectory.csv` rows of the current step, one per body: free spheres in
+/// world order, then clumps (centre of mass, world angular velocity, total
+/// contact force and torque, orientation of the principal frame). Spheres
+/// carry no orientation, so theirs is the identity.
 pub fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
-    let b = &world.bodies;
+    let (b, c) = (&world.bodies, &world.clumps);
     let (step, time) = (world.steps(), number(world.time()));
-    (0..b.len()).map(move |i| {
-        let mut row = format!("{step},{time},{i}");
-        for v in [
-            b.position[i],
-            b.velocity[i],
-            b.angular_velocity[i],
-            b.force[i],
-            b.torque[i],
-        ] {
-            for c in v.to_array() {
+    let spheres = (0..b.len())
+        .filter(move |&i| c.owner.get(i).is_none_or(|&o| o == FREE))
+        .map(move |i| {
+            let state = [
+                b.position[i],
+                b.velocity[i],
+                b.angular_velocity[i],
+                b.force[i],
+                b.torque[i],
+            ];
+            (state, DQuat::IDENTITY)
+        });
+    let clumps = (0..c.len()).map(move |k| {
+        let state = [
+            c.position[k],
+            c.velocity[k],
+            c.angular_velocity(k),
+            c.force[k],
+            c.torque[k],
+        ];
+        (state, c.orientation[k])
+    });
+    spheres
+        .chain(clumps)
+        .enumerate()
+        .map(move |(id, (state, q))| {
+            let mut row = format!("{step},{time},{id}");
+            let numbers = state
+                .iter()
+                .flat_map(|v| v.to_array())
+                .chain([q.w, q.x, q.y, q.z]);
+            for x in numbers {
                 row.push(',');
-                row.push_str(&number(c));
+                row.push_str(&number(x));
             }
-        }
-        row.push_str(",1,0,0,0");
-        row
-    })
+            row
+        })
 }

@@ -14,6 +14,7 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::dem::domain::Domain;
+use crate::dem::integrate::locally_damped;
 
 /// Marks a sphere that belongs to no clump.
 pub const FREE: u32 = u32::MAX;
@@ -101,12 +102,19 @@ impl Clumps {
         f..f + self.count[c] as usize
     }
 
-    /// Half kick of velocity and angular momentum under the stored force and torque.
-    pub fn half_kick(&mut self, gravity: DVec3, dt: f64) {
+    /// Half kick of velocity and angular momentum under the stored force and
+    /// torque, with local (Cundall) damping `alpha` as for spheres.
+    pub fn half_kick(&mut self, gravity: DVec3, alpha: f64, dt: f64) {
         for c in 0..self.len() {
-            self.velocity[c] += (self.force[c] / self.mass[c] + gravity) * (0.5 * dt);
-            let body_torque = self.orientation[c].inverse() * self.torque[c];
-            self.momentum[c] += body_torque * (0.5 * dt);
+            let mut force = self.force[c] + gravity * self.mass[c];
+            let mut torque = self.orientation[c].inverse() * self.torque[c];
+            if alpha > 0.0 {
+                let w = self.momentum[c] / self.inertia[c];
+                force = locally_damped(force, self.velocity[c], alpha);
+                torque = locally_damped(torque, w, alpha);
+            }
+            self.velocity[c] += force / self.mass[c] * (0.5 * dt);
+            self.momentum[c] += torque * (0.5 * dt);
         }
     }
 
