@@ -160,3 +160,61 @@ max_attempts = 200"#;
         "{e}"
     );
 }
+
+#[test]
+fn a_clump_fill_of_library_stones_on_a_sieve_curve_has_no_overlaps() {
+    let text = format!(
+        "{}\n[[fills]]\nmaterial = \"basalt\"\nshape = \"clump\"\nstones = [\"../stones/s01.stl\", \"../stones/s07.stl\", \"../stones/s13.stl\"]\nscale = 0.001\nmin_radius_ratio = 0.4\nsmoothness = 120.0\nregion = {{ kind = \"box\", min = [0.0, 0.0, 0.0], max = [0.8, 0.8, 0.8] }}\ngradation = {{ kind = \"curve\", name = \"arema_24\" }}\ncount = 30\n",
+        HEAD.replace("PERIODIC", "false, false, false").replace("max = [0.4, 0.4, 0.4]", "max = [0.8, 0.8, 0.8]")
+    );
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let load = || {
+        LoadedScene::load(SceneSource::from_text("fill.toml", &text, &dir), &[])
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    let built = load();
+    let w = &built.world;
+    assert_eq!(w.clumps.len(), 30);
+    assert_eq!(built.templates.len(), 3, "{:?}", built.templates);
+    // members of different clumps never overlap
+    let b = &w.bodies;
+    let owner = &w.clumps.owner;
+    for i in 0..b.len() {
+        for j in i + 1..b.len() {
+            if owner[i] != owner[j] {
+                let gap = (b.position[j] - b.position[i]).length() - b.radius[i] - b.radius[j];
+                assert!(
+                    gap >= -1e-9,
+                    "clumps {} and {} overlap by {}",
+                    owner[i],
+                    owner[j],
+                    -gap
+                );
+            }
+        }
+    }
+    // the sizes follow the curve: masses span more than the 2.5× of the stones' own sizes
+    let (lo, hi) = w
+        .clumps
+        .mass
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), m| (l.min(*m), h.max(*m)));
+    assert!(hi / lo > 10.0, "masses {lo} to {hi} kg");
+    assert!(
+        load().world.clumps.position == w.clumps.position,
+        "reproducible"
+    );
+    // an unknown curve names the choices
+    let bad = text.replace("arema_24", "arema_99");
+    let e = LoadedScene::load(SceneSource::from_text("fill.toml", &bad, &dir), &[])
+        .unwrap()
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("fills[0].gradation.name = \"arema_99\"") && e.contains("arema_24"),
+        "{e}"
+    );
+}

@@ -6,7 +6,7 @@ use std::ops::Range;
 use glam::{DQuat, DVec3};
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
-use super::clump::clump_body;
+use super::clump::{clump_body, pack_spec, random_rotation, StoneTemplate};
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
@@ -24,6 +24,8 @@ use crate::dem::{
     World, WorldBuilder, WorldConfig,
 };
 use crate::measure::MeasureSphere;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 /// A scene built into a world, with what the outputs need to know about it.
 #[derive(Debug, Clone)]
@@ -171,8 +173,73 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         let seed = f
             .seed
             .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
-        for p in fill::place(&key, f, &existing, &walls, &domain, seed)? {
-            placed.push((p, material, velocity, DVec3::ZERO));
+        if f.shape == BodyShape::Sphere {
+            let sphere = "shape = \"sphere\" (they are for clump fills)";
+            if !f.stones.is_empty() {
+                return Err(Invalid::at(
+                    key.key("stones"),
+                    format!("not used by {sphere}"),
+                ));
+            }
+            absent(key.key("scale"), &f.scale, sphere)?;
+            absent(key.key("min_radius_ratio"), &f.min_radius_ratio, sphere)?;
+            absent(key.key("smoothness"), &f.smoothness, sphere)?;
+            for (p, _) in fill::place(&key, f, &existing, &walls, &domain, seed, |_, d| 0.5 * d)? {
+                placed.push((p, material, velocity, DVec3::ZERO));
+            }
+            continue;
+        }
+        if f.stones.is_empty() {
+            return Err(Invalid::at(
+                key.key("stones"),
+                "missing; shape = \"clump\" fills need at least one stone STL",
+            ));
+        }
+        let scale = positive(
+            key.key("scale"),
+            f.scale.unwrap_or(1.0),
+            "(STL units to metres)",
+        )?;
+        let pack = pack_spec(f.min_radius_ratio, f.smoothness);
+        let stones = f
+            .stones
+            .iter()
+            .enumerate()
+            .map(|(k, stl)| {
+                StoneTemplate::load(
+                    &key.key("stones").index(k),
+                    stl,
+                    scale,
+                    pack,
+                    source,
+                    key.key("min_radius_ratio"),
+                    key.key("smoothness"),
+                )
+            })
+            .collect::<Checked<Vec<_>>>()?;
+        for (k, t) in stones.iter().enumerate() {
+            templates.push(format!("{key}.stones[{k}]: template of {}", t.description));
+        }
+        // stones in turn, each enlarged so that it passes exactly its drawn sieve size
+        let pick = |n: usize| &stones[n % stones.len()];
+        let reach = |n: usize, d: f64| pick(n).bounding_radius * d / pick(n).sieve_size;
+        let density = scene.materials[material].density;
+        let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+        for (n, (p, d)) in fill::place(&key, f, &existing, &walls, &domain, seed, reach)?
+            .into_iter()
+            .enumerate()
+        {
+            let t = pick(n);
+            let q = random_rotation(&mut turn);
+            clumps.push(t.clump(
+                d / t.sieve_size,
+                density,
+                material,
+                p.position,
+                q,
+                velocity,
+                DVec3::ZERO,
+            ));
         }
     }
     for (p, material, velocity, angular_velocity) in placed {

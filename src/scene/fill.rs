@@ -223,7 +223,9 @@ impl Occupancy {
 }
 
 /// Places the bodies of fill `spec` (at key `key`) among `existing` bodies and
-/// `walls`, drawing from `seed`.
+/// `walls`, drawing from `seed`. Body `n` (largest first) of drawn size `d`
+/// (diameter, or sieve size) needs a free ball of radius `reach(n, d)`; the
+/// result pairs each placed ball with its drawn size.
 pub fn place(
     key: &KeyPath,
     spec: &FillSpec,
@@ -231,7 +233,8 @@ pub fn place(
     walls: &[Wall],
     domain: &Domain,
     seed: u64,
-) -> Checked<Vec<Placed>> {
+    reach: impl Fn(usize, f64) -> f64,
+) -> Checked<Vec<(Placed, f64)>> {
     let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
     let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
     if spec.max_attempts == 0 {
@@ -268,14 +271,21 @@ pub fn place(
     }
     // largest first: small bodies fill the gaps big ones leave, not the reverse
     diameters.sort_by(|a, b| b.total_cmp(a));
+    let reaches: Vec<f64> = diameters
+        .iter()
+        .enumerate()
+        .map(|(n, d)| reach(n, *d))
+        .collect();
     let largest = existing
         .iter()
-        .map(|p| 2.0 * p.radius)
-        .fold(gradation.max_diameter(), f64::max);
+        .map(|p| p.radius)
+        .chain(reaches.iter().copied())
+        .fold(0.0, f64::max)
+        * 2.0;
     let mut grid = Occupancy::new(largest, *domain, existing);
     let mut placed = Vec::with_capacity(diameters.len());
     for (n, d) in diameters.iter().enumerate() {
-        let r = 0.5 * d;
+        let r = reaches[n];
         let spot = (0..spec.max_attempts).find_map(|_| {
             let p = region.sample(r, domain.periodic, &mut rng)?;
             let p = domain.wrap(p);
@@ -299,7 +309,7 @@ pub fn place(
             radius: r,
         };
         grid.insert(s);
-        placed.push(s);
+        placed.push((s, *d));
     }
     Ok(placed)
 }

@@ -103,12 +103,12 @@ impl Gradation {
                 })
             }
             GradationSpec::Sieve { sizes, passing } => sieve(key, sizes, passing),
+            GradationSpec::Curve { name } => {
+                let (sizes, passing) = named_curve(name)
+                    .map_err(|e| Invalid::new(key.key("name"), format!("\"{name}\""), e))?;
+                sieve(key, &sizes, &passing)
+            }
         }
-    }
-
-    /// Largest diameter it can draw, m.
-    pub fn max_diameter(&self) -> f64 {
-        self.bands.iter().map(|b| b.max).fold(0.0, f64::max)
     }
 
     /// A fresh sequence of diameters.
@@ -119,6 +119,33 @@ impl Gradation {
             total: 0.0,
         }
     }
+}
+
+/// The named curves, as data.
+const CURVES: &str = include_str!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/gradations.toml"
+));
+
+/// Sieve sizes (m) and the middle of each band (%) of curve `name`.
+pub fn named_curve(name: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let table: toml::Table = CURVES
+        .parse()
+        .map_err(|e| format!("assets/gradations.toml: {e}"))?;
+    let names: Vec<&str> = table.keys().map(String::as_str).collect();
+    let curve = table
+        .get(name)
+        .ok_or_else(|| format!("unknown curve; allowed: {}", names.join(", ")))?;
+    let list = |k: &str| -> Result<Vec<f64>, String> {
+        curve
+            .get(k)
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().filter_map(|x| x.as_float()).collect())
+            .ok_or_else(|| format!("assets/gradations.toml: [{name}] lacks {k}"))
+    };
+    let (sizes, low, high) = (list("sizes_mm")?, list("low")?, list("high")?);
+    let mid = low.iter().zip(&high).map(|(l, h)| 0.5 * (l + h)).collect();
+    Ok((sizes.iter().map(|s| s * 1e-3).collect(), mid))
 }
 
 fn sieve(key: KeyPath, sizes: &[f64], passing: &[f64]) -> Checked<Gradation> {

@@ -344,6 +344,11 @@ pub enum GradationSpec {
         /// Percent passing at each size, from 0 to 100, non-decreasing.
         passing: Vec<f64>,
     },
+    /// A named ballast sieve curve from `assets/gradations.toml` (middle of each band).
+    Curve {
+        /// `arema_4`, `arema_4a`, `arema_24` or `en_13450_31_5_50`.
+        name: String,
+    },
 }
 
 /// `[[fills]]`.
@@ -371,6 +376,25 @@ pub struct FillSpec {
     /// Tries per body before the fill gives up.
     #[serde(default = "default_attempts")]
     pub max_attempts: usize,
+    /// Spheres (default) or clumps made from `stones`.
+    #[serde(default = "default_shape")]
+    pub shape: BodyShape,
+    /// Clumps: closed stone STLs, used in turn, each scaled to the drawn sieve size.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stones: Vec<String>,
+    /// Clumps: STL units to metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+    /// Clumps: smallest / largest member radius, (0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_ratio: Option<f64>,
+    /// Clumps: PFC-style smoothness, [0, 180).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoothness: Option<f64>,
+}
+
+fn default_shape() -> BodyShape {
+    BodyShape::Sphere
 }
 
 fn default_attempts() -> usize {
