@@ -6,7 +6,7 @@ use std::ops::Range;
 use glam::{DQuat, DVec3};
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
-use super::clump::{clump_body, pack_spec, random_rotation, StoneTemplate};
+use super::clump::{clump_body, pack_spec, random_rotation, Placement, StoneTemplate};
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
@@ -230,16 +230,13 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
             .enumerate()
         {
             let t = pick(n);
-            let q = random_rotation(&mut turn);
-            clumps.push(t.clump(
-                d / t.sieve_size,
-                density,
-                material,
-                p.position,
-                q,
+            let at = Placement {
+                position: p.position,
+                orientation: random_rotation(&mut turn),
                 velocity,
-                DVec3::ZERO,
-            ));
+                angular_velocity: DVec3::ZERO,
+            };
+            clumps.push(t.clump(d / t.sieve_size, density, material, at));
         }
     }
     for (p, material, velocity, angular_velocity) in placed {

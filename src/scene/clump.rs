@@ -92,18 +92,8 @@ impl StoneTemplate {
         })
     }
 
-    /// A clump of this stone enlarged by `factor`, with the STL frame at
-    /// `orientation` and the centre of mass at `position`.
-    pub fn clump(
-        &self,
-        factor: f64,
-        density: f64,
-        material: usize,
-        position: DVec3,
-        orientation: DQuat,
-        velocity: DVec3,
-        angular_velocity: DVec3,
-    ) -> ClumpSpec {
+    /// A clump of this stone enlarged by `factor`, placed as `at` says.
+    pub fn clump(&self, factor: f64, density: f64, material: usize, at: Placement) -> ClumpSpec {
         ClumpSpec {
             members: self
                 .members
@@ -113,12 +103,25 @@ impl StoneTemplate {
             material,
             mass: density * self.volume * factor.powi(3),
             inertia: self.inertia * (density * factor.powi(5)),
-            position,
-            orientation: orientation * self.axes,
-            velocity,
-            angular_velocity,
+            position: at.position,
+            orientation: at.orientation * self.axes,
+            velocity: at.velocity,
+            angular_velocity: at.angular_velocity,
         }
     }
+}
+
+/// Where a clump goes and how it moves at the start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// Centre of mass, m.
+    pub position: DVec3,
+    /// Rotation of the STL frame.
+    pub orientation: DQuat,
+    /// m/s.
+    pub velocity: DVec3,
+    /// World frame, rad/s.
+    pub angular_velocity: DVec3,
 }
 
 /// Detail controls of a body or fill, checked.
@@ -192,14 +195,12 @@ pub fn clump_body(
             q.normalize()
         }
     };
-    let clump = template.clump(
-        1.0,
-        density,
-        material,
-        finite(key.key("position"), spec.position)?,
+    let at = Placement {
+        position: finite(key.key("position"), spec.position)?,
         orientation,
-        finite(key.key("velocity"), spec.velocity)?,
-        finite(key.key("angular_velocity"), spec.angular_velocity)?,
-    );
+        velocity: finite(key.key("velocity"), spec.velocity)?,
+        angular_velocity: finite(key.key("angular_velocity"), spec.angular_velocity)?,
+    };
+    let clump = template.clump(1.0, density, material, at);
     Ok((clump, format!("{key}: clump of {}", template.description)))
 }
