@@ -376,8 +376,10 @@ pub struct FillSpec {
     /// Tries per body before the fill gives up.
     #[serde(default = "default_attempts")]
     pub max_attempts: usize,
-    /// Spheres (default) or clumps made from `stones`.
-    #[serde(default = "default_shape")]
+    /// Spheres (default) or clumps made from `stones`. Left out of the
+    /// resolved scene when it is spheres, so scenes written before clump fills
+    /// keep their hash (and their baselines).
+    #[serde(default = "default_shape", skip_serializing_if = "is_sphere")]
     pub shape: BodyShape,
     /// Clumps: closed stone STLs, used in turn, each scaled to the drawn sieve size.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -395,6 +397,10 @@ pub struct FillSpec {
 
 fn default_shape() -> BodyShape {
     BodyShape::Sphere
+}
+
+fn is_sphere(shape: &BodyShape) -> bool {
+    *shape == BodyShape::Sphere
 }
 
 fn default_attempts() -> usize {
