@@ -2,8 +2,11 @@
 //! every sphere stays inside, and volume and surface errors shrink as the
 //! detail controls ask for more (the convergence the clump issue asks for).
 
+mod common;
+
 use ballast::dem::clump::{bubble_pack, PackError, PackSpec, Solid};
 use ballast::io::stl::read_placed;
+use common::box_soup;
 use glam::{DQuat, DVec3};
 
 fn stone(file: &str) -> Solid {
@@ -64,25 +67,7 @@ fn spheres_are_inscribed_and_the_first_is_the_largest() {
     // a 40 × 20 × 20 box: the largest inscribed sphere has radius 10
     let c = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
     let (a, b) = (c(0.0, 0.0, 0.0), c(40.0, 20.0, 20.0));
-    let v = |i: u32| {
-        c(
-            if i & 1 == 1 { b.x } else { a.x },
-            if i & 2 == 2 { b.y } else { a.y },
-            if i & 4 == 4 { b.z } else { a.z },
-        )
-    };
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let soup: Vec<[DVec3; 3]> = quads
-        .iter()
-        .flat_map(|q| [[v(q[0]), v(q[1]), v(q[2])], [v(q[0]), v(q[2]), v(q[3])]])
-        .collect();
+    let soup = box_soup(a, b);
     let solid = Solid::from_soup(&soup, 1e-9).unwrap();
     let p = bubble_pack(
         &solid,

@@ -1,38 +1,22 @@
 //! Mass properties of closed STL solids against exact values (1e-9 relative),
 //! and the meshes that are not solids refused with the reason.
 
+mod common;
+
 use ballast::dem::clump::{Solid, SolidError};
 use ballast::io::stl::read_placed;
+use common::box_soup;
 use glam::{DMat3, DQuat, DVec3};
 
-/// Twelve outward triangles of the box [0, s] (s per axis), as ASCII STL.
+/// The box [0, s] (s per axis) as ASCII STL.
 fn box_stl(s: DVec3) -> String {
-    let c = |i: u32| {
-        DVec3::new(
-            (i & 1) as f64 * s.x,
-            ((i >> 1) & 1) as f64 * s.y,
-            ((i >> 2) & 1) as f64 * s.z,
-        )
-    };
-    // faces as corner indices, counter-clockwise from outside
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
     let mut text = String::from("solid box\n");
-    for q in quads {
-        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            text.push_str(" facet normal 0 0 0\n  outer loop\n");
-            for i in tri {
-                let p = c(i);
-                text.push_str(&format!("   vertex {} {} {}\n", p.x, p.y, p.z));
-            }
-            text.push_str("  endloop\n endfacet\n");
+    for tri in box_soup(DVec3::ZERO, s) {
+        text.push_str(" facet normal 0 0 0\n  outer loop\n");
+        for p in tri {
+            text.push_str(&format!("   vertex {} {} {}\n", p.x, p.y, p.z));
         }
+        text.push_str("  endloop\n endfacet\n");
     }
     text + "endsolid box\n"
 }

@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
 use super::clump::{clump_body, pack_spec, random_rotation, Placement, StoneTemplate};
@@ -530,20 +530,7 @@ fn wall(
                 "(STL units to metres)",
             )?;
             let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
-            let orientation = match spec.orientation {
-                None => DQuat::IDENTITY,
-                Some([w, x, y, z]) => {
-                    let q = DQuat::from_xyzw(x, y, z, w);
-                    if !(q.is_finite() && q.length() > 0.0) {
-                        return Err(Invalid::new(
-                            key.key("orientation"),
-                            format!("{:?}", [w, x, y, z]),
-                            "allowed: a non-zero quaternion w, x, y, z",
-                        ));
-                    }
-                    q.normalize()
-                }
-            };
+            let orientation = check::orientation(key.key("orientation"), spec.orientation)?;
             let bytes = source
                 .read_relative(&stl)
                 .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;

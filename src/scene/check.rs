@@ -1,7 +1,7 @@
 //! Small range checks shared by everything that reads a scene; each names the
 //! key and the allowed range when it fails.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 
 use super::error::Invalid;
 use super::key::KeyPath;
@@ -53,6 +53,23 @@ pub fn direction(key: KeyPath, v: [f64; 3]) -> Checked<DVec3> {
             key,
             format!("{v:?}"),
             "allowed: a non-zero direction",
+        ))
+    }
+}
+
+/// A unit quaternion from `[w, x, y, z]` (normalised; identity when not given).
+pub fn orientation(key: KeyPath, value: Option<[f64; 4]>) -> Checked<DQuat> {
+    let Some([w, x, y, z]) = value else {
+        return Ok(DQuat::IDENTITY);
+    };
+    let q = DQuat::from_xyzw(x, y, z, w);
+    if q.is_finite() && q.length() > 0.0 {
+        Ok(q.normalize())
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("{:?}", [w, x, y, z]),
+            "allowed: a non-zero quaternion w, x, y, z",
         ))
     }
 }

@@ -5,7 +5,7 @@
 use glam::{DQuat, DVec3};
 use rand::Rng;
 
-use super::check::{absent, finite, positive, Checked};
+use super::check::{absent, finite, orientation, positive, Checked};
 use super::error::Invalid;
 use super::key::KeyPath;
 use super::model::BodySpec;
@@ -181,20 +181,7 @@ pub fn clump_body(
         key.key("min_radius_ratio"),
         key.key("smoothness"),
     )?;
-    let orientation = match spec.orientation {
-        None => DQuat::IDENTITY,
-        Some([w, x, y, z]) => {
-            let q = DQuat::from_xyzw(x, y, z, w);
-            if !(q.is_finite() && q.length() > 0.0) {
-                return Err(Invalid::new(
-                    key.key("orientation"),
-                    format!("{:?}", [w, x, y, z]),
-                    "allowed: a non-zero quaternion w, x, y, z",
-                ));
-            }
-            q.normalize()
-        }
-    };
+    let orientation = orientation(key.key("orientation"), spec.orientation)?;
     let at = Placement {
         position: finite(key.key("position"), spec.position)?,
         orientation,

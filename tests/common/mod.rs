@@ -90,3 +90,27 @@ pub fn run_impact(
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// The twelve outward triangles (counter-clockwise from outside) of the box `a`–`b`.
+pub fn box_soup(a: DVec3, b: DVec3) -> Vec<[DVec3; 3]> {
+    let corner = |i: u32| {
+        DVec3::new(
+            if i & 1 == 1 { b.x } else { a.x },
+            if i & 2 == 2 { b.y } else { a.y },
+            if i & 4 == 4 { b.z } else { a.z },
+        )
+    };
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .map(|t| t.map(corner))
+        .collect()
+}
