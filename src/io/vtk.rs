@@ -33,17 +33,23 @@ fn scalars(out: &mut String, name: &str, v: impl Iterator<Item = f64>) {
     }
 }
 
-/// Bodies as points: radius, velocity, force, id (scene order).
-pub fn particles(world: &World) -> String {
-    let b = &world.bodies;
-    let n = b.len();
-    let mut out = header(&format!("ballast particles, step {}", world.steps()));
-    points(&mut out, &b.position);
+/// Points, one vertex cell each, and the start of their point data.
+fn point_cloud(out: &mut String, pts: &[DVec3]) {
+    let n = pts.len();
+    points(out, pts);
     writeln!(out, "VERTICES {n} {}", 2 * n).unwrap();
     for i in 0..n {
         writeln!(out, "1 {i}").unwrap();
     }
     writeln!(out, "POINT_DATA {n}").unwrap();
+}
+
+/// Bodies as points: radius, velocity, force, id (scene order).
+pub fn particles(world: &World) -> String {
+    let b = &world.bodies;
+    let n = b.len();
+    let mut out = header(&format!("ballast particles, step {}", world.steps()));
+    point_cloud(&mut out, &b.position);
     scalars(&mut out, "radius", b.radius.iter().copied());
     scalars(&mut out, "id", (0..n).map(|i| i as f64));
     vectors(&mut out, "velocity", &b.velocity);
@@ -140,12 +146,7 @@ pub fn clumps(world: &World) -> String {
     let c = &world.clumps;
     let n = c.len();
     let mut out = header(&format!("ballast clumps, step {}", world.steps()));
-    points(&mut out, &c.position);
-    writeln!(out, "VERTICES {n} {}", 2 * n).unwrap();
-    for i in 0..n {
-        writeln!(out, "1 {i}").unwrap();
-    }
-    writeln!(out, "POINT_DATA {n}").unwrap();
+    point_cloud(&mut out, &c.position);
     scalars(&mut out, "mass", c.mass.iter().copied());
     for (k, name) in ["axis_1", "axis_2", "axis_3"].iter().enumerate() {
         let axes: Vec<DVec3> = c.orientation.iter().map(|q| *q * DVec3::AXES[k]).collect();

@@ -195,11 +195,7 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
                 "missing; shape = \"clump\" fills need at least one stone STL",
             ));
         }
-        let scale = positive(
-            key.key("scale"),
-            f.scale.unwrap_or(1.0),
-            "(STL units to metres)",
-        )?;
+        let scale = check::stl_scale(key.key("scale"), f.scale)?;
         let pack = pack_spec(f.min_radius_ratio, f.smoothness);
         let stones = f
             .stones
@@ -524,11 +520,7 @@ fn wall(
         }
         WallKind::Mesh => {
             let stl = required(key.key("stl"), &spec.stl, &kind)?;
-            let scale = positive(
-                key.key("scale"),
-                spec.scale.unwrap_or(1.0),
-                "(STL units to metres)",
-            )?;
+            let scale = check::stl_scale(key.key("scale"), spec.scale)?;
             let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
             let orientation = check::orientation(key.key("orientation"), spec.orientation)?;
             let bytes = source

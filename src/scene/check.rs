@@ -15,6 +15,11 @@ pub fn positive(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
     bounded(key, value, value > 0.0, "> 0", unit)
 }
 
+/// STL units to metres, 1 when not given.
+pub fn stl_scale(key: KeyPath, value: Option<f64>) -> Checked<f64> {
+    positive(key, value.unwrap_or(1.0), "(STL units to metres)")
+}
+
 /// `value >= 0` and finite.
 pub fn non_negative(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
     bounded(key, value, value >= 0.0, ">= 0", unit)

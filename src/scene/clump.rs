@@ -5,7 +5,7 @@
 use glam::{DQuat, DVec3};
 use rand::Rng;
 
-use super::check::{absent, finite, orientation, positive, Checked};
+use super::check::{self, absent, finite, orientation, Checked};
 use super::error::Invalid;
 use super::key::KeyPath;
 use super::model::BodySpec;
@@ -166,11 +166,7 @@ pub fn clump_body(
             "missing; shape = \"clump\" needs a closed STL",
         )
     })?;
-    let scale = positive(
-        key.key("scale"),
-        spec.scale.unwrap_or(1.0),
-        "(STL units to metres)",
-    )?;
+    let scale = check::stl_scale(key.key("scale"), spec.scale)?;
     let pack = pack_spec(spec.min_radius_ratio, spec.smoothness);
     let template = StoneTemplate::load(
         &key.key("stl"),
