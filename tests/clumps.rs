@@ -1,7 +1,9 @@
 //! Rigid clumps: a free asymmetric top conserves energy and angular momentum
 //! (0.1 % over 10⁵ steps) and flips about its intermediate axis only
 //! (Dzhanibekov); a clump at rest on a plane stays at rest; a clump hitting a
-//! plane with one member rebounds as a sphere of that radius would (0.5 %).
+//! plane with one member rebounds as a sphere of that radius would (0.5 %),
+//! on a triangulated plate as on a plane; clumps across periodic boundaries stay
+//! rigid and deterministic.
 
 mod common;
 
@@ -166,55 +168,87 @@ fn a_clump_at_rest_on_a_plane_stays_at_rest() {
     assert!(w.clumps.orientation[0].angle_between(turned) < 1e-7);
 }
 
+/// Rebound ratio of a sphere (or of a vertical dumbbell clump hitting with its
+/// lower member) dropped at 1 m/s onto a plane (or onto a plate of triangles).
+fn rebound(clump: bool, mesh: bool, e: f64) -> f64 {
+    let v = DVec3::new(0.0, 0.0, -1.0);
+    let mut b = WorldBuilder::new(config(TimeStep::Auto));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.0, e));
+    // hit away from the plate's triangle edges and vertices
+    let at = DVec3::new(0.013, -0.021, 0.0);
+    if clump {
+        // a vertical dumbbell: the lower member hits, straight below the centre of mass
+        b.clump(ClumpSpec {
+            members: vec![
+                (DVec3::new(0.0, 0.0, -0.04), 0.02),
+                (DVec3::new(0.0, 0.0, 0.04), 0.02),
+            ],
+            material: m,
+            mass: 0.2,
+            inertia: DVec3::new(2e-4, 2e-4, 4e-5),
+            position: at + DVec3::new(0.0, 0.0, 0.0601),
+            orientation: DQuat::IDENTITY,
+            velocity: v,
+            angular_velocity: DVec3::ZERO,
+        });
+    } else {
+        b.sphere(SphereSpec {
+            velocity: v,
+            ..SphereSpec::at_rest(0.02, m, at + DVec3::new(0.0, 0.0, 0.0201))
+        });
+    }
+    if mesh {
+        let (l, h) = (-0.1, 0.1);
+        let plate = [
+            [
+                DVec3::new(l, l, 0.0),
+                DVec3::new(h, l, 0.0),
+                DVec3::new(h, h, 0.0),
+            ],
+            [
+                DVec3::new(l, l, 0.0),
+                DVec3::new(h, h, 0.0),
+                DVec3::new(l, h, 0.0),
+            ],
+        ];
+        let mesh = ballast::dem::TriMesh::from_soup(&plate, 1e-9).unwrap();
+        b.wall(ballast::dem::Wall::new(
+            ballast::dem::WallShape::Mesh(mesh),
+            m,
+        ));
+    } else {
+        b.wall(floor());
+    }
+    let mut w = b.build().unwrap();
+    for _ in 0..200_000 {
+        w.step().unwrap();
+        let vz = if clump {
+            w.clumps.velocity[0].z
+        } else {
+            w.bodies.velocity[0].z
+        };
+        if vz > 0.0 && w.contact_count() == 0 {
+            return vz / -v.z;
+        }
+    }
+    panic!("no rebound");
+}
+
 #[test]
 fn a_clump_hitting_with_one_member_rebounds_like_that_sphere() {
     let e = 0.5;
-    let v = DVec3::new(0.0, 0.0, -1.0);
-    let rebound = |clump: bool| {
-        let mut b = WorldBuilder::new(config(TimeStep::Auto));
-        let m = b.material(basalt());
-        b.interaction(m, m, Interaction::hertz(0.0, e));
-        if clump {
-            // a vertical dumbbell: the lower member hits, straight below the centre of mass
-            b.clump(ClumpSpec {
-                members: vec![
-                    (DVec3::new(0.0, 0.0, -0.04), 0.02),
-                    (DVec3::new(0.0, 0.0, 0.04), 0.02),
-                ],
-                material: m,
-                mass: 0.2,
-                inertia: DVec3::new(2e-4, 2e-4, 4e-5),
-                position: DVec3::new(0.0, 0.0, 0.0601),
-                orientation: DQuat::IDENTITY,
-                velocity: v,
-                angular_velocity: DVec3::ZERO,
-            });
-        } else {
-            b.sphere(SphereSpec {
-                velocity: v,
-                ..SphereSpec::at_rest(0.02, m, DVec3::new(0.0, 0.0, 0.0201))
-            });
-        }
-        b.wall(floor());
-        let mut w = b.build().unwrap();
-        for _ in 0..200_000 {
-            w.step().unwrap();
-            let vz = if clump {
-                w.clumps.velocity[0].z
-            } else {
-                w.bodies.velocity[0].z
-            };
-            if vz > 0.0 && w.contact_count() == 0 {
-                return vz / -v.z;
-            }
-        }
-        panic!("no rebound");
-    };
-    let (sphere, clump) = (rebound(false), rebound(true));
+    let (sphere, clump) = (rebound(false, false, e), rebound(true, false, e));
     assert!((sphere - e).abs() < 0.01 * e, "sphere rebounds at {sphere}");
     assert!(
         (clump - sphere).abs() < 0.005 * sphere,
         "clump {clump} vs sphere {sphere}"
+    );
+    // on a triangulated plate the same as on the plane
+    let on_mesh = rebound(true, true, e);
+    assert!(
+        (on_mesh - clump).abs() < 0.005 * clump,
+        "clump on a mesh {on_mesh} vs on a plane {clump}"
     );
 }
 
