@@ -170,6 +170,11 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
                 radius: *r,
             }));
         }
+        let around = fill::Obstacles {
+            bodies: &existing,
+            walls: &walls,
+            domain: &domain,
+        };
         let seed = f
             .seed
             .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
@@ -184,7 +189,8 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
             absent(key.key("scale"), &f.scale, sphere)?;
             absent(key.key("min_radius_ratio"), &f.min_radius_ratio, sphere)?;
             absent(key.key("smoothness"), &f.smoothness, sphere)?;
-            for (p, _) in fill::place(&key, f, &existing, &walls, &domain, seed, |_, d| 0.5 * d)? {
+            let sphere = [std::f64::consts::PI / 6.0];
+            for (p, _, _) in fill::place(&key, f, &around, seed, &sphere, |_, d| 0.5 * d)? {
                 placed.push((p, material, velocity, DVec3::ZERO));
             }
             continue;
@@ -217,15 +223,15 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
             templates.push(format!("{key}.stones[{k}]: template of {}", t.description));
         }
         // stones in turn, each enlarged so that it passes exactly its drawn sieve size
-        let pick = |n: usize| &stones[n % stones.len()];
-        let reach = |n: usize, d: f64| pick(n).bounding_radius * d / pick(n).sieve_size;
+        let factors: Vec<f64> = stones
+            .iter()
+            .map(|t| t.volume() / t.sieve_size.powi(3))
+            .collect();
+        let reach = |k: usize, d: f64| stones[k].bounding_radius * d / stones[k].sieve_size;
         let density = scene.materials[material].density;
         let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
-        for (n, (p, d)) in fill::place(&key, f, &existing, &walls, &domain, seed, reach)?
-            .into_iter()
-            .enumerate()
-        {
-            let t = pick(n);
+        for (p, d, k) in fill::place(&key, f, &around, seed, &factors, reach)? {
+            let t = &stones[k];
             let at = Placement {
                 position: p.position,
                 orientation: random_rotation(&mut turn),

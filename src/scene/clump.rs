@@ -92,6 +92,11 @@ impl StoneTemplate {
         })
     }
 
+    /// Volume of the stone, m³.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
     /// A clump of this stone enlarged by `factor`, placed as `at` says.
     pub fn clump(&self, factor: f64, density: f64, material: usize, at: Placement) -> ClumpSpec {
         ClumpSpec {

@@ -222,19 +222,32 @@ impl Occupancy {
     }
 }
 
-/// Places the bodies of fill `spec` (at key `key`) among `existing` bodies and
-/// `walls`, drawing from `seed`. Body `n` (largest first) of drawn size `d`
-/// (diameter, or sieve size) needs a free ball of radius `reach(n, d)`; the
-/// result pairs each placed ball with its drawn size.
+/// What a fill must keep clear of.
+#[derive(Debug, Clone, Copy)]
+pub struct Obstacles<'a> {
+    /// Bodies already placed.
+    pub bodies: &'a [Placed],
+    /// Walls.
+    pub walls: &'a [Wall],
+    /// The domain (its periodic axes wrap).
+    pub domain: &'a Domain,
+}
+
+/// Places the bodies of fill `spec` (at key `key`) clear of `around`, drawing
+/// from `seed`. The fill has one kind of body per entry of
+/// `volume_factors` (V / d³ of a body of size d: π/6 for spheres), drawn in
+/// turn; a body of kind `k` and drawn size `d` (diameter, or sieve size) needs
+/// a free ball of radius `reach(k, d)`. Returns each placed ball with its size
+/// and kind, largest first.
 pub fn place(
     key: &KeyPath,
     spec: &FillSpec,
-    existing: &[Placed],
-    walls: &[Wall],
-    domain: &Domain,
+    around: &Obstacles,
     seed: u64,
+    volume_factors: &[f64],
     reach: impl Fn(usize, f64) -> f64,
-) -> Checked<Vec<(Placed, f64)>> {
+) -> Checked<Vec<(Placed, f64, usize)>> {
+    let (existing, walls, domain) = (around.bodies, around.walls, around.domain);
     let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
     let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
     if spec.max_attempts == 0 {
@@ -242,16 +255,21 @@ pub fn place(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut sampler = gradation.sampler();
-    let mut diameters = Vec::new();
+    let mut diameters: Vec<(f64, usize)> = Vec::new();
+    let sphere = std::f64::consts::PI / 6.0;
+    let mut draw = |n: usize, rng: &mut ChaCha8Rng| {
+        let kind = n % volume_factors.len();
+        (sampler.next(rng, volume_factors[kind] / sphere), kind)
+    };
     match (spec.count, spec.solid_fraction) {
-        (Some(n), None) if n > 0 => diameters.extend((0..n).map(|_| sampler.next(&mut rng))),
+        (Some(n), None) if n > 0 => diameters.extend((0..n).map(|i| draw(i, &mut rng))),
         (None, Some(f)) if f > 0.0 && f <= MAX_SOLID_FRACTION => {
             let target = f * region.volume();
             let mut volume = 0.0;
             while volume < target {
-                let d = sampler.next(&mut rng);
-                volume += std::f64::consts::PI / 6.0 * d * d * d;
-                diameters.push(d);
+                let (d, kind) = draw(diameters.len(), &mut rng);
+                volume += volume_factors[kind] * d * d * d;
+                diameters.push((d, kind));
             }
         }
         (Some(0), None) => return Err(Invalid::new(key.key("count"), 0, "allowed: >= 1")),
@@ -270,12 +288,8 @@ pub fn place(
         }
     }
     // largest first: small bodies fill the gaps big ones leave, not the reverse
-    diameters.sort_by(|a, b| b.total_cmp(a));
-    let reaches: Vec<f64> = diameters
-        .iter()
-        .enumerate()
-        .map(|(n, d)| reach(n, *d))
-        .collect();
+    diameters.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let reaches: Vec<f64> = diameters.iter().map(|(d, k)| reach(*k, *d)).collect();
     let largest = existing
         .iter()
         .map(|p| p.radius)
@@ -284,7 +298,7 @@ pub fn place(
         * 2.0;
     let mut grid = Occupancy::new(largest, *domain, existing);
     let mut placed = Vec::with_capacity(diameters.len());
-    for (n, d) in diameters.iter().enumerate() {
+    for (n, &(d, kind)) in diameters.iter().enumerate() {
         let r = reaches[n];
         let spot = (0..spec.max_attempts).find_map(|_| {
             let p = region.sample(r, domain.periodic, &mut rng)?;
@@ -309,7 +323,7 @@ pub fn place(
             radius: r,
         };
         grid.insert(s);
-        placed.push((s, *d));
+        placed.push((s, d, kind));
     }
     Ok(placed)
 }

@@ -217,8 +217,10 @@ pub struct Sampler<'a> {
 }
 
 impl Sampler<'_> {
-    /// Next diameter, m.
-    pub fn next(&mut self, rng: &mut impl Rng) -> f64 {
+    /// Next size, m, for a body whose mass goes as `relative_volume` × that of
+    /// a sphere of this diameter (1 for spheres; a stone's V / (π/6 s³) for
+    /// stones scaled to sieve size s), so that mass shares count real masses.
+    pub fn next(&mut self, rng: &mut impl Rng, relative_volume: f64) -> f64 {
         let g = self.gradation;
         let deficit = |i: usize| {
             let have = if self.total > 0.0 {
@@ -238,7 +240,7 @@ impl Sampler<'_> {
         let d = draw(band, rng);
         let amount = match g.share_of {
             ShareOf::Count => 1.0,
-            ShareOf::Mass => d * d * d,
+            ShareOf::Mass => relative_volume * d * d * d,
         };
         self.drawn[pick] += amount;
         self.total += amount;
@@ -282,7 +284,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut mass = [0.0; 3];
         for _ in 0..300 {
-            let d = s.next(&mut rng);
+            let d = s.next(&mut rng, 1.0);
             let band = [0.03, 0.04, 0.05].iter().position(|&top| d <= top).unwrap();
             mass[band] += d * d * d;
         }
