@@ -6,11 +6,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const SCENES: [&str; 4] = [
+const SCENES: [&str; 5] = [
     "example:drop",
     "example:settle_box",
     "example:pour_on_mesh",
     "example:stones_drop",
+    "example:assorted_stones",
 ];
 
 fn stored() -> PathBuf {
@@ -74,7 +75,7 @@ fn perturb(path: &Path, step: &str, body: Option<&str>, column: &str, factor: f6
 fn stored_baselines_pass_on_one_and_two_threads_and_through_a_resume() {
     let (code, out, err) = check(&SCENES, &stored(), &["--threads", "1"]);
     assert_eq!(code, Some(0), "{out}{err}");
-    assert!(out.contains("4 passed, 0 failed"), "{out}");
+    assert!(out.contains("5 passed, 0 failed"), "{out}");
     let (code, out, err) = check(
         &SCENES,
         &stored(),
