@@ -763,12 +763,8 @@ impl World {
             if !s.clumps.is_empty() {
                 s.clumps.gather(&s.force, &s.torque);
                 s.clumps.half_kick(gravity, self.active.local_damping, dt);
-                s.clumps.place_members(
-                    &self.config.domain,
-                    &mut s.position,
-                    &mut s.velocity,
-                    &mut s.angular_velocity,
-                );
+                s.clumps
+                    .spin_members(&mut s.velocity, &mut s.angular_velocity);
             }
         });
         for w in &mut self.walls {

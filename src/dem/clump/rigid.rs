@@ -149,8 +149,8 @@ impl Clumps {
         }
     }
 
-    /// Writes member positions (keeping each member's periodic image),
-    /// velocities and angular velocities from the clumps' state.
+    /// Writes member positions (keeping each member's periodic image), then
+    /// their velocities, after the clumps moved (first half of a step).
     pub fn place_members(
         &self,
         domain: &Domain,
@@ -160,10 +160,9 @@ impl Clumps {
     ) {
         let size = domain.size();
         for c in 0..self.len() {
-            let (q, w) = (self.orientation[c], self.angular_velocity(c));
+            let q = self.orientation[c];
             for p in self.members(c) {
-                let arm = q * self.offset[p];
-                let rigid = self.position[c] + arm;
+                let rigid = self.position[c] + q * self.offset[p];
                 // the member may sit one or more periods away (wrapped at a rebuild)
                 let mut image = DVec3::ZERO;
                 for a in 0..3 {
@@ -172,7 +171,18 @@ impl Clumps {
                     }
                 }
                 position[p] = rigid + image;
-                velocity[p] = self.velocity[c] + w.cross(arm);
+            }
+        }
+        self.spin_members(velocity, angular_velocity);
+    }
+
+    /// Writes member velocities and angular velocities from the clumps'
+    /// (after the second half kick, when only the velocities changed).
+    pub fn spin_members(&self, velocity: &mut [DVec3], angular_velocity: &mut [DVec3]) {
+        for c in 0..self.len() {
+            let (q, w) = (self.orientation[c], self.angular_velocity(c));
+            for p in self.members(c) {
+                velocity[p] = self.velocity[c] + w.cross(q * self.offset[p]);
                 angular_velocity[p] = w;
             }
         }
