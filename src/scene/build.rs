@@ -529,15 +529,9 @@ fn wall(
             let scale = check::stl_scale(key.key("scale"), spec.scale)?;
             let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
             let orientation = check::orientation(key.key("orientation"), spec.orientation)?;
-            let bytes = source
-                .read_relative(&stl)
+            let (soup, size) = source
+                .read_stl(&stl, scale, orientation, position)
                 .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
-            let soup = crate::io::stl::read_placed(&bytes, scale, orientation, position)
-                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
-            let size = soup
-                .iter()
-                .flatten()
-                .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
             let mesh = TriMesh::from_soup(&soup, 1e-9 * size.max(1e-3))
                 .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e.to_string()))?;
             (vec![WallShape::Mesh(mesh)], position)

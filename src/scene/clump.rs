@@ -48,13 +48,9 @@ impl StoneTemplate {
         smoothness_key: KeyPath,
     ) -> Checked<Self> {
         let bad_stl = |e: String| Invalid::new(key.clone(), format!("\"{stl}\""), e);
-        let bytes = source.read_relative(stl).map_err(bad_stl)?;
-        let soup = crate::io::stl::read_placed(&bytes, scale, DQuat::IDENTITY, DVec3::ZERO)
+        let (soup, size) = source
+            .read_stl(stl, scale, DQuat::IDENTITY, DVec3::ZERO)
             .map_err(bad_stl)?;
-        let size = soup
-            .iter()
-            .flatten()
-            .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
         let solid = Solid::from_soup(&soup, 1e-9 * size)
             .map_err(|e| bad_stl(format!("not a closed solid: {e}")))?;
         let packing = bubble_pack(&solid, pack).map_err(|e| match e {

@@ -3,6 +3,8 @@
 
 use std::path::{Component, Path, PathBuf};
 
+use glam::{DQuat, DVec3};
+
 use super::error::{Origin, SceneError};
 use super::examples;
 
@@ -70,6 +72,25 @@ impl SceneSource {
             text: text.to_string(),
             base: Base::Embedded(examples::SCENE_DIR),
         })
+    }
+
+    /// Reads the STL the scene names at `relative` and places its triangles
+    /// (`position + orientation · (scale · v)`); returns them and the largest
+    /// coordinate magnitude, which sets the welding tolerance.
+    pub fn read_stl(
+        &self,
+        relative: &str,
+        scale: f64,
+        orientation: DQuat,
+        position: DVec3,
+    ) -> Result<(Vec<[DVec3; 3]>, f64), String> {
+        let bytes = self.read_relative(relative)?;
+        let soup = crate::io::stl::read_placed(&bytes, scale, orientation, position)?;
+        let size = soup
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+        Ok((soup, size))
     }
 
     /// Reads a file the scene names by a path relative to the scene.
