@@ -81,9 +81,10 @@ pub struct Summary {
     pub checkpoint: PathBuf,
     /// Seconds spent per stage (neighbour, contacts, walls, integrate).
     pub stage_seconds: [(&'static str, f64); 4],
-    /// Scene warnings (allowed but probably not meant).
+    /// Scene warnings (allowed but probably not meant); none when resumed.
     pub warnings: Vec<String>,
-    /// One line per clump template.
+    /// One line per clump template; none when resumed (the checkpoint holds
+    /// the clumps, so nothing is packed).
     pub templates: Vec<String>,
 }
 
@@ -147,21 +148,29 @@ pub fn run(
             });
         }
     }
-    let built = loaded.build()?;
     let scene_toml = loaded.to_toml();
-    let (mut world, resume_step) = match &options.resume {
+    // a resumed run takes its world from the checkpoint and never rebuilds it
+    let (mut world, resume_step, measures, warnings, templates) = match &options.resume {
         Some(path) => {
             let ckpt = checkpoint::read(path)?;
             same_physics(&ckpt.scene, &loaded.scene, path)?;
+            let measures = loaded.recording()?;
             let step = ckpt.world.steps();
-            (ckpt.world, Some(step))
+            (ckpt.world, Some(step), measures, Vec::new(), Vec::new())
         }
-        None => (built.world, None),
+        None => {
+            let built = loaded.build()?;
+            (
+                built.world,
+                None,
+                built.measures,
+                built.warnings,
+                built.templates,
+            )
+        }
     };
     let spec = &loaded.scene.output;
-    let history = History {
-        spheres: built.measures,
-    };
+    let history = History { spheres: measures };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
     if resume_step.is_none() {
         outputs.record(&world)?;
@@ -232,8 +241,8 @@ pub fn run(
                 t.total[i].as_secs_f64(),
             )
         }),
-        warnings: built.warnings,
-        templates: built.templates,
+        warnings,
+        templates,
     })
 }
 

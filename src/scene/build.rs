@@ -6,7 +6,7 @@ use std::ops::Range;
 use glam::DVec3;
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
-use super::clump::{clump_body, pack_spec, random_rotation, Placement, StoneTemplate};
+use super::clump::{clump_body, pack_spec, random_rotation, Placement, TemplateCache};
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
@@ -116,13 +116,14 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
     let mut clumps = Vec::new();
     let mut templates = Vec::new();
+    let mut cache = TemplateCache::default();
     for (i, b) in scene.bodies.iter().enumerate() {
         let key = KeyPath::root("bodies").index(i);
         let material = check::material(key.key("material"), &b.material, &names)?;
         let position = finite(key.key("position"), b.position)?;
         if b.shape == BodyShape::Clump {
             let density = scene.materials[material].density;
-            let (clump, line) = clump_body(&key, b, material, density, source)?;
+            let (clump, line) = clump_body(&key, b, material, density, source, &mut cache)?;
             clumps.push(clump);
             templates.push(line);
             continue;
@@ -130,6 +131,7 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         let sphere = "shape = \"sphere\"";
         for (name, given) in [
             ("stl", b.stl.is_some()),
+            ("spheres", b.spheres.is_some()),
             ("scale", b.scale.is_some()),
             ("min_radius_ratio", b.min_radius_ratio.is_some()),
             ("smoothness", b.smoothness.is_some()),
@@ -208,26 +210,29 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
             .iter()
             .enumerate()
             .map(|(k, stl)| {
-                StoneTemplate::load(
+                cache.get(
                     &key.key("stones").index(k),
                     stl,
                     scale,
                     pack,
                     source,
-                    key.key("min_radius_ratio"),
-                    key.key("smoothness"),
+                    [key.key("min_radius_ratio"), key.key("smoothness")],
                 )
             })
             .collect::<Checked<Vec<_>>>()?;
         for (k, t) in stones.iter().enumerate() {
-            templates.push(format!("{key}.stones[{k}]: template of {}", t.description));
+            templates.push(format!(
+                "{key}.stones[{k}]: template of {}",
+                t.template.description
+            ));
         }
         // stones in turn, each enlarged so that it passes exactly its drawn sieve size
         let factors: Vec<f64> = stones
             .iter()
-            .map(|t| t.volume() / t.sieve_size.powi(3))
+            .map(|t| t.template.volume() / t.sieve_size.powi(3))
             .collect();
-        let reach = |k: usize, d: f64| stones[k].bounding_radius * d / stones[k].sieve_size;
+        let reach =
+            |k: usize, d: f64| stones[k].template.bounding_radius * d / stones[k].sieve_size;
         let density = scene.materials[material].density;
         let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
         for (p, d, k) in fill::place(&key, f, &around, seed, &factors, reach)? {
@@ -238,7 +243,8 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
                 velocity,
                 angular_velocity: DVec3::ZERO,
             };
-            clumps.push(t.clump(d / t.sieve_size, density, material, at));
+            let factor = d / t.sieve_size;
+            clumps.push(t.template.clump(factor, density, material, at));
         }
     }
     for (p, material, velocity, angular_velocity) in placed {
@@ -256,19 +262,7 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     for w in walls {
         builder.wall(w);
     }
-    if scene.output.frames_every > 0 {
-        return Err(Invalid::new(
-            KeyPath::root("output").key("frames_every"),
-            scene.output.frames_every,
-            "PNG frames need the renderer, which is not built yet; allowed: 0 (vtk_every writes files for ParaView)",
-        ));
-    }
-    let measures = scene
-        .measure
-        .iter()
-        .enumerate()
-        .map(|(i, m)| measure(KeyPath::root("measure").index(i), m))
-        .collect::<Checked<Vec<_>>>()?;
+    let measures = recording(scene)?;
     let world = builder.build().map_err(|e| engine_error(e, scene))?;
     Ok(Built {
         world,
@@ -719,6 +713,24 @@ fn path(key: &KeyPath, spec: &MotionSpec) -> Checked<Path> {
             ))
         }
     })
+}
+
+/// What a run of `scene` records besides the world: its measurement spheres,
+/// once `[output]` is checked. A resumed run needs only this, not a new world.
+pub fn recording(scene: &Scene) -> Checked<Vec<MeasureSphere>> {
+    if scene.output.frames_every > 0 {
+        return Err(Invalid::new(
+            KeyPath::root("output").key("frames_every"),
+            scene.output.frames_every,
+            "PNG frames need the renderer, which is not built yet; allowed: 0 (vtk_every writes files for ParaView)",
+        ));
+    }
+    scene
+        .measure
+        .iter()
+        .enumerate()
+        .map(|(i, m)| measure(KeyPath::root("measure").index(i), m))
+        .collect()
 }
 
 fn measure(key: KeyPath, spec: &MeasureSpec) -> Checked<MeasureSphere> {

@@ -2,6 +2,9 @@
 //! properties and a bubble-packed sphere template, placed (and scaled) as
 //! `shape = "clump"` bodies or fills.
 
+use std::collections::HashMap;
+use std::rc::Rc;
+
 use glam::{DQuat, DVec3};
 use rand::Rng;
 
@@ -10,42 +13,137 @@ use super::error::Invalid;
 use super::key::KeyPath;
 use super::model::BodySpec;
 use super::source::SceneSource;
-use crate::dem::clump::{bubble_pack, ClumpSpec, PackError, PackSpec, Solid};
+use crate::dem::clump::{
+    bubble_pack, union_mass_properties, ClumpSpec, MassProperties, PackError, PackSpec, Solid,
+};
 use crate::stones::measure;
+
+/// Relative volume bound the mass properties of a sphere union are refined to.
+const UNION_TOLERANCE: f64 = 5e-3;
 
 /// Detail controls when a scene does not give them (`DESIGN.md`'s example).
 const DEFAULT_RATIO: f64 = 0.3;
 const DEFAULT_SMOOTHNESS: f64 = 150.0;
 
-/// A stone ready to become clumps of any size.
+/// A rigid template ready to become clumps of any size: members in its
+/// principal frame and its mass properties per unit density.
 #[derive(Debug, Clone)]
-pub struct StoneTemplate {
+pub struct ClumpTemplate {
     /// Members in the principal frame, relative to the centre of mass, m.
     members: Vec<(DVec3, f64)>,
     /// Volume, m³.
     volume: f64,
     /// Principal moments per unit density, m⁵.
     inertia: DVec3,
-    /// Principal frame → STL frame.
+    /// Principal frame → the frame the template was given in.
     axes: DQuat,
-    /// Smallest square sieve it passes, m.
-    pub sieve_size: f64,
     /// Largest distance of a member's surface from the centre of mass, m.
     pub bounding_radius: f64,
-    /// What the template is and how well it fits its STL.
+    /// What the template is and how well its mass properties are known.
     pub description: String,
+}
+
+impl ClumpTemplate {
+    /// `centred` members (given axes, relative to the centroid) of a solid
+    /// with `mass` properties.
+    fn new(centred: &[(DVec3, f64)], mass: &MassProperties, description: String) -> Self {
+        let to_principal = mass.axes.inverse();
+        let members: Vec<(DVec3, f64)> = centred
+            .iter()
+            .map(|(o, r)| (to_principal * *o, *r))
+            .collect();
+        ClumpTemplate {
+            bounding_radius: members
+                .iter()
+                .map(|(o, r)| o.length() + r)
+                .fold(0.0, f64::max),
+            members,
+            volume: mass.volume,
+            inertia: mass.principal,
+            axes: mass.axes,
+            description,
+        }
+    }
+
+    /// The rigid union of `spheres` (centre, radius in the clump's frame,
+    /// key `key`), its mass properties bounded as `union_mass_properties` says.
+    pub fn from_spheres(key: &KeyPath, spheres: &[[f64; 4]]) -> Checked<Self> {
+        if spheres.is_empty() {
+            return Err(Invalid::at(
+                key.clone(),
+                "allowed: at least one [x, y, z, radius]",
+            ));
+        }
+        let members = spheres
+            .iter()
+            .enumerate()
+            .map(|(i, &[x, y, z, r])| {
+                let at = key.index(i);
+                let c = finite(at.clone(), [x, y, z])?;
+                Ok((
+                    c,
+                    check::positive(at, r, "m (the fourth number is the radius)")?,
+                ))
+            })
+            .collect::<Checked<Vec<_>>>()?;
+        let m = union_mass_properties(&members, UNION_TOLERANCE);
+        let description = format!(
+            "union of {} spheres: volume {:.4e} m³ ± {:.2} %, principal moments ± {:.2} %, centroid ± {:.2e} m (rigorous bounds)",
+            members.len(),
+            m.properties.volume,
+            100.0 * m.volume_bound / m.properties.volume,
+            100.0 * m.moment_bound / m.properties.principal.min_element(),
+            m.centroid_bound
+        );
+        let centred: Vec<(DVec3, f64)> = members
+            .iter()
+            .map(|(c, r)| (*c - m.properties.centroid, *r))
+            .collect();
+        Ok(ClumpTemplate::new(&centred, &m.properties, description))
+    }
+
+    /// Volume of the solid, m³.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// A clump of this template enlarged by `factor`, placed as `at` says.
+    pub fn clump(&self, factor: f64, density: f64, material: usize, at: Placement) -> ClumpSpec {
+        ClumpSpec {
+            members: self
+                .members
+                .iter()
+                .map(|(o, r)| (*o * factor, r * factor))
+                .collect(),
+            material,
+            mass: density * self.volume * factor.powi(3),
+            inertia: self.inertia * (density * factor.powi(5)),
+            position: at.position,
+            orientation: at.orientation * self.axes,
+            velocity: at.velocity,
+            angular_velocity: at.angular_velocity,
+        }
+    }
+}
+
+/// A stone: the bubble-packed template of a closed STL and its sieve size.
+#[derive(Debug, Clone)]
+pub struct StoneTemplate {
+    /// The clump template, mass properties exact from the STL.
+    pub template: ClumpTemplate,
+    /// Smallest square sieve it passes, m.
+    pub sieve_size: f64,
 }
 
 impl StoneTemplate {
     /// Reads the STL at `stl` (key `key`), scales it to metres and packs it.
-    pub fn load(
+    fn load(
         key: &KeyPath,
         stl: &str,
         scale: f64,
         pack: PackSpec,
         source: &SceneSource,
-        ratio_key: KeyPath,
-        smoothness_key: KeyPath,
+        [ratio_key, smoothness_key]: [KeyPath; 2],
     ) -> Checked<Self> {
         let bad_stl = |e: String| Invalid::new(key.clone(), format!("\"{stl}\""), e);
         let (soup, size) = source
@@ -62,53 +160,59 @@ impl StoneTemplate {
             }
         })?;
         let mass = solid.mass_properties();
-        let to_principal = mass.axes.inverse();
-        let members: Vec<(DVec3, f64)> = packing
-            .spheres
-            .iter()
-            .map(|(o, r)| (to_principal * *o, *r))
-            .collect();
         let r = packing.report;
+        let description = format!(
+            "{} spheres from {stl}: volume {:.3e} m³, template volume error {:.1} %, inertia error {:.1} %, surface error mean {:.2} mm, max {:.2} mm",
+            r.spheres,
+            mass.volume,
+            100.0 * r.volume_error,
+            100.0 * r.inertia_error,
+            1e3 * r.surface_error_mean,
+            1e3 * r.surface_error_max
+        );
         Ok(StoneTemplate {
-            bounding_radius: members.iter().map(|(o, r)| o.length() + r).fold(0.0, f64::max),
-            members,
-            volume: mass.volume,
-            inertia: mass.principal,
-            axes: mass.axes,
+            template: ClumpTemplate::new(&packing.spheres, &mass, description),
             sieve_size: measure(&solid).sieve_size,
-            description: format!(
-                "{} spheres from {stl}: volume {:.3e} m³, template volume error {:.1} %, inertia error {:.1} %, surface error mean {:.2} mm, max {:.2} mm",
-                r.spheres,
-                mass.volume,
-                100.0 * r.volume_error,
-                100.0 * r.inertia_error,
-                1e3 * r.surface_error_mean,
-                1e3 * r.surface_error_max
-            ),
         })
     }
+}
 
-    /// Volume of the stone, m³.
-    pub fn volume(&self) -> f64 {
-        self.volume
-    }
+/// The stone templates of one build, so that a stone several bodies or fills
+/// name with the same scale and detail is read and packed once.
+#[derive(Debug, Default)]
+pub struct TemplateCache {
+    packed: HashMap<(String, [u64; 3]), Rc<StoneTemplate>>,
+}
 
-    /// A clump of this stone enlarged by `factor`, placed as `at` says.
-    pub fn clump(&self, factor: f64, density: f64, material: usize, at: Placement) -> ClumpSpec {
-        ClumpSpec {
-            members: self
-                .members
-                .iter()
-                .map(|(o, r)| (*o * factor, r * factor))
-                .collect(),
-            material,
-            mass: density * self.volume * factor.powi(3),
-            inertia: self.inertia * (density * factor.powi(5)),
-            position: at.position,
-            orientation: at.orientation * self.axes,
-            velocity: at.velocity,
-            angular_velocity: at.angular_velocity,
+impl TemplateCache {
+    /// The template of the STL at `stl` (key `key`) scaled by `scale` and
+    /// packed as `pack` says; packed now unless an earlier use packed it.
+    pub fn get(
+        &mut self,
+        key: &KeyPath,
+        stl: &str,
+        scale: f64,
+        pack: PackSpec,
+        source: &SceneSource,
+        detail_keys: [KeyPath; 2],
+    ) -> Checked<Rc<StoneTemplate>> {
+        let id = (
+            stl.to_string(),
+            [scale, pack.min_radius_ratio, pack.smoothness].map(f64::to_bits),
+        );
+        if let Some(t) = self.packed.get(&id) {
+            return Ok(Rc::clone(t));
         }
+        let t = Rc::new(StoneTemplate::load(
+            key,
+            stl,
+            scale,
+            pack,
+            source,
+            detail_keys,
+        )?);
+        self.packed.insert(id, Rc::clone(&t));
+        Ok(t)
     }
 }
 
@@ -155,29 +259,45 @@ pub fn clump_body(
     material: usize,
     density: f64,
     source: &SceneSource,
+    cache: &mut TemplateCache,
 ) -> Checked<(ClumpSpec, String)> {
     absent(
         key.key("radius"),
         &spec.radius,
-        "shape = \"clump\" (its spheres come from the STL)",
+        "shape = \"clump\" (its spheres come from the STL or from spheres)",
     )?;
-    let stl = spec.stl.clone().ok_or_else(|| {
-        Invalid::at(
+    let template = match (&spec.stl, &spec.spheres) {
+        (Some(stl), None) => {
+            let scale = check::stl_scale(key.key("scale"), spec.scale)?;
+            let pack = pack_spec(spec.min_radius_ratio, spec.smoothness);
+            let stone = cache.get(
+                &key.key("stl"),
+                stl,
+                scale,
+                pack,
+                source,
+                [key.key("min_radius_ratio"), key.key("smoothness")],
+            )?;
+            stone.template.clone()
+        }
+        (None, Some(spheres)) => {
+            let given = "spheres (those keys pack an STL)";
+            absent(key.key("scale"), &spec.scale, given)?;
+            absent(key.key("min_radius_ratio"), &spec.min_radius_ratio, given)?;
+            absent(key.key("smoothness"), &spec.smoothness, given)?;
+            ClumpTemplate::from_spheres(&key.key("spheres"), spheres)?
+        }
+        (Some(_), Some(_)) => {
+            return Err(Invalid::at(
+                key.key("spheres"),
+                "give either stl or spheres, not both",
+            ))
+        }
+        (None, None) => return Err(Invalid::at(
             key.key("stl"),
-            "missing; shape = \"clump\" needs a closed STL",
-        )
-    })?;
-    let scale = check::stl_scale(key.key("scale"), spec.scale)?;
-    let pack = pack_spec(spec.min_radius_ratio, spec.smoothness);
-    let template = StoneTemplate::load(
-        &key.key("stl"),
-        &stl,
-        scale,
-        pack,
-        source,
-        key.key("min_radius_ratio"),
-        key.key("smoothness"),
-    )?;
+            "missing; shape = \"clump\" needs a closed STL, or spheres = [[x, y, z, radius], ...]",
+        )),
+    };
     let orientation = orientation(key.key("orientation"), spec.orientation)?;
     let at = Placement {
         position: finite(key.key("position"), spec.position)?,

@@ -63,6 +63,12 @@ impl LoadedScene {
         build::build(&self.scene, &self.source).map_err(|e| self.locator.locate(e))
     }
 
+    /// The measurement spheres a run records, `[output]` checked: what a run
+    /// resumed from a checkpoint needs of the scene besides its world.
+    pub fn recording(&self) -> Result<Vec<crate::measure::MeasureSphere>, SceneError> {
+        build::recording(&self.scene).map_err(|e| self.locator.locate(e))
+    }
+
     /// The scene as TOML, with every default written out.
     pub fn to_toml(&self) -> String {
         toml::to_string(&self.scene).expect("a scene always serialises")

@@ -274,6 +274,10 @@ pub struct BodySpec {
     /// Clump: closed STL of the stone, relative to the scene file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stl: Option<String>,
+    /// Clump without an STL: its member spheres `[x, y, z, radius]` in the
+    /// clump's frame, m; mass properties come from their union.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spheres: Option<Vec<[f64; 4]>>,
     /// Clump: STL units to metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scale: Option<f64>,

@@ -1,11 +1,14 @@
 //! Rigid clumps: the solids they represent (closed meshes and their exact mass
-//! properties) and, in time, their sphere templates and dynamics.
+//! properties, or those of a union of spheres), their sphere templates and
+//! their rigid-body dynamics.
 
 pub mod eigen;
 pub mod pack;
 pub mod rigid;
 pub mod solid;
+pub mod union;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
 pub use rigid::{ClumpSpec, Clumps};
 pub use solid::{MassProperties, Solid, SolidError};
+pub use union::{union_mass_properties, UnionMass};

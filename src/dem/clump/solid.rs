@@ -154,7 +154,8 @@ impl Solid {
     }
 }
 
-fn outer(a: DVec3, b: DVec3) -> DMat3 {
+/// a bᵀ.
+pub(super) fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
