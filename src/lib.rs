@@ -34,3 +34,4 @@ pub mod measure;
 pub mod run;
 pub mod scene;
 pub mod stones;
+pub mod tamping;

@@ -36,6 +36,34 @@ enum Command {
         #[arg(long, default_value = "assets/stones")]
         out: PathBuf,
     },
+    /// Writes the standard tine designs (flat, wide, slanted) as STL, or one
+    /// design of the dimensions given (all six, in metres and degrees).
+    Tines {
+        /// Output folder.
+        #[arg(long, default_value = "tines")]
+        out: PathBuf,
+        /// Name of a custom design (then every dimension is required).
+        #[arg(long, requires_all = ["blade_width", "blade_height", "thickness", "slant", "shaft_length", "shaft_section"])]
+        name: Option<String>,
+        /// Blade width across the sleeper, m.
+        #[arg(long)]
+        blade_width: Option<f64>,
+        /// Blade height from tip to top edge, m.
+        #[arg(long)]
+        blade_height: Option<f64>,
+        /// Blade thickness along the squeeze, m.
+        #[arg(long)]
+        thickness: Option<f64>,
+        /// Slant of the blade underside, degrees.
+        #[arg(long)]
+        slant: Option<f64>,
+        /// Shaft length above the blade, m.
+        #[arg(long)]
+        shaft_length: Option<f64>,
+        /// Side of the square shaft, m.
+        #[arg(long)]
+        shaft_section: Option<f64>,
+    },
     /// Lists the embedded example scenes, or prints one (to copy and edit).
     Examples {
         /// Example to print.
@@ -71,6 +99,29 @@ fn main() -> ExitCode {
         Some(Command::Check(args)) => cli::check::run(&args),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),
         Some(Command::Stones { seed, count, out }) => cli::stones(seed, count, &out),
+        Some(Command::Tines {
+            out,
+            name,
+            blade_width,
+            blade_height,
+            thickness,
+            slant,
+            shaft_length,
+            shaft_section,
+        }) => {
+            let custom = name.map(|n| {
+                let d = ballast::tamping::tine::TineDesign {
+                    blade_width: blade_width.unwrap_or_default(),
+                    blade_height: blade_height.unwrap_or_default(),
+                    thickness: thickness.unwrap_or_default(),
+                    slant: slant.unwrap_or_default(),
+                    shaft_length: shaft_length.unwrap_or_default(),
+                    shaft_section: shaft_section.unwrap_or_default(),
+                };
+                (n, d)
+            });
+            cli::tines(&out, custom)
+        }
         Some(Command::Bench {
             settle_steps,
             timed_steps,

@@ -314,6 +314,7 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
             program: "test".into(),
             scene: String::new(),
             world: w,
+            cycle: None,
         };
         let bytes = ballast::io::checkpoint::encode(&ckpt);
         let mut w = ballast::io::checkpoint::decode(&bytes, std::path::Path::new("mem"))

@@ -62,3 +62,45 @@ pub fn stones(seed: u64, count: usize, out: &std::path::Path) -> ExitCode {
     println!("{} stones written to {}", stones.len(), out.display());
     ExitCode::SUCCESS
 }
+
+/// `ballast tines`: writes the standard tine designs, or one design of the
+/// given dimensions, as STL (mm) into `out`, and lists them in `index.toml`.
+pub fn tines(
+    out: &std::path::Path,
+    custom: Option<(String, ballast::tamping::tine::TineDesign)>,
+) -> ExitCode {
+    use ballast::tamping::tine;
+    let designs: Vec<(String, tine::TineDesign, String)> = match custom {
+        Some((name, d)) => vec![(name, d, "custom design".to_string())],
+        None => tine::standard()
+            .into_iter()
+            .map(|(n, d, what)| (n.to_string(), d, what.to_string()))
+            .collect(),
+    };
+    if let Err(e) = std::fs::create_dir_all(out) {
+        eprintln!("error: cannot create {}: {e}", out.display());
+        return ExitCode::FAILURE;
+    }
+    for (name, d, what) in &designs {
+        if let Err(e) = d.check() {
+            eprintln!("error: tine {name}: {e}");
+            return ExitCode::FAILURE;
+        }
+        let path = out.join(format!("{name}.stl"));
+        if let Err(e) = std::fs::write(&path, d.stl_bytes()) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+        let index = out.join(format!("{name}.toml"));
+        if let Err(e) = std::fs::write(&index, tine::describe(name, d, what)) {
+            eprintln!("error: cannot write {}: {e}", index.display());
+            return ExitCode::FAILURE;
+        }
+        println!(
+            "{}: {what} (blade_height = {} m)",
+            path.display(),
+            d.blade_height
+        );
+    }
+    ExitCode::SUCCESS
+}

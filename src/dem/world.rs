@@ -451,6 +451,25 @@ impl World {
         })
     }
 
+    /// Runs up to `n` steps, calling `before` ahead of each (how `tamping`
+    /// sets its walls' motions); stops early, without stepping, when `before`
+    /// returns false. Returns the steps run.
+    pub fn run_driven(
+        &mut self,
+        n: u64,
+        mut before: impl FnMut(&mut World) -> bool + Send,
+    ) -> Result<u64, DemError> {
+        rayon::scope(|_| {
+            for k in 0..n {
+                if !before(self) {
+                    return Ok(k);
+                }
+                self.step()?;
+            }
+            Ok(n)
+        })
+    }
+
     /// Touching sphere–sphere pairs at the last step: (first, second, force on first, overlap).
     pub fn pair_contacts(&self) -> impl Iterator<Item = (usize, usize, DVec3, f64)> + '_ {
         let period = Periodicity::of(&self.config.domain);

@@ -13,9 +13,11 @@ use thiserror::Error;
 
 use crate::dem::{DemError, World};
 use crate::io::checkpoint::{self, Checkpoint, CheckpointError};
+use crate::measure::history::TampingWalls;
 use crate::measure::History;
 use crate::scene::model::{OutputSpec, Scene};
 use crate::scene::{LoadedScene, SceneError};
+use crate::tamping::{PhaseRecord, Tamping};
 use outputs::{OutputError, Outputs};
 pub use progress::Progress;
 
@@ -150,30 +152,53 @@ pub fn run(
     }
     let scene_toml = loaded.to_toml();
     // a resumed run takes its world from the checkpoint and never rebuilds it
-    let (mut world, resume_step, measures, warnings, templates) = match &options.resume {
+    let (mut world, resume_step, measures, warnings, templates, mut cycle) = match &options.resume {
         Some(path) => {
             let ckpt = checkpoint::read(path)?;
             same_physics(&ckpt.scene, &loaded.scene, path)?;
             let measures = loaded.recording()?;
+            let mut cycle = loaded.tamping(ckpt.world.walls.len())?;
+            if let (Some(c), Some(state)) = (cycle.as_mut(), ckpt.cycle) {
+                c.state = state;
+            }
             let step = ckpt.world.steps();
-            (ckpt.world, Some(step), measures, Vec::new(), Vec::new())
+            (
+                ckpt.world,
+                Some(step),
+                measures,
+                Vec::new(),
+                Vec::new(),
+                cycle,
+            )
         }
         None => {
             let built = loaded.build()?;
+            let mut cycle = built.tamping;
+            if let Some(c) = cycle.as_mut() {
+                c.state = crate::tamping::CycleState::new(built.world.time(), c.tines.len());
+            }
             (
                 built.world,
                 None,
                 built.measures,
                 built.warnings,
                 built.templates,
+                cycle,
             )
         }
     };
     let spec = &loaded.scene.output;
-    let history = History { spheres: measures };
+    let history = History {
+        spheres: measures,
+        tamping: cycle.as_ref().map(|c| TampingWalls {
+            sleeper: c.sleeper_wall,
+            tines: c.tine_walls.clone(),
+        }),
+    };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
+    let phase = |c: &Option<Tamping>| c.as_ref().map(|c| c.state.phase);
     if resume_step.is_none() {
-        outputs.record(&world)?;
+        outputs.record(&world, phase(&cycle))?;
     }
     let end_step = match options.end {
         End::Steps(n) => n,
@@ -181,15 +206,20 @@ pub fn run(
         End::SceneDuration => steps_until(&world, loaded.scene.simulation.duration),
     };
     let ckpt_path = options.out.join(CHECKPOINT);
-    let save = |world: &World| {
+    let save = |world: &World, cycle: &Option<Tamping>| {
+        if let Some(c) = cycle {
+            write_phases(&options.out, &c.state.record)?;
+        }
         checkpoint::write(
             &ckpt_path,
             &Checkpoint {
                 program: env!("CARGO_PKG_VERSION").to_string(),
                 scene: scene_toml.clone(),
                 world: world.clone(),
+                cycle: cycle.as_ref().map(|c| c.state.clone()),
             },
         )
+        .map_err(RunError::from)
     };
     let first = world.steps();
     let started = Instant::now();
@@ -204,25 +234,38 @@ pub fn run(
             .min(end_step - step)
             .min(outputs.steps_to_next(step))
             .min(steps_to_checkpoint(spec, step));
-        if let Err(error) = world.run(chunk) {
+        let stepped = match cycle.as_mut() {
+            None => world.run(chunk).map(|()| chunk),
+            Some(c) => world.run_driven(chunk, |w| {
+                if c.done() {
+                    return false;
+                }
+                c.before_step(w);
+                true
+            }),
+        };
+        if let Err(error) = stepped {
             outputs.flush()?;
-            save(&world)?;
+            save(&world, &cycle)?;
             return Err(RunError::Engine {
                 error,
                 saved: ckpt_path.clone(),
                 saved_step: world.steps(),
             });
         }
-        outputs.record(&world)?;
+        outputs.record(&world, phase(&cycle))?;
         if spec.checkpoint_every > 0 && world.steps().is_multiple_of(spec.checkpoint_every) {
             outputs.flush()?;
-            save(&world)?;
+            save(&world, &cycle)?;
         }
         progress.update(&world, end_step);
+        if cycle.as_ref().is_some_and(Tamping::done) {
+            break;
+        }
     }
     let wall = started.elapsed();
     outputs.flush()?;
-    save(&world)?;
+    save(&world, &cycle)?;
     progress.finish();
     let t = &world.timers;
     Ok(Summary {
@@ -244,6 +287,27 @@ pub fn run(
         warnings,
         templates,
     })
+}
+
+/// Name of the table of the tamping cycle's phases in the output folder.
+pub const PHASES: &str = "phases.csv";
+
+/// Writes the phases finished so far: `tine,phase,start,end` (tine empty for
+/// the sleeper's own phases).
+fn write_phases(dir: &Path, record: &[PhaseRecord]) -> Result<(), RunError> {
+    use crate::io::csv::number;
+    let mut text = String::from("tine,phase,start,end\n");
+    for r in record {
+        let tine = r.tine.map(|t| t.to_string()).unwrap_or_default();
+        text += &format!(
+            "{tine},{},{},{}\n",
+            r.phase.name(),
+            number(r.start),
+            number(r.end)
+        );
+    }
+    let path = dir.join(PHASES);
+    std::fs::write(&path, text).map_err(|source| OutputError { path, source }.into())
 }
 
 /// Step count at which the world reaches simulated time `t`.

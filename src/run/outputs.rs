@@ -9,6 +9,7 @@ use crate::dem::World;
 use crate::io::csv::{number, CsvTable};
 use crate::measure::History;
 use crate::scene::model::OutputSpec;
+use crate::tamping::Phase;
 
 /// Columns of `trajectory.csv` (`DESIGN.md`).
 pub const TRAJECTORY_COLUMNS: [&str; 22] = [
@@ -100,8 +101,9 @@ impl Outputs {
         .unwrap_or(u64::MAX)
     }
 
-    /// Writes whatever is due at the world's current step.
-    pub fn record(&mut self, world: &World) -> Result<(), OutputError> {
+    /// Writes whatever is due at the world's current step (`phase`: of the
+    /// tamping cycle, if any).
+    pub fn record(&mut self, world: &World, phase: Option<Phase>) -> Result<(), OutputError> {
         let step = world.steps();
         let due = |every: u64| every > 0 && step.is_multiple_of(every);
         if let Some((table, history)) = self
@@ -109,7 +111,9 @@ impl Outputs {
             .as_mut()
             .filter(|_| due(self.spec.history_every))
         {
-            table.row(&history.row(world)).map_err(at(table.path()))?;
+            table
+                .row(&history.row(world, phase))
+                .map_err(at(table.path()))?;
         }
         if let Some(table) = self
             .trajectory

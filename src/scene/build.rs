@@ -40,6 +40,8 @@ pub struct Built {
     pub warnings: Vec<String>,
     /// One line per clump body: its template and how well it fits its STL.
     pub templates: Vec<String>,
+    /// The tamping cycle, when the scene has one.
+    pub tamping: Option<crate::tamping::Tamping>,
 }
 
 /// Cylinder facets when a scene does not say.
@@ -112,6 +114,14 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         walls.extend(wall(&key, spec, &names, source)?);
         wall_ranges.push(start..walls.len());
     }
+    let tamping = match &scene.tamping {
+        Some(spec) => {
+            let built = super::tamping::build(spec, &names, source, walls.len())?;
+            walls.extend(built.walls);
+            Some(built.tamping)
+        }
+        None => None,
+    };
     let domain = config.domain;
     let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
     let mut clumps = Vec::new();
@@ -270,6 +280,7 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         measures,
         warnings,
         templates,
+        tamping,
     })
 }
 

@@ -25,6 +25,17 @@ pub fn non_negative(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
     bounded(key, value, value >= 0.0, ">= 0", unit)
 }
 
+/// `lo <= value <= hi`.
+pub fn within(key: KeyPath, value: f64, lo: f64, hi: f64, unit: &str) -> Checked<f64> {
+    bounded(
+        key,
+        value,
+        (lo..=hi).contains(&value),
+        &format!("{lo} to {hi}"),
+        unit,
+    )
+}
+
 fn bounded(key: KeyPath, value: f64, ok: bool, bound: &str, unit: &str) -> Checked<f64> {
     if ok && value.is_finite() {
         Ok(value)

@@ -1,44 +1,47 @@
 //! The example scenes and the files they use, embedded in the binary so that
 //! `ballast run --example NAME` works from any folder.
 
-/// Folder of the embedded scenes, relative to `assets/`.
-pub const SCENE_DIR: &str = "scenes";
+/// Folder of the embedded scenes, relative to the repository root.
+pub const SCENE_DIR: &str = "assets/scenes";
 
 macro_rules! asset {
     ($path:literal) => {
         (
             $path,
-            include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/", $path)).as_slice(),
+            include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/", $path)).as_slice(),
         )
     };
 }
 
-/// Every embedded file, by its path under `assets/`.
+/// Every embedded file, by its path in the repository.
 const ASSETS: &[(&str, &[u8])] = &[
-    asset!("scenes/drop.toml"),
-    asset!("scenes/settle_box.toml"),
-    asset!("scenes/pour_on_mesh.toml"),
-    asset!("scenes/stones_drop.toml"),
-    asset!("scenes/assorted_stones.toml"),
-    asset!("meshes/ridge.stl"),
-    asset!("stones/s01.stl"),
-    asset!("stones/s02.stl"),
-    asset!("stones/s03.stl"),
-    asset!("stones/s04.stl"),
-    asset!("stones/s05.stl"),
-    asset!("stones/s06.stl"),
-    asset!("stones/s07.stl"),
-    asset!("stones/s08.stl"),
-    asset!("stones/s09.stl"),
-    asset!("stones/s10.stl"),
-    asset!("stones/s11.stl"),
-    asset!("stones/s12.stl"),
-    asset!("stones/s13.stl"),
-    asset!("stones/s14.stl"),
-    asset!("stones/s15.stl"),
-    asset!("stones/s16.stl"),
-    asset!("stones/s17.stl"),
-    asset!("stones/s19.stl"),
+    asset!("assets/scenes/drop.toml"),
+    asset!("assets/scenes/settle_box.toml"),
+    asset!("assets/scenes/pour_on_mesh.toml"),
+    asset!("assets/scenes/stones_drop.toml"),
+    asset!("assets/scenes/assorted_stones.toml"),
+    asset!("assets/meshes/ridge.stl"),
+    asset!("assets/stones/s01.stl"),
+    asset!("assets/stones/s02.stl"),
+    asset!("assets/stones/s03.stl"),
+    asset!("assets/stones/s04.stl"),
+    asset!("assets/stones/s05.stl"),
+    asset!("assets/stones/s06.stl"),
+    asset!("assets/stones/s07.stl"),
+    asset!("assets/stones/s08.stl"),
+    asset!("assets/stones/s09.stl"),
+    asset!("assets/stones/s10.stl"),
+    asset!("assets/stones/s11.stl"),
+    asset!("assets/stones/s12.stl"),
+    asset!("assets/stones/s13.stl"),
+    asset!("assets/stones/s14.stl"),
+    asset!("assets/stones/s15.stl"),
+    asset!("assets/stones/s16.stl"),
+    asset!("assets/stones/s17.stl"),
+    asset!("assets/stones/s19.stl"),
+    asset!("tines/flat.stl"),
+    asset!("tines/wide.stl"),
+    asset!("tines/slanted.stl"),
 ];
 
 /// The example the program runs when given no arguments.
@@ -47,7 +50,7 @@ pub const DEFAULT: &str = "settle_box";
 /// Names of the example scenes.
 pub fn names() -> impl Iterator<Item = &'static str> {
     ASSETS.iter().filter_map(|(path, _)| {
-        path.strip_prefix("scenes/")
+        path.strip_prefix("assets/scenes/")
             .and_then(|p| p.strip_suffix(".toml"))
     })
 }

@@ -12,6 +12,7 @@ pub mod key;
 pub mod model;
 pub mod overrides;
 pub mod source;
+pub mod tamping;
 
 pub use build::Built;
 pub use error::{Origin, SceneError};
@@ -67,6 +68,24 @@ impl LoadedScene {
     /// resumed from a checkpoint needs of the scene besides its world.
     pub fn recording(&self) -> Result<Vec<crate::measure::MeasureSphere>, SceneError> {
         build::recording(&self.scene).map_err(|e| self.locator.locate(e))
+    }
+
+    /// The tamping cycle of a scene whose world (from a checkpoint) has
+    /// `walls` walls, the cycle's last; `None` without `[tamping]`.
+    pub fn tamping(&self, walls: usize) -> Result<Option<crate::tamping::Tamping>, SceneError> {
+        let Some(spec) = &self.scene.tamping else {
+            return Ok(None);
+        };
+        let names: Vec<String> = self
+            .scene
+            .materials
+            .iter()
+            .map(|m| m.name.clone())
+            .collect();
+        let count = 1 + 2 * spec.tines.pairs.len();
+        let built = tamping::build(spec, &names, &self.source, walls.saturating_sub(count))
+            .map_err(|e| self.locator.locate(e))?;
+        Ok(Some(built.tamping))
     }
 
     /// The scene as TOML, with every default written out.

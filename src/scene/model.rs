@@ -35,6 +35,9 @@ pub struct Scene {
     /// What is written and how often.
     #[serde(default)]
     pub output: OutputSpec,
+    /// The tamping cycle: sleeper, tines and the 13 inputs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tamping: Option<super::tamping::TampingSpec>,
 }
 
 /// Time step: automatic or given in seconds.

@@ -1,0 +1,555 @@
+//! The scene's `[tamping]` table: the sleeper, the tines and the 13 tamping
+//! inputs of `TAMPING.md`, with units and allowed ranges, built into the walls
+//! and the cycle that drives them.
+//!
+//! Axes: x along the track (the squeeze), y along the sleeper, z up. Each tine
+//! pair sits at one y across the sleeper: the front tine on the −x side faces
+//! +x, the back tine is its twin turned half round.
+
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+use super::check::{self, direction, finite, non_negative, positive, within, Checked};
+use super::error::Invalid;
+use super::key::KeyPath;
+use super::source::SceneSource;
+use crate::dem::{Motion, RigidWall, TriMesh, Wall, WallShape};
+use crate::tamping::{
+    tine, CycleInputs, CycleState, SqueezeMotion, Tamping, TinePlacement, Vibration,
+};
+
+/// `[tamping]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TampingSpec {
+    /// The half sleeper.
+    pub sleeper: SleeperSpec,
+    /// Input 2: the tines and where they go.
+    pub tines: TinesSpec,
+    /// Input 1: sleeper lift, m.
+    #[serde(default = "defaults::lift")]
+    pub lift: f64,
+    /// Speed of the lift, m/s.
+    #[serde(default = "defaults::lift_velocity")]
+    pub lift_velocity: f64,
+    /// Input 3: how the squeeze moves the tines.
+    #[serde(default)]
+    pub squeeze: SqueezeSpec,
+    /// Input 4: vibration trajectory.
+    #[serde(default)]
+    pub vibration: VibrationSpec,
+    /// Input 5: Hz.
+    #[serde(default = "defaults::frequency")]
+    pub frequency: f64,
+    /// Input 6: m (rad for torsional vibration).
+    #[serde(default = "defaults::amplitude")]
+    pub amplitude: f64,
+    /// Input 7: m/s.
+    #[serde(default = "defaults::insertion_velocity")]
+    pub insertion_velocity: f64,
+    /// Input 8: blade top edge below the (lifted) sleeper bottom, m.
+    #[serde(default = "defaults::insertion_depth")]
+    pub insertion_depth: f64,
+    /// Input 9: squeeze force per tine, N.
+    #[serde(default = "defaults::squeeze_force")]
+    pub squeeze_force: f64,
+    /// Input 10: closest opposing tine tips may come, m (default: the sleeper width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub squeeze_limit: Option<f64>,
+    /// Input 11: s.
+    #[serde(default = "defaults::hold_time")]
+    pub hold_time: f64,
+    /// Input 12: m/s.
+    #[serde(default = "defaults::release_velocity")]
+    pub release_velocity: f64,
+    /// Input 13: m/s.
+    #[serde(default = "defaults::withdrawal_velocity")]
+    pub withdrawal_velocity: f64,
+    /// Fastest squeeze, m/s.
+    #[serde(default = "defaults::squeeze_velocity")]
+    pub squeeze_velocity: f64,
+    /// Servo gain of the squeeze, (0, 1].
+    #[serde(default = "defaults::squeeze_gain")]
+    pub squeeze_gain: f64,
+    /// Time the lowered sleeper settles at the end, s.
+    #[serde(default = "defaults::lowering_time")]
+    pub lowering_time: f64,
+}
+
+mod defaults {
+    pub fn lift() -> f64 {
+        0.02
+    }
+    pub fn lift_velocity() -> f64 {
+        0.05
+    }
+    pub fn frequency() -> f64 {
+        35.0
+    }
+    pub fn amplitude() -> f64 {
+        0.004
+    }
+    pub fn insertion_velocity() -> f64 {
+        0.5
+    }
+    pub fn insertion_depth() -> f64 {
+        0.015
+    }
+    pub fn squeeze_force() -> f64 {
+        6000.0
+    }
+    pub fn hold_time() -> f64 {
+        1.0
+    }
+    pub fn release_velocity() -> f64 {
+        0.2
+    }
+    pub fn withdrawal_velocity() -> f64 {
+        0.5
+    }
+    pub fn squeeze_velocity() -> f64 {
+        0.15
+    }
+    pub fn squeeze_gain() -> f64 {
+        0.02
+    }
+    pub fn lowering_time() -> f64 {
+        0.1
+    }
+    pub fn scale() -> f64 {
+        0.001
+    }
+    pub fn vertical() -> [f64; 3] {
+        [0.0, 0.0, 1.0]
+    }
+    pub fn along_track() -> [f64; 3] {
+        [1.0, 0.0, 0.0]
+    }
+    pub fn free_axes() -> [bool; 3] {
+        [false, false, true]
+    }
+}
+
+/// `[tamping.sleeper]`: a box with mass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SleeperSpec {
+    /// Centre of the bottom face, m.
+    pub bottom_center: [f64; 3],
+    /// Width along the track, length along the sleeper, depth; m.
+    pub size: [f64; 3],
+    /// kg.
+    pub mass: f64,
+    /// Material name.
+    pub material: String,
+    /// Axes it may move along when free.
+    #[serde(default = "defaults::free_axes")]
+    pub free_axes: [bool; 3],
+}
+
+/// `[tamping.tines]`: one tine design in pairs across the sleeper.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TinesSpec {
+    /// Closed STL in the tine frame (`ballast tines` writes the standard ones).
+    pub stl: String,
+    /// STL units to metres.
+    #[serde(default = "defaults::scale")]
+    pub scale: f64,
+    /// Blade height from the tip to its top edge, m.
+    pub blade_height: f64,
+    /// Material name.
+    pub material: String,
+    /// Position of each pair along the sleeper (y), m.
+    pub pairs: Vec<f64>,
+    /// Distance from the sleeper's side face to each tine's shaft axis at the start, m.
+    pub opening: f64,
+    /// Height of the tips at the start, m (default 20 mm above the sleeper top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_start: Option<f64>,
+}
+
+/// Input 3.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SqueezeSpec {
+    /// Straight towards the sleeper.
+    #[default]
+    Parallel,
+    /// Rotation about a horizontal axis along the sleeper, `pivot_height` above the tip.
+    Pivot {
+        /// m.
+        pivot_height: f64,
+    },
+}
+
+/// Input 4, in the tine frame (x towards the sleeper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum VibrationSpec {
+    /// Along `axis` with `amplitude`.
+    Linear {
+        /// Axis.
+        #[serde(default = "defaults::along_track")]
+        axis: [f64; 3],
+    },
+    /// Two axes, an amplitude for each (replacing `amplitude`) and a phase.
+    Elliptical {
+        /// Axes.
+        axes: [[f64; 3]; 2],
+        /// m.
+        amplitudes: [f64; 2],
+        /// rad.
+        phase: f64,
+    },
+    /// About `axis` through `pivot` (tine frame), amplitude in rad.
+    Torsional {
+        /// Axis.
+        #[serde(default = "defaults::vertical")]
+        axis: [f64; 3],
+        /// m.
+        #[serde(default)]
+        pivot: [f64; 3],
+    },
+    /// Expressions of t (s), f and a: offsets x, y, z (m), or an angle (rad)
+    /// about `axis` through `pivot`.
+    Expression {
+        /// m.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        x: Option<String>,
+        /// m.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        y: Option<String>,
+        /// m.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        z: Option<String>,
+        /// rad.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle: Option<String>,
+        /// Axis of the angle.
+        #[serde(default = "defaults::vertical")]
+        axis: [f64; 3],
+        /// m.
+        #[serde(default)]
+        pivot: [f64; 3],
+    },
+}
+
+impl Default for VibrationSpec {
+    fn default() -> Self {
+        VibrationSpec::Linear {
+            axis: defaults::along_track(),
+        }
+    }
+}
+
+/// The tamping walls, to add to the world in this order, and the cycle.
+pub struct BuiltTamping {
+    /// The sleeper then the tines.
+    pub walls: Vec<Wall>,
+    /// The cycle; its wall indices count from `first_wall`.
+    pub tamping: Tamping,
+}
+
+/// Builds `spec` (key `tamping`); the walls will be engine walls `first_wall..`.
+pub fn build(
+    spec: &TampingSpec,
+    names: &[String],
+    source: &SceneSource,
+    first_wall: usize,
+) -> Checked<BuiltTamping> {
+    let key = KeyPath::root("tamping");
+    let inputs = inputs(&key, spec)?;
+    let s = &spec.sleeper;
+    let sk = key.key("sleeper");
+    let bottom = finite(sk.key("bottom_center"), s.bottom_center)?;
+    let size = finite(sk.key("size"), s.size)?;
+    if size.min_element() <= 0.0 {
+        return Err(Invalid::new(
+            sk.key("size"),
+            format!("{:?}", s.size),
+            "allowed: > 0 m each",
+        ));
+    }
+    let mass = positive(sk.key("mass"), s.mass, "kg")?;
+    let sleeper_material = check::material(sk.key("material"), &s.material, names)?;
+    let lo = bottom - DVec3::new(0.5 * size.x, 0.5 * size.y, 0.0);
+    let hi = bottom + DVec3::new(0.5 * size.x, 0.5 * size.y, size.z);
+    let mesh = TriMesh::from_soup(&tine::cuboid(lo, hi), 1e-9)
+        .map_err(|e| check::from_engine(sk.clone(), e))?;
+    let sleeper_body = RigidWall {
+        mass,
+        applied_force: DVec3::ZERO,
+        free_axes: DVec3::from_array(s.free_axes.map(|f| if f { 1.0 } else { 0.0 })),
+    };
+    let mut walls = vec![Wall::new(WallShape::Mesh(mesh), sleeper_material)
+        .with_pivot(bottom)
+        .with_motion(Motion::RigidBody(sleeper_body))];
+    let t = &spec.tines;
+    let tk = key.key("tines");
+    let material = check::material(tk.key("material"), &t.material, names)?;
+    let scale = check::stl_scale(tk.key("scale"), Some(t.scale))?;
+    let blade_height = positive(tk.key("blade_height"), t.blade_height, "m")?;
+    let opening = positive(tk.key("opening"), t.opening, "m")?;
+    let tip_start = match t.tip_start {
+        Some(z) => within(
+            tk.key("tip_start"),
+            z,
+            bottom.z,
+            f64::MAX,
+            "m (at or above the sleeper bottom)",
+        )?,
+        None => hi.z + 0.02,
+    };
+    if t.pairs.is_empty() {
+        return Err(Invalid::at(
+            tk.key("pairs"),
+            "allowed: at least one y position",
+        ));
+    }
+    let limit = match spec.squeeze_limit {
+        Some(l) => positive(key.key("squeeze_limit"), l, "m")?,
+        None => size.x,
+    };
+    let reach_limit = size.x + 2.0 * opening;
+    if limit >= reach_limit {
+        return Err(Invalid::new(
+            key.key("squeeze_limit"),
+            limit,
+            format!("allowed: below the opening distance between opposing tines, {reach_limit} m"),
+        ));
+    }
+    // the squeeze stops where the vibrating tip comes no closer than the limit
+    let excursion = tip_excursion(&inputs);
+    let mut tines = Vec::new();
+    for (i, &y) in t.pairs.iter().enumerate() {
+        let y = within(
+            tk.key("pairs").index(i),
+            y,
+            lo.y,
+            hi.y,
+            "m (along the sleeper)",
+        )?;
+        for side in [-1.0, 1.0] {
+            let origin = DVec3::new(bottom.x + side * (0.5 * size.x + opening), y, tip_start);
+            let frame = if side < 0.0 {
+                DQuat::IDENTITY
+            } else {
+                DQuat::from_rotation_z(std::f64::consts::PI)
+            };
+            tines.push(TinePlacement {
+                origin,
+                frame,
+                blade_height,
+                limit_x: bottom.x + side * (0.5 * limit + excursion),
+                sleeper_bottom: bottom.z,
+            });
+        }
+    }
+    let speed = [
+        inputs.insertion_velocity,
+        inputs.withdrawal_velocity,
+        inputs.release_velocity,
+        inputs.squeeze_velocity,
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    let mut tine_walls = Vec::new();
+    for place in &tines {
+        let bad = |e: String| Invalid::new(tk.key("stl"), format!("\"{}\"", t.stl), e);
+        let (soup, size) = source
+            .read_stl(&t.stl, scale, place.frame, place.origin)
+            .map_err(bad)?;
+        let mesh = TriMesh::from_soup(&soup, 1e-9 * size).map_err(|e| bad(e.to_string()))?;
+        let reach = mesh.reach_from(place.origin);
+        let fastest = speed
+            + inputs
+                .vibration
+                .max_speed(inputs.frequency, inputs.amplitude, reach)
+            + inputs.squeeze_velocity * reach / pivot_height(inputs.squeeze_motion);
+        tine_walls.push(first_wall + walls.len());
+        // the first motion carries the cycle's top speed, so the time step allows for it
+        walls.push(
+            Wall::new(WallShape::Mesh(mesh), material)
+                .with_pivot(place.origin)
+                .with_motion(Motion::Velocity {
+                    linear: DVec3::Z * fastest,
+                    angular: DVec3::ZERO,
+                }),
+        );
+    }
+    let state = CycleState::new(0.0, tines.len());
+    Ok(BuiltTamping {
+        walls,
+        tamping: Tamping {
+            inputs,
+            tines,
+            tine_walls,
+            sleeper_wall: first_wall,
+            sleeper_body,
+            state,
+        },
+    })
+}
+
+/// Farthest the vibration takes a tine's tip towards the sleeper, m (sampled
+/// over one period, with a 0.01 % margin for the peak between samples).
+fn tip_excursion(inputs: &CycleInputs) -> f64 {
+    const SAMPLES: usize = 1000;
+    let period = 1.0 / inputs.frequency;
+    (0..SAMPLES)
+        .map(|k| {
+            let s = inputs.vibration.at(
+                period * k as f64 / SAMPLES as f64,
+                inputs.frequency,
+                inputs.amplitude,
+            );
+            (s.pivot - s.rotation * s.pivot + s.offset).x
+        })
+        .fold(0.0, f64::max)
+        * 1.0001
+}
+
+fn pivot_height(m: SqueezeMotion) -> f64 {
+    match m {
+        SqueezeMotion::Parallel => f64::INFINITY,
+        SqueezeMotion::Pivot { height } => height,
+    }
+}
+
+/// The 13 inputs and their companions, checked.
+fn inputs(key: &KeyPath, s: &TampingSpec) -> Checked<CycleInputs> {
+    let k = |name: &str| key.key(name);
+    let frequency = within(k("frequency"), s.frequency, 1.0, 200.0, "Hz")?;
+    let vibration = vibration(&k("vibration"), &s.vibration, frequency, s.amplitude)?;
+    let amplitude = match s.vibration {
+        VibrationSpec::Torsional { .. } => within(k("amplitude"), s.amplitude, 0.0, 0.5, "rad")?,
+        _ => within(k("amplitude"), s.amplitude, 0.0, 0.05, "m")?,
+    };
+    Ok(CycleInputs {
+        lift: within(k("lift"), s.lift, 0.0, 0.1, "m")?,
+        lift_velocity: positive(k("lift_velocity"), s.lift_velocity, "m/s")?,
+        squeeze_motion: match s.squeeze {
+            SqueezeSpec::Parallel => SqueezeMotion::Parallel,
+            SqueezeSpec::Pivot { pivot_height } => SqueezeMotion::Pivot {
+                height: positive(k("squeeze").key("pivot_height"), pivot_height, "m")?,
+            },
+        },
+        vibration,
+        frequency,
+        amplitude,
+        insertion_velocity: within(
+            k("insertion_velocity"),
+            s.insertion_velocity,
+            1e-3,
+            5.0,
+            "m/s",
+        )?,
+        insertion_depth: within(k("insertion_depth"), s.insertion_depth, 0.0, 0.2, "m")?,
+        squeeze_force: positive(k("squeeze_force"), s.squeeze_force, "N")?,
+        hold_time: non_negative(k("hold_time"), s.hold_time, "s")?,
+        release_velocity: within(k("release_velocity"), s.release_velocity, 1e-3, 5.0, "m/s")?,
+        withdrawal_velocity: within(
+            k("withdrawal_velocity"),
+            s.withdrawal_velocity,
+            1e-3,
+            5.0,
+            "m/s",
+        )?,
+        squeeze_velocity: within(k("squeeze_velocity"), s.squeeze_velocity, 1e-3, 5.0, "m/s")?,
+        squeeze_gain: within(k("squeeze_gain"), s.squeeze_gain, 1e-6, 1.0, "")?,
+        lowering_time: non_negative(k("lowering_time"), s.lowering_time, "s")?,
+    })
+}
+
+fn vibration(
+    key: &KeyPath,
+    s: &VibrationSpec,
+    frequency: f64,
+    amplitude: f64,
+) -> Checked<Vibration> {
+    let v = match s {
+        VibrationSpec::Linear { axis } => Vibration::Linear {
+            axis: direction(key.key("axis"), *axis)?,
+        },
+        VibrationSpec::Elliptical {
+            axes,
+            amplitudes,
+            phase,
+        } => Vibration::Elliptical {
+            axes: [
+                direction(key.key("axes").index(0), axes[0])?,
+                direction(key.key("axes").index(1), axes[1])?,
+            ],
+            amplitudes: [
+                within(
+                    key.key("amplitudes").index(0),
+                    amplitudes[0],
+                    0.0,
+                    0.05,
+                    "m",
+                )?,
+                within(
+                    key.key("amplitudes").index(1),
+                    amplitudes[1],
+                    0.0,
+                    0.05,
+                    "m",
+                )?,
+            ],
+            phase: finite(key.key("phase"), [*phase, 0.0, 0.0])?.x,
+        },
+        VibrationSpec::Torsional { axis, pivot } => Vibration::Torsional {
+            axis: direction(key.key("axis"), *axis)?,
+            pivot: finite(key.key("pivot"), *pivot)?,
+        },
+        VibrationSpec::Expression {
+            x,
+            y,
+            z,
+            angle,
+            axis,
+            pivot,
+        } => {
+            let parse = |name: &str, text: &Option<String>| -> Checked<_> {
+                let text = text.as_deref().unwrap_or("0");
+                Vibration::parse(text)
+                    .map_err(|e| Invalid::new(key.key(name), format!("\"{text}\""), e))
+            };
+            match angle {
+                Some(_) if x.is_some() || y.is_some() || z.is_some() => {
+                    return Err(Invalid::at(
+                        key.key("angle"),
+                        "give either offsets x, y, z or an angle, not both",
+                    ))
+                }
+                Some(_) => Vibration::Angle {
+                    angle: Box::new(parse("angle", angle)?),
+                    axis: direction(key.key("axis"), *axis)?,
+                    pivot: finite(key.key("pivot"), *pivot)?,
+                },
+                None if x.is_none() && y.is_none() && z.is_none() => {
+                    return Err(Invalid::at(
+                        key.key("x"),
+                        "missing; give x, y, z (m) or angle (rad) as expressions of t",
+                    ))
+                }
+                None => {
+                    Vibration::Offsets(Box::new([parse("x", x)?, parse("y", y)?, parse("z", z)?]))
+                }
+            }
+        }
+    };
+    // an expression must give finite values all through a period
+    let period = 1.0 / frequency;
+    for i in 0..=100 {
+        let shake = v.at(period * i as f64 / 100.0, frequency, amplitude);
+        if !(shake.offset.is_finite() && shake.rotation.is_finite()) {
+            return Err(Invalid::at(
+                key.clone(),
+                "the trajectory is not finite at every time of a period",
+            ));
+        }
+    }
+    Ok(v)
+}

@@ -1,0 +1,71 @@
+//! The tamping model: the sleeper (a rigid-body wall with mass), the tines
+//! (mesh walls from STL, placed in pairs across the sleeper), the tamping cycle
+//! and its vibration. It drives the engine's walls through the wall-motion API
+//! only: before each step it reads each tine's contact force and sets the
+//! velocity that takes each tine exactly to its pose at the end of the step.
+
+pub mod cycle;
+pub mod tine;
+pub mod vibration;
+
+use glam::DVec3;
+
+use crate::dem::{Motion, RigidWall, World};
+pub use cycle::{CycleInputs, CycleState, Phase, PhaseRecord, SqueezeMotion, TinePlacement};
+pub use vibration::Vibration;
+
+/// A scene's tamping cycle with the walls it drives.
+#[derive(Debug, Clone)]
+pub struct Tamping {
+    /// The 13 inputs and their companions.
+    pub inputs: CycleInputs,
+    /// Where each tine sits before the cycle.
+    pub tines: Vec<TinePlacement>,
+    /// Engine wall of each tine.
+    pub tine_walls: Vec<usize>,
+    /// Engine wall of the sleeper.
+    pub sleeper_wall: usize,
+    /// The sleeper as a free rigid body (its motion whenever the cycle lets it go).
+    pub sleeper_body: RigidWall,
+    /// Progress (saved with checkpoints).
+    pub state: CycleState,
+}
+
+impl Tamping {
+    /// Sets the motions of the sleeper and the tines for the world's next step.
+    pub fn before_step(&mut self, world: &mut World) {
+        let dt = world.dt();
+        let t_end = world.time() + dt;
+        let measured: Vec<(DVec3, f64)> = self
+            .tine_walls
+            .iter()
+            .map(|&w| (world.walls[w].force, world.walls[w].stiffness))
+            .collect();
+        let sleeper = self
+            .state
+            .advance(&self.inputs, &self.tines, &measured, t_end, dt);
+        let motion = match sleeper {
+            cycle::SleeperCommand::Velocity(v) => Motion::Velocity {
+                linear: v,
+                angular: DVec3::ZERO,
+            },
+            cycle::SleeperCommand::Free => Motion::RigidBody(self.sleeper_body),
+        };
+        world.set_wall_motion(self.sleeper_wall, motion);
+        for (k, &w) in self.tine_walls.iter().enumerate() {
+            let target = self.state.tine_pose(k, &self.inputs, &self.tines[k], t_end);
+            let now = world.walls[w].pose;
+            let turn = (target.rotation * now.rotation.inverse()).normalize();
+            let motion = Motion::Velocity {
+                linear: (target.offset - now.offset) / dt,
+                angular: turn.to_scaled_axis() / dt,
+            };
+            world.set_wall_motion(w, motion);
+        }
+    }
+
+    /// Whether the cycle is over.
+    pub fn done(&self) -> bool {
+        self.state.done()
+    }
+}
