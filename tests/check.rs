@@ -6,12 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const SCENES: [&str; 5] = [
+const SCENES: [&str; 6] = [
     "example:drop",
     "example:settle_box",
     "example:pour_on_mesh",
     "example:stones_drop",
     "example:assorted_stones",
+    "example:tamp_bed",
 ];
 
 fn stored() -> PathBuf {
@@ -75,7 +76,8 @@ fn perturb(path: &Path, step: &str, body: Option<&str>, column: &str, factor: f6
 fn stored_baselines_pass_on_one_and_two_threads_and_through_a_resume() {
     let (code, out, err) = check(&SCENES, &stored(), &["--threads", "1"]);
     assert_eq!(code, Some(0), "{out}{err}");
-    assert!(out.contains("5 passed, 0 failed"), "{out}");
+    let all = format!("{} passed, 0 failed", SCENES.len());
+    assert!(out.contains(&all), "{out}");
     let (code, out, err) = check(
         &SCENES,
         &stored(),

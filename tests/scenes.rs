@@ -27,7 +27,7 @@ const TRAJECTORY: &str = "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz
 #[test]
 fn every_example_runs_and_writes_design_columns() {
     let names: Vec<&str> = examples::names().collect();
-    assert_eq!(names.len(), 5, "{names:?}");
+    assert_eq!(names.len(), 6, "{names:?}");
     for name in names {
         // write every output often so each one is exercised
         let sets = [
@@ -48,7 +48,17 @@ fn every_example_runs_and_writes_design_columns() {
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(header[..5], HISTORY_START, "{name}");
         let measures = loaded.scene.measure.len();
-        assert_eq!(header.len(), 5 + 8 * measures, "{name}: {header:?}");
+        // a tamping scene adds phase, sleeper_z and 7 columns per tine
+        let tamping = loaded
+            .scene
+            .tamping
+            .as_ref()
+            .map_or(0, |t| 2 + 7 * 2 * t.tines.pairs.len());
+        assert_eq!(
+            header.len(),
+            5 + 8 * measures + tamping,
+            "{name}: {header:?}"
+        );
         let rows: Vec<&str> = lines.collect();
         assert_eq!(rows.len(), 7, "{name}: rows at steps 0, 50, …, 300");
         for row in &rows {

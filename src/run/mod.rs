@@ -173,17 +173,13 @@ pub fn run(
         }
         None => {
             let built = loaded.build()?;
-            let mut cycle = built.tamping;
-            if let Some(c) = cycle.as_mut() {
-                c.state = crate::tamping::CycleState::new(built.world.time(), c.tines.len());
-            }
             (
                 built.world,
                 None,
                 built.measures,
                 built.warnings,
                 built.templates,
-                cycle,
+                built.tamping,
             )
         }
     };

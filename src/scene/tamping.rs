@@ -74,6 +74,10 @@ pub struct TampingSpec {
     /// Time the lowered sleeper settles at the end, s.
     #[serde(default = "defaults::lowering_time")]
     pub lowering_time: f64,
+    /// Simulated time the cycle starts at, s: before it the ballast and the
+    /// free sleeper settle and the tines wait.
+    #[serde(default)]
+    pub start_time: f64,
 }
 
 mod defaults {
@@ -378,7 +382,8 @@ pub fn build(
                 }),
         );
     }
-    let state = CycleState::new(0.0, tines.len());
+    let start_time = non_negative(key.key("start_time"), spec.start_time, "s")?;
+    let state = CycleState::new(start_time, tines.len());
     Ok(BuiltTamping {
         walls,
         tamping: Tamping {
@@ -387,6 +392,7 @@ pub fn build(
             tine_walls,
             sleeper_wall: first_wall,
             sleeper_body,
+            start_time,
             state,
         },
     })

@@ -4,6 +4,10 @@
 //! force-controlled per tine (non-synchronous: each stops when it reaches its
 //! force, or at the squeezing limit). Vibration is superposed throughout.
 //!
+//! The squeeze servo answers to the ballast's push averaged over one
+//! vibration period, and a tine has reached its force when that mean is
+//! within 2 % of it.
+//!
 //! The machine is pure: each step it reads the contact force on each tine
 //! from the last step and gives the pose each tine and the sleeper must reach
 //! at the end of the next one.
@@ -110,7 +114,8 @@ pub struct TinePlacement {
     pub blade_height: f64,
     /// Plane the squeeze may not take the tip past: its x (world), m.
     pub limit_x: f64,
-    /// Height of the sleeper's bottom before the lift, m.
+    /// Height of the sleeper's bottom as built, m (its wall's pose adds how
+    /// far it has settled or been lifted since).
     pub sleeper_bottom: f64,
 }
 
@@ -121,8 +126,41 @@ impl TinePlacement {
     }
 }
 
+/// A squeeze has reached its force when the period mean is this close below it.
+pub const SQUEEZE_REACHED: f64 = 0.02;
+
+/// The ballast's resistance and contact stiffness on a tine averaged over the
+/// last vibration period: the squeeze cylinder answers to the mean push, not
+/// to each blow of the vibration.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PeriodMean {
+    /// [resistance N, stiffness N/m] of the last steps, a ring once full.
+    samples: Vec<[f64; 2]>,
+    /// Slot the next sample replaces once full.
+    next: usize,
+}
+
+impl PeriodMean {
+    /// Adds a sample to a window of `capacity` steps; returns the mean and
+    /// whether the window covers a whole period.
+    fn push(&mut self, capacity: usize, sample: [f64; 2]) -> ([f64; 2], bool) {
+        if self.samples.len() < capacity {
+            self.samples.push(sample);
+        } else {
+            self.samples[self.next] = sample;
+            self.next = (self.next + 1) % capacity;
+        }
+        let n = self.samples.len() as f64;
+        let sum = self
+            .samples
+            .iter()
+            .fold([0.0, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
+        ([sum[0] / n, sum[1] / n], self.samples.len() >= capacity)
+    }
+}
+
 /// A tine's own progress through the cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TineState {
     /// Its phase (lift while the sleeper rises).
     pub phase: Phase,
@@ -137,6 +175,8 @@ pub struct TineState {
     pub squeezed: f64,
     /// When its current phase started, s since the cycle started.
     pub since: f64,
+    /// What the squeeze feels (filled during the squeeze).
+    pub resistance: PeriodMean,
 }
 
 /// A phase of the sleeper (tine `None`) or of a tine, with its times.
@@ -203,6 +243,7 @@ impl CycleState {
                     pivot: DVec3::ZERO,
                     squeezed: 0.0,
                     since: 0.0,
+                    resistance: PeriodMean::default(),
                 };
                 tines
             ],
@@ -217,12 +258,14 @@ impl CycleState {
 
     /// Advances the cycle over the step ending at simulated time `t_end` (of
     /// length `dt`), given each tine's contact force and contact stiffness of
-    /// the last step. Returns what the sleeper does during the step.
+    /// the last step and how far the sleeper has moved up since it was built
+    /// (`sleeper_rise`, m). Returns what the sleeper does during the step.
     pub fn advance(
         &mut self,
         inputs: &CycleInputs,
         tines: &[TinePlacement],
         measured: &[(DVec3, f64)],
+        sleeper_rise: f64,
         t_end: f64,
         dt: f64,
     ) -> SleeperCommand {
@@ -246,7 +289,17 @@ impl CycleState {
             | Phase::Release
             | Phase::Withdrawal => {
                 for k in 0..self.tines.len() {
-                    self.advance_tine(k, inputs, &tines[k], measured[k], end, dt);
+                    let bottom = tines[k].sleeper_bottom + sleeper_rise;
+                    let reading = Reading {
+                        force: measured[k].0,
+                        stiffness: measured[k].1,
+                        sleeper_bottom: bottom,
+                    };
+                    if let Some(p) =
+                        advance_tine(&mut self.tines[k], inputs, &tines[k], reading, end, dt)
+                    {
+                        self.tine_to(k, p, end);
+                    }
                 }
                 if self.tines.iter().all(|t| t.phase == Phase::Lowering) {
                     self.sleeper_to(Phase::Lowering, end);
@@ -296,64 +349,6 @@ impl CycleState {
         t.since = at;
     }
 
-    fn advance_tine(
-        &mut self,
-        k: usize,
-        inputs: &CycleInputs,
-        place: &TinePlacement,
-        (force, stiffness): (DVec3, f64),
-        end: f64,
-        dt: f64,
-    ) {
-        let t = &mut self.tines[k];
-        let toward = place.toward();
-        let tip_end =
-            place.sleeper_bottom + self.lifted - inputs.insertion_depth - place.blade_height;
-        let next = match t.phase {
-            Phase::Insertion => {
-                let tip = place.origin.z + t.travel.z;
-                let down = (tip - tip_end).max(0.0).min(inputs.insertion_velocity * dt);
-                t.travel.z -= down;
-                (place.origin.z + t.travel.z <= tip_end).then_some(Phase::Squeeze)
-            }
-            Phase::Squeeze => {
-                if let SqueezeMotion::Pivot { height } = inputs.squeeze_motion {
-                    // about a point above the tip (placement frame; travel moves it along)
-                    t.pivot = place.origin + DVec3::Z * height;
-                }
-                // the ballast's resistance against the squeeze
-                let reaction = -force.dot(toward);
-                let speed = if stiffness > 0.0 {
-                    inputs.squeeze_gain * (inputs.squeeze_force - reaction) / (stiffness * dt)
-                } else {
-                    inputs.squeeze_velocity
-                };
-                let tip_x = tip_of(t, place).x;
-                let room = (place.limit_x - tip_x) * toward.x.signum();
-                let step = speed.clamp(0.0, inputs.squeeze_velocity) * dt;
-                let step = step.min(room.max(0.0));
-                move_towards(t, place, inputs.squeeze_motion, step);
-                let reached = reaction >= inputs.squeeze_force;
-                (reached || step >= room).then_some(Phase::Hold)
-            }
-            Phase::Hold => (end - t.since >= inputs.hold_time).then_some(Phase::Release),
-            Phase::Release => {
-                let step = t.squeezed.min(inputs.release_velocity * dt);
-                move_towards(t, place, inputs.squeeze_motion, -step);
-                (t.squeezed <= 0.0).then_some(Phase::Withdrawal)
-            }
-            Phase::Withdrawal => {
-                let up = (-t.travel.z).min(inputs.withdrawal_velocity * dt);
-                t.travel.z += up;
-                (t.travel.z >= 0.0).then_some(Phase::Lowering)
-            }
-            Phase::Lift | Phase::Lowering | Phase::Done => None,
-        };
-        if let Some(p) = next {
-            self.tine_to(k, p, end);
-        }
-    }
-
     /// Pose tine `k` must have at simulated time `t`, vibration included.
     pub fn tine_pose(
         &self,
@@ -380,6 +375,78 @@ impl CycleState {
             offset,
             rotation: (squeeze * rho).normalize(),
         }
+    }
+}
+
+/// What a tine feels before a step.
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    /// Contact force of the last step, N.
+    force: DVec3,
+    /// Contact stiffness of the last step, N/m.
+    stiffness: f64,
+    /// Where the sleeper's bottom is now, m.
+    sleeper_bottom: f64,
+}
+
+/// Moves one tine through the step ending at `end` (s since the cycle
+/// started); returns the phase it enters, if it leaves its own.
+fn advance_tine(
+    t: &mut TineState,
+    inputs: &CycleInputs,
+    place: &TinePlacement,
+    reading: Reading,
+    end: f64,
+    dt: f64,
+) -> Option<Phase> {
+    let Reading {
+        force,
+        stiffness,
+        sleeper_bottom,
+    } = reading;
+    let toward = place.toward();
+    let tip_end = sleeper_bottom - inputs.insertion_depth - place.blade_height;
+    match t.phase {
+        Phase::Insertion => {
+            let tip = place.origin.z + t.travel.z;
+            let down = (tip - tip_end).max(0.0).min(inputs.insertion_velocity * dt);
+            t.travel.z -= down;
+            (place.origin.z + t.travel.z <= tip_end).then_some(Phase::Squeeze)
+        }
+        Phase::Squeeze => {
+            if let SqueezeMotion::Pivot { height } = inputs.squeeze_motion {
+                // about a point above the tip (placement frame; travel moves it along)
+                t.pivot = place.origin + DVec3::Z * height;
+            }
+            // the ballast's resistance against the squeeze, over a vibration period
+            let period = (1.0 / (inputs.frequency * dt)).round().max(1.0) as usize;
+            let ([reaction, stiffness], whole) =
+                t.resistance.push(period, [-force.dot(toward), stiffness]);
+            let speed = if stiffness > 0.0 {
+                inputs.squeeze_gain * (inputs.squeeze_force - reaction) / (stiffness * dt)
+            } else {
+                inputs.squeeze_velocity
+            };
+            let tip_x = tip_of(t, place).x;
+            let room = (place.limit_x - tip_x) * toward.x.signum();
+            let step = speed.clamp(0.0, inputs.squeeze_velocity) * dt;
+            let step = step.min(room.max(0.0));
+            move_towards(t, place, inputs.squeeze_motion, step);
+            let reached = whole && reaction >= (1.0 - SQUEEZE_REACHED) * inputs.squeeze_force;
+            (reached || step >= room).then_some(Phase::Hold)
+        }
+        Phase::Hold => (end - t.since >= inputs.hold_time).then_some(Phase::Release),
+        Phase::Release => {
+            let step = t.squeezed.min(inputs.release_velocity * dt);
+            move_towards(t, place, inputs.squeeze_motion, -step);
+            (t.squeezed <= 0.0).then_some(Phase::Withdrawal)
+        }
+        Phase::Withdrawal => {
+            let up = (-t.travel.z).min(inputs.withdrawal_velocity * dt);
+            t.travel.z += up;
+            (t.travel.z >= 0.0).then_some(Phase::Lowering)
+        }
+        Phase::Lift | Phase::Lowering | Phase::Done => None,
     }
 }
 

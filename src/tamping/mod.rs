@@ -27,6 +27,8 @@ pub struct Tamping {
     pub sleeper_wall: usize,
     /// The sleeper as a free rigid body (its motion whenever the cycle lets it go).
     pub sleeper_body: RigidWall,
+    /// Simulated time the cycle starts at, s.
+    pub start_time: f64,
     /// Progress (saved with checkpoints).
     pub state: CycleState,
 }
@@ -36,14 +38,29 @@ impl Tamping {
     pub fn before_step(&mut self, world: &mut World) {
         let dt = world.dt();
         let t_end = world.time() + dt;
+        if t_end <= self.start_time {
+            // the bed and the sleeper settle; the tines wait where they are
+            world.set_wall_motion(self.sleeper_wall, Motion::RigidBody(self.sleeper_body));
+            for &w in &self.tine_walls {
+                world.set_wall_motion(
+                    w,
+                    Motion::Velocity {
+                        linear: DVec3::ZERO,
+                        angular: DVec3::ZERO,
+                    },
+                );
+            }
+            return;
+        }
         let measured: Vec<(DVec3, f64)> = self
             .tine_walls
             .iter()
             .map(|&w| (world.walls[w].force, world.walls[w].stiffness))
             .collect();
+        let rise = world.walls[self.sleeper_wall].pose.offset.z;
         let sleeper = self
             .state
-            .advance(&self.inputs, &self.tines, &measured, t_end, dt);
+            .advance(&self.inputs, &self.tines, &measured, rise, t_end, dt);
         let motion = match sleeper {
             cycle::SleeperCommand::Velocity(v) => Motion::Velocity {
                 linear: v,

@@ -1,0 +1,92 @@
+//! The reduced tamping cycle on a settled bed (example `tamp_bed`), through
+//! the real `ballast run`: every phase of the sleeper and of both tines
+//! happens in order, the vibrating tips never cross the squeezing limit
+//! (1e-9 m), and the tamping changes the solid fraction under the sleeper
+//! (by more than 0.5 percentage points between the start of the cycle and
+//! the end).
+
+use std::collections::HashMap;
+use std::process::Command;
+
+#[test]
+fn a_reduced_cycle_runs_every_phase_and_changes_the_compaction_under_the_sleeper() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tamp");
+    let run = Command::new(env!("CARGO_BIN_EXE_ballast"))
+        .args(["run", "--example", "tamp_bed", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let phases: Vec<(String, String, f64, f64)> = std::fs::read_to_string(out.join("phases.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].into(),
+                f[1].into(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect();
+    for who in ["", "0", "1"] {
+        let mine: Vec<&str> = phases
+            .iter()
+            .filter(|p| p.0 == who)
+            .map(|p| p.1.as_str())
+            .collect();
+        let expected: &[&str] = if who.is_empty() {
+            &["lift", "lowering"]
+        } else {
+            &["insertion", "squeeze", "hold", "release", "withdrawal"]
+        };
+        assert_eq!(mine, expected, "phases of '{who}'");
+        let times: Vec<(f64, f64)> = phases
+            .iter()
+            .filter(|p| p.0 == who)
+            .map(|p| (p.2, p.3))
+            .collect();
+        assert!(times
+            .windows(2)
+            .all(|w| w[0].1 <= w[1].0 && w[0].0 < w[0].1));
+    }
+    // history columns
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<HashMap<&str, f64>> = lines
+        .map(|l| {
+            names
+                .iter()
+                .copied()
+                .zip(l.split(',').map(|v| v.parse().unwrap()))
+                .collect()
+        })
+        .collect();
+    // limit: sleeper centre x 0.25, half the default limit (its width 0.2) each side
+    for r in &rows {
+        assert!(
+            r["tine0_x"] <= 0.25 - 0.1 + 1e-9,
+            "front tine at {}",
+            r["tine0_x"]
+        );
+        assert!(
+            r["tine1_x"] >= 0.25 + 0.1 - 1e-9,
+            "back tine at {}",
+            r["tine1_x"]
+        );
+        assert!(r["tine0_f"].is_finite() && r["tine1_f"].is_finite());
+    }
+    let start = phases[0].2;
+    let before = rows.iter().rfind(|r| r["time"] <= start).unwrap()["m0_solid_fraction"];
+    let after = rows.last().unwrap()["m0_solid_fraction"];
+    println!("solid fraction under the sleeper: {before:.4} before the cycle, {after:.4} after");
+    assert!((after - before).abs() > 0.005, "{before} → {after}");
+}
