@@ -5,6 +5,8 @@
 //! (by more than 0.5 percentage points between the start of the cycle and
 //! the end).
 
+mod common;
+
 use std::collections::HashMap;
 use std::process::Command;
 
@@ -22,20 +24,7 @@ fn a_reduced_cycle_runs_every_phase_and_changes_the_compaction_under_the_sleeper
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let phases: Vec<(String, String, f64, f64)> = std::fs::read_to_string(out.join("phases.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (
-                f[0].into(),
-                f[1].into(),
-                f[2].parse().unwrap(),
-                f[3].parse().unwrap(),
-            )
-        })
-        .collect();
+    let phases = common::phases(&out);
     for who in ["", "0", "1"] {
         let mine: Vec<&str> = phases
             .iter()

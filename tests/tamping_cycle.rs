@@ -7,6 +7,8 @@
 //! and a cycle resumed from a mid-cycle checkpoint ends bitwise as one run
 //! straight through.
 
+mod common;
+
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -46,24 +48,6 @@ fn history(out: &Path) -> HashMap<String, Vec<f64>> {
     cols
 }
 
-/// phases.csv rows: (tine, phase, start, end).
-fn phases(out: &Path) -> Vec<(String, String, f64, f64)> {
-    std::fs::read_to_string(out.join("phases.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (
-                f[0].into(),
-                f[1].into(),
-                f[2].parse().unwrap(),
-                f[3].parse().unwrap(),
-            )
-        })
-        .collect()
-}
-
 fn out_dir(name: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join(name);
@@ -89,7 +73,7 @@ const AMPLITUDE: f64 = 0.004;
 fn every_phase_happens_in_order_for_as_long_as_its_inputs_say() {
     let (_dir, out) = out_dir("cycle");
     run(&out, &[]);
-    let p = phases(&out);
+    let p = common::phases(&out);
     let names: Vec<(&str, &str)> = p.iter().map(|r| (r.0.as_str(), r.1.as_str())).collect();
     let mut expected = vec![("", "lift")];
     for phase in ["insertion", "squeeze", "hold", "release", "withdrawal"] {
@@ -131,7 +115,7 @@ fn tines_and_sleeper_follow_the_inputs_and_never_cross_the_limit() {
     let (_dir, out) = out_dir("kinematics");
     run(&out, &[]);
     let h = history(&out);
-    let p = phases(&out);
+    let p = common::phases(&out);
     let window = |phase: &str| {
         let r = p.iter().find(|r| r.0 == "0" && r.1 == phase).unwrap();
         let t = &h["time"];
@@ -247,6 +231,6 @@ fn a_pivot_squeeze_keeps_the_limit_too() {
     let h = history(&out);
     let closest = h["tine0_x"].iter().fold(f64::MIN, |m, v| m.max(*v));
     assert!(closest <= LIMIT_X + AMPLITUDE + 1e-9, "{closest}");
-    let names: Vec<String> = phases(&out).iter().map(|r| r.1.clone()).collect();
+    let names: Vec<String> = common::phases(&out).iter().map(|r| r.1.clone()).collect();
     assert_eq!(names.last().map(String::as_str), Some("lowering"));
 }

@@ -31,6 +31,25 @@ pub fn read_placed(
     Ok(soup)
 }
 
+/// Binary STL bytes of a triangle soup, each vertex multiplied by `scale`
+/// (metres to the file's units); facet normals from the winding.
+pub fn soup_bytes(soup: &[[DVec3; 3]], scale: f64) -> Vec<u8> {
+    let triangles: Vec<stl_io::Triangle> = soup
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|p| p * scale);
+            let n = (b - a).cross(c - a).normalize().as_vec3();
+            stl_io::Triangle {
+                normal: stl_io::Normal::new(n.to_array()),
+                vertices: [a, b, c].map(|p| stl_io::Vertex::new(p.as_vec3().to_array())),
+            }
+        })
+        .collect();
+    let mut bytes = Vec::new();
+    stl_io::write_stl(&mut bytes, triangles.iter()).expect("writing to memory");
+    bytes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

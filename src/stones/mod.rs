@@ -96,21 +96,7 @@ fn soup(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Vec<[DVec3; 3]> {
 
 /// Binary STL bytes of a solid (its units unchanged).
 pub fn stl_bytes(solid: &Solid) -> Vec<u8> {
-    let triangles: Vec<stl_io::Triangle> = solid
-        .triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| solid.vertices[i as usize]);
-            let n = (b - a).cross(c - a).normalize().as_vec3();
-            stl_io::Triangle {
-                normal: stl_io::Normal::new(n.to_array()),
-                vertices: [a, b, c].map(|p| stl_io::Vertex::new(p.as_vec3().to_array())),
-            }
-        })
-        .collect();
-    let mut bytes = Vec::new();
-    stl_io::write_stl(&mut bytes, triangles.iter()).expect("writing to memory");
-    bytes
+    crate::io::stl::soup_bytes(&soup(&solid.vertices, &solid.triangles), 1.0)
 }
 
 /// The library index (TOML): how it was made and each stone's size and shape, in metres.

@@ -115,21 +115,7 @@ impl TineDesign {
 
     /// Binary STL in millimetres.
     pub fn stl_bytes(&self) -> Vec<u8> {
-        let triangles: Vec<stl_io::Triangle> = self
-            .soup()
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|p| p * 1e3);
-                let n = (b - a).cross(c - a).normalize().as_vec3();
-                stl_io::Triangle {
-                    normal: stl_io::Normal::new(n.to_array()),
-                    vertices: [a, b, c].map(|p| stl_io::Vertex::new(p.as_vec3().to_array())),
-                }
-            })
-            .collect();
-        let mut bytes = Vec::new();
-        stl_io::write_stl(&mut bytes, triangles.iter()).expect("writing to memory");
-        bytes
+        crate::io::stl::soup_bytes(&self.soup(), 1e3)
     }
 }
 

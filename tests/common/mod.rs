@@ -114,3 +114,22 @@ pub fn box_soup(a: DVec3, b: DVec3) -> Vec<[DVec3; 3]> {
         .map(|t| t.map(corner))
         .collect()
 }
+
+/// Rows of a tamping run's phases.csv: (tine, phase, start, end); tine is
+/// empty for the sleeper's own phases.
+pub fn phases(out: &std::path::Path) -> Vec<(String, String, f64, f64)> {
+    std::fs::read_to_string(out.join("phases.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].into(),
+                f[1].into(),
+                f[2].parse().unwrap(),
+                f[3].parse().unwrap(),
+            )
+        })
+        .collect()
+}
