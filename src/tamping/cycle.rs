@@ -138,24 +138,30 @@ pub struct PeriodMean {
     samples: Vec<[f64; 2]>,
     /// Slot the next sample replaces once full.
     next: usize,
+    /// Running sums of the samples held.
+    sum: [f64; 2],
 }
 
 impl PeriodMean {
     /// Adds a sample to a window of `capacity` steps; returns the mean and
     /// whether the window covers a whole period.
     fn push(&mut self, capacity: usize, sample: [f64; 2]) -> ([f64; 2], bool) {
-        if self.samples.len() < capacity {
+        let gone = if self.samples.len() < capacity {
             self.samples.push(sample);
+            [0.0, 0.0]
         } else {
-            self.samples[self.next] = sample;
+            let old = std::mem::replace(&mut self.samples[self.next], sample);
             self.next = (self.next + 1) % capacity;
+            old
+        };
+        for i in 0..2 {
+            self.sum[i] += sample[i] - gone[i];
         }
         let n = self.samples.len() as f64;
-        let sum = self
-            .samples
-            .iter()
-            .fold([0.0, 0.0], |a, s| [a[0] + s[0], a[1] + s[1]]);
-        ([sum[0] / n, sum[1] / n], self.samples.len() >= capacity)
+        (
+            [self.sum[0] / n, self.sum[1] / n],
+            self.samples.len() >= capacity,
+        )
     }
 }
 
