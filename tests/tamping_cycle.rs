@@ -234,3 +234,40 @@ fn a_pivot_squeeze_keeps_the_limit_too() {
     let names: Vec<String> = common::phases(&out).iter().map(|r| r.1.clone()).collect();
     assert_eq!(names.last().map(String::as_str), Some("lowering"));
 }
+
+/// Bad tamping inputs stop the run before it starts, naming the key, the
+/// value and what is allowed.
+#[test]
+fn bad_tamping_inputs_name_the_key_and_what_is_allowed() {
+    for (set, parts) in [
+        (
+            "tamping.frequency=500",
+            &["tamping.frequency = 500", "allowed: 1 to 200 Hz"][..],
+        ),
+        (
+            "tamping.insertion_depth=-0.01",
+            &["tamping.insertion_depth", "allowed: 0 to 0.2 m"][..],
+        ),
+        (
+            "tamping.vibration={kind=\"expression\",x=\"a*sin(2*PI*f*s)\"}",
+            &["tamping.vibration.x", "unknown variable 's'"][..],
+        ),
+        (
+            "tamping.squeeze_limit=0.5",
+            &["tamping.squeeze_limit", "below the opening distance"][..],
+        ),
+    ] {
+        let (_dir, out) = out_dir("bad");
+        let run = Command::new(env!("CARGO_BIN_EXE_ballast"))
+            .args(["run", SCENE, "--set", set, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{set}: {stderr}");
+        for p in parts {
+            assert!(stderr.contains(p), "{set}: '{p}' missing from {stderr}");
+        }
+        assert!(!out.join("checkpoint.ckpt").exists());
+    }
+}
