@@ -187,8 +187,8 @@ pub fn run(
     let history = History {
         spheres: measures,
         tamping: cycle.as_ref().map(|c| TampingWalls {
-            sleeper: c.sleeper_wall,
-            tines: c.tine_walls.clone(),
+            sleeper: c.sleeper_wall(),
+            tines: c.tine_walls().collect(),
         }),
     };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;

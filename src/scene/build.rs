@@ -51,7 +51,7 @@ const CYLINDER_SEGMENTS: usize = 48;
 pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     let mut warnings = Vec::new();
     let config = world_config(scene)?;
-    let names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let names = scene.material_names();
     let mut builder = WorldBuilder::new(config);
     if scene.materials.is_empty() {
         return Err(Invalid::at(
@@ -116,9 +116,10 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     }
     let tamping = match &scene.tamping {
         Some(spec) => {
-            let built = super::tamping::build(spec, &names, source, walls.len())?;
-            walls.extend(built.walls);
-            Some(built.tamping)
+            let first_wall = walls.len();
+            let mut built = super::tamping::build(spec, &names, source)?;
+            walls.append(&mut built.walls);
+            Some(built.placed_at(first_wall))
         }
         None => None,
     };

@@ -76,16 +76,10 @@ impl LoadedScene {
         let Some(spec) = &self.scene.tamping else {
             return Ok(None);
         };
-        let names: Vec<String> = self
-            .scene
-            .materials
-            .iter()
-            .map(|m| m.name.clone())
-            .collect();
-        let count = 1 + 2 * spec.tines.pairs.len();
-        let built = tamping::build(spec, &names, &self.source, walls.saturating_sub(count))
+        let built = tamping::build(spec, &self.scene.material_names(), &self.source)
             .map_err(|e| self.locator.locate(e))?;
-        Ok(Some(built.tamping))
+        let first_wall = walls.saturating_sub(built.walls.len());
+        Ok(Some(built.placed_at(first_wall)))
     }
 
     /// The scene as TOML, with every default written out.

@@ -40,6 +40,13 @@ pub struct Scene {
     pub tamping: Option<super::tamping::TampingSpec>,
 }
 
+impl Scene {
+    /// Material names in scene order: what `material = "..."` keys refer to.
+    pub fn material_names(&self) -> Vec<String> {
+        self.materials.iter().map(|m| m.name.clone()).collect()
+    }
+}
+
 /// Time step: automatic or given in seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Dt {

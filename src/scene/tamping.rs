@@ -251,17 +251,22 @@ impl Default for VibrationSpec {
 pub struct BuiltTamping {
     /// The sleeper then the tines.
     pub walls: Vec<Wall>,
-    /// The cycle; its wall indices count from `first_wall`.
-    pub tamping: Tamping,
+    /// The cycle, its walls not yet placed among the world's.
+    tamping: Tamping,
 }
 
-/// Builds `spec` (key `tamping`); the walls will be engine walls `first_wall..`.
-pub fn build(
-    spec: &TampingSpec,
-    names: &[String],
-    source: &SceneSource,
-    first_wall: usize,
-) -> Checked<BuiltTamping> {
+impl BuiltTamping {
+    /// The cycle, with its walls at engine walls `first_wall..`.
+    pub fn placed_at(self, first_wall: usize) -> Tamping {
+        Tamping {
+            first_wall,
+            ..self.tamping
+        }
+    }
+}
+
+/// Builds `spec` (key `tamping`): the sleeper's and the tines' walls, and the cycle.
+pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Checked<BuiltTamping> {
     let key = KeyPath::root("tamping");
     let inputs = inputs(&key, spec)?;
     let s = &spec.sleeper;
@@ -358,7 +363,6 @@ pub fn build(
     ]
     .into_iter()
     .fold(0.0, f64::max);
-    let mut tine_walls = Vec::new();
     for place in &tines {
         let bad = |e: String| Invalid::new(tk.key("stl"), format!("\"{}\"", t.stl), e);
         let (soup, size) = source
@@ -371,7 +375,6 @@ pub fn build(
                 .vibration
                 .max_speed(inputs.frequency, inputs.amplitude, reach)
             + inputs.squeeze_velocity * reach / pivot_height(inputs.squeeze_motion);
-        tine_walls.push(first_wall + walls.len());
         // the first motion carries the cycle's top speed, so the time step allows for it
         walls.push(
             Wall::new(WallShape::Mesh(mesh), material)
@@ -389,8 +392,7 @@ pub fn build(
         tamping: Tamping {
             inputs,
             tines,
-            tine_walls,
-            sleeper_wall: first_wall,
+            first_wall: 0,
             sleeper_body,
             start_time,
             state,

@@ -21,10 +21,8 @@ pub struct Tamping {
     pub inputs: CycleInputs,
     /// Where each tine sits before the cycle.
     pub tines: Vec<TinePlacement>,
-    /// Engine wall of each tine.
-    pub tine_walls: Vec<usize>,
-    /// Engine wall of the sleeper.
-    pub sleeper_wall: usize,
+    /// Engine wall of the sleeper; the tines' walls follow it in order.
+    pub first_wall: usize,
     /// The sleeper as a free rigid body (its motion whenever the cycle lets it go).
     pub sleeper_body: RigidWall,
     /// Simulated time the cycle starts at, s.
@@ -34,14 +32,24 @@ pub struct Tamping {
 }
 
 impl Tamping {
+    /// Engine wall of the sleeper.
+    pub fn sleeper_wall(&self) -> usize {
+        self.first_wall
+    }
+
+    /// Engine walls of the tines, in tine order.
+    pub fn tine_walls(&self) -> std::ops::Range<usize> {
+        self.first_wall + 1..self.first_wall + 1 + self.tines.len()
+    }
+
     /// Sets the motions of the sleeper and the tines for the world's next step.
     pub fn before_step(&mut self, world: &mut World) {
         let dt = world.dt();
         let t_end = world.time() + dt;
         if t_end <= self.start_time {
             // the bed and the sleeper settle; the tines wait where they are
-            world.set_wall_motion(self.sleeper_wall, Motion::RigidBody(self.sleeper_body));
-            for &w in &self.tine_walls {
+            world.set_wall_motion(self.sleeper_wall(), Motion::RigidBody(self.sleeper_body));
+            for w in self.tine_walls() {
                 world.set_wall_motion(
                     w,
                     Motion::Velocity {
@@ -53,11 +61,10 @@ impl Tamping {
             return;
         }
         let measured: Vec<(DVec3, f64)> = self
-            .tine_walls
-            .iter()
-            .map(|&w| (world.walls[w].force, world.walls[w].stiffness))
+            .tine_walls()
+            .map(|w| (world.walls[w].force, world.walls[w].stiffness))
             .collect();
-        let rise = world.walls[self.sleeper_wall].pose.offset.z;
+        let rise = world.walls[self.sleeper_wall()].pose.offset.z;
         let sleeper = self
             .state
             .advance(&self.inputs, &self.tines, &measured, rise, t_end, dt);
@@ -68,8 +75,8 @@ impl Tamping {
             },
             cycle::SleeperCommand::Free => Motion::RigidBody(self.sleeper_body),
         };
-        world.set_wall_motion(self.sleeper_wall, motion);
-        for (k, &w) in self.tine_walls.iter().enumerate() {
+        world.set_wall_motion(self.sleeper_wall(), motion);
+        for (k, w) in self.tine_walls().enumerate() {
             let target = self.state.tine_pose(k, &self.inputs, &self.tines[k], t_end);
             let now = world.walls[w].pose;
             let turn = (target.rotation * now.rotation.inverse()).normalize();
