@@ -33,5 +33,6 @@ pub mod io;
 pub mod measure;
 pub mod run;
 pub mod scene;
+pub mod stages;
 pub mod stones;
 pub mod tamping;

@@ -315,6 +315,7 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
             scene: String::new(),
             world: w,
             cycle: None,
+            stage: None,
         };
         let bytes = ballast::io::checkpoint::encode(&ckpt);
         let mut w = ballast::io::checkpoint::decode(&bytes, std::path::Path::new("mem"))

@@ -14,6 +14,8 @@ fn run_steps(loaded: &LoadedScene, steps: u64) -> (tempfile::TempDir, Summary) {
         out: dir.path().to_path_buf(),
         end: End::Steps(steps),
         resume: None,
+        from: None,
+        stage: None,
         overwrite: false,
     };
     let summary = ballast::run::run(loaded, &options, &AtomicBool::new(false), &mut Silent)

@@ -231,6 +231,8 @@ fn run_outputs(
         out: out.to_path_buf(),
         end: End::Steps(steps),
         resume: None,
+        from: None,
+        stage: None,
         overwrite: true,
     };
     if let Some(k) = resume_at.filter(|&k| k < steps) {

@@ -37,8 +37,15 @@ pub struct RunArgs {
     #[arg(long)]
     pub time: Option<f64>,
     /// Continues from a checkpoint written by an earlier run of the same scene.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "from")]
     pub resume: Option<PathBuf>,
+    /// Runs the stages after the one a stage checkpoint (`NN_name.ckpt`) ends;
+    /// the scene may change what only those stages use (tamping inputs, tines).
+    #[arg(long)]
+    pub from: Option<PathBuf>,
+    /// Stops after this stage (default: the last).
+    #[arg(long)]
+    pub stage: Option<String>,
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -58,6 +65,8 @@ impl RunArgs {
             steps: None,
             time: None,
             resume: None,
+            from: None,
+            stage: None,
             threads: None,
             // the main job is a demonstration, rerun at will
             overwrite: true,
@@ -103,6 +112,8 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
             .unwrap_or_else(|| PathBuf::from(&loaded.scene.output.dir)),
         end,
         resume: args.resume.clone(),
+        from: args.from.clone(),
+        stage: args.stage.clone(),
         overwrite: args.overwrite,
     };
     let stop = Arc::new(AtomicBool::new(false));
@@ -150,7 +161,19 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         .iter()
         .map(|(name, s)| format!("{name} {s:.2} s"))
         .collect();
-    println!("stages: {}", stages.join(", "));
+    println!("timers: {}", stages.join(", "));
+    for (i, r) in summary.stages.iter().enumerate() {
+        println!(
+            "stage {} {} ({}): ended by {} at t = {:.6} s (step {}), {:.1} s wall",
+            i + 1,
+            r.name,
+            r.kind,
+            r.ended.name(),
+            r.end.1,
+            r.end.0,
+            r.wall_seconds
+        );
+    }
     println!("checkpoint: {}", summary.checkpoint.display());
     Ok(match summary.outcome {
         Outcome::Finished => ExitCode::SUCCESS,

@@ -23,4 +23,4 @@ pub use error::DemError;
 pub use material::{BondStrength, ContactModel, Damping, HertzStiffness, Interaction, Material};
 pub use mesh::TriMesh;
 pub use wall::{Motion, Path, Pose, RigidWall, Servo, Wall, WallShape};
-pub use world::{Energy, TimeStep, World, WorldBuilder, WorldConfig};
+pub use world::{Additions, Energy, TimeStep, World, WorldBuilder, WorldConfig};

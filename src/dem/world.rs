@@ -127,16 +127,10 @@ impl WorldBuilder {
         for m in &self.materials {
             m.validate()?;
         }
-        let bad_index = |what: &str, i: usize| DemError::InvalidParameter {
-            what: what.into(),
-            key: "material",
-            value: i as f64,
-            allowed: format!("a material index below {n_mat}"),
-        };
         let mut table: Vec<Option<PairParams>> = vec![None; n_mat * n_mat];
         for (a, b, law) in &self.interactions {
             if *a >= n_mat || *b >= n_mat {
-                return Err(bad_index("interaction material", (*a).max(*b)));
+                return Err(bad_material("interaction material", (*a).max(*b), n_mat));
             }
             let between = format!(
                 "'{}'–'{}'",
@@ -148,57 +142,16 @@ impl WorldBuilder {
             table[b * n_mat + a] = Some(params);
         }
         let mut bodies = Bodies::default();
-        for (i, s) in self.spheres.iter().enumerate() {
-            if s.material >= n_mat {
-                return Err(bad_index(&format!("body {i} material"), s.material));
-            }
-            if !(s.radius > 0.0 && s.radius.is_finite()) {
-                return Err(DemError::InvalidParameter {
-                    what: format!("body {i} radius"),
-                    key: "radius",
-                    value: s.radius,
-                    allowed: "> 0 m".into(),
-                });
-            }
-            if !(s.position.is_finite() && s.velocity.is_finite() && s.angular_velocity.is_finite())
-            {
-                return Err(DemError::InvalidParameter {
-                    what: format!("body {i} position/velocity"),
-                    key: "position",
-                    value: f64::NAN,
-                    allowed: "finite values".into(),
-                });
-            }
-            bodies.push_sphere(s, self.materials[s.material].density);
-        }
-        let clumps = add_clumps(&self.clumps, n_mat, &self.materials, &mut bodies)?;
-        for (w, wall) in self.walls.iter().enumerate() {
-            if wall.material as usize >= n_mat {
-                return Err(bad_index(
-                    &format!("wall {w} material"),
-                    wall.material as usize,
-                ));
-            }
-        }
-        // every material pair that can touch needs an interaction
-        let mut used = vec![false; n_mat];
-        for &m in &bodies.material {
-            used[m as usize] = true;
-        }
-        let wall_mats: Vec<usize> = self.walls.iter().map(|w| w.material as usize).collect();
-        for a in (0..n_mat).filter(|&a| used[a]) {
-            for b in (0..n_mat)
-                .filter(|&b| used[b])
-                .chain(wall_mats.iter().copied())
-            {
-                if table[a * n_mat + b].is_none() {
-                    return Err(DemError::MissingInteraction {
-                        a: self.materials[a].name.clone(),
-                        b: self.materials[b].name.clone(),
-                    });
-                }
-            }
-        }
+        let mut clumps = Clumps::default();
+        append_bodies(
+            &self.spheres,
+            &self.clumps,
+            &self.materials,
+            &mut bodies,
+            &mut clumps,
+        )?;
+        check_walls(&self.walls, 0, &self.materials)?;
+        check_interactions(&bodies, &self.walls, &self.materials, &table)?;
         let cfg = self.config;
         if !(cfg.skin >= 0.0 && cfg.skin.is_finite()) {
             return Err(DemError::InvalidParameter {
@@ -273,7 +226,7 @@ impl WorldBuilder {
         for w in &mut world.walls {
             w.update_geometry();
         }
-        world.initial_forces()?;
+        world.initial_forces(true)?;
         Ok(world)
     }
 }
@@ -304,6 +257,17 @@ fn choose_time_step(cfg: &WorldConfig, critical: &Critical) -> Result<f64, DemEr
         }),
         TimeStep::Fixed(dt) | TimeStep::Forced(dt) => Ok(dt),
     }
+}
+
+/// Bodies and walls to add to a running world ([`World::extend`]).
+#[derive(Debug, Clone, Default)]
+pub struct Additions {
+    /// Free spheres.
+    pub spheres: Vec<SphereSpec>,
+    /// Rigid clumps.
+    pub clumps: Vec<ClumpSpec>,
+    /// Walls.
+    pub walls: Vec<Wall>,
 }
 
 /// Energy of a world, J.
@@ -435,6 +399,46 @@ impl World {
             },
             other => other,
         };
+    }
+
+    /// Adds bodies and walls after those the world has (what a stage adds:
+    /// ballast, a sleeper, tines), checked as at build. Contact histories are
+    /// kept, prescribed motions of the new walls start now, the critical time
+    /// step is estimated again (and an automatic step follows it), and forces
+    /// are evaluated at the current state without advancing any history.
+    /// Bonds are made only at build. Returns the engine indices of the new
+    /// walls; on error the world is left as it was.
+    pub fn extend(&mut self, add: Additions) -> Result<std::ops::Range<usize>, DemError> {
+        let saved = self.clone();
+        let result = self.try_extend(add);
+        if result.is_err() {
+            *self = saved;
+        }
+        result
+    }
+
+    fn try_extend(&mut self, add: Additions) -> Result<std::ops::Range<usize>, DemError> {
+        append_bodies(
+            &add.spheres,
+            &add.clumps,
+            &self.materials,
+            &mut self.bodies,
+            &mut self.clumps,
+        )?;
+        let first = self.walls.len();
+        check_walls(&add.walls, first, &self.materials)?;
+        self.walls.extend(add.walls);
+        check_interactions(&self.bodies, &self.walls, &self.materials, &self.table)?;
+        for w in first..self.walls.len() {
+            self.walls[w].update_geometry();
+            let motion = self.walls[w].motion.clone();
+            self.set_wall_motion(w, motion);
+        }
+        self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
+        self.dt = choose_time_step(&self.config, &self.critical)?;
+        self.needs_rebuild = true;
+        self.initial_forces(false)?;
+        Ok(first..self.walls.len())
     }
 
     /// Runs `n` steps, stopping at the first error.
@@ -899,7 +903,7 @@ impl World {
     }
 
     /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
-    fn initial_forces(&mut self) -> Result<(), DemError> {
+    fn initial_forces(&mut self, make_bonds: bool) -> Result<(), DemError> {
         let s = &mut self.scratch;
         s.position.clone_from(&self.bodies.position);
         s.velocity.clone_from(&self.bodies.velocity);
@@ -907,7 +911,7 @@ impl World {
         s.force.resize(self.bodies.len(), DVec3::ZERO);
         s.torque.resize(self.bodies.len(), DVec3::ZERO);
         self.rebuild_if_needed()?;
-        if self.active.bonds {
+        if make_bonds && self.active.bonds {
             self.create_bonds();
         }
         self.contact_stage(0.0)?;
@@ -939,21 +943,65 @@ impl World {
     }
 }
 
-/// Appends the member spheres of `specs` to `bodies` and builds the clump
-/// state. Members carry no mass of their own (the clump does); their inverse
-/// mass is the clump's, which is what a contact with them feels.
-fn add_clumps(
+/// Engine error for a material index out of range.
+fn bad_material(what: &str, i: usize, n_mat: usize) -> DemError {
+    DemError::InvalidParameter {
+        what: what.into(),
+        key: "material",
+        value: i as f64,
+        allowed: format!("a material index below {n_mat}"),
+    }
+}
+
+/// Checks and appends free spheres, then clumps, after the bodies already in
+/// `bodies` and `clumps`: a world grows only at its end, so every index
+/// (contacts, histories, outputs) of what was there stays valid.
+fn append_bodies(
+    spheres: &[SphereSpec],
     specs: &[ClumpSpec],
-    n_mat: usize,
     materials: &[Material],
     bodies: &mut Bodies,
-) -> Result<Clumps, DemError> {
-    let mut c = Clumps {
-        owner: vec![FREE; bodies.len()],
-        offset: vec![DVec3::ZERO; bodies.len()],
-        ..Clumps::default()
-    };
-    for (k, spec) in specs.iter().enumerate() {
+    clumps: &mut Clumps,
+) -> Result<(), DemError> {
+    let n_mat = materials.len();
+    let first_body = bodies.len();
+    for (n, s) in spheres.iter().enumerate() {
+        let i = first_body + n;
+        if s.material >= n_mat {
+            return Err(bad_material(
+                &format!("body {i} material"),
+                s.material,
+                n_mat,
+            ));
+        }
+        if !(s.radius > 0.0 && s.radius.is_finite()) {
+            return Err(DemError::InvalidParameter {
+                what: format!("body {i} radius"),
+                key: "radius",
+                value: s.radius,
+                allowed: "> 0 m".into(),
+            });
+        }
+        if !(s.position.is_finite() && s.velocity.is_finite() && s.angular_velocity.is_finite()) {
+            return Err(DemError::InvalidParameter {
+                what: format!("body {i} position/velocity"),
+                key: "position",
+                value: f64::NAN,
+                allowed: "finite values".into(),
+            });
+        }
+        bodies.push_sphere(s, materials[s.material].density);
+    }
+    if specs.is_empty() && clumps.is_empty() {
+        return Ok(());
+    }
+    // with clumps in the world, every sphere says whether it belongs to one
+    let c = clumps;
+    c.owner.resize(bodies.len(), FREE);
+    c.offset.resize(bodies.len(), DVec3::ZERO);
+    let first_clump = c.len();
+    for (n, spec) in specs.iter().enumerate() {
+        let k = first_clump + n;
         let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
             what: format!("clump {k} {key}"),
             key,
@@ -998,6 +1046,8 @@ fn add_clumps(
                 velocity: spec.velocity + spec.angular_velocity.cross(arm),
                 angular_velocity: spec.angular_velocity,
             };
+            // members carry no mass of their own (the clump does); their inverse
+            // mass is the clump's, which is what a contact with them feels
             bodies.push_sphere(&member, materials[spec.material].density);
             let p = bodies.len() - 1;
             bodies.mass[p] = 0.0;
@@ -1016,10 +1066,48 @@ fn add_clumps(
         c.mass.push(spec.mass);
         c.inertia.push(spec.inertia);
     }
-    if specs.is_empty() {
-        return Ok(Clumps::default());
+    Ok(())
+}
+
+/// Checks the materials of `walls`, numbered from `first` in the world.
+fn check_walls(walls: &[Wall], first: usize, materials: &[Material]) -> Result<(), DemError> {
+    let n_mat = materials.len();
+    for (w, wall) in walls.iter().enumerate() {
+        if wall.material as usize >= n_mat {
+            let what = format!("wall {} material", first + w);
+            return Err(bad_material(&what, wall.material as usize, n_mat));
+        }
     }
-    Ok(c)
+    Ok(())
+}
+
+/// Every material pair that can touch needs an interaction.
+fn check_interactions(
+    bodies: &Bodies,
+    walls: &[Wall],
+    materials: &[Material],
+    table: &[Option<PairParams>],
+) -> Result<(), DemError> {
+    let n_mat = materials.len();
+    let mut used = vec![false; n_mat];
+    for &m in &bodies.material {
+        used[m as usize] = true;
+    }
+    let wall_mats: Vec<usize> = walls.iter().map(|w| w.material as usize).collect();
+    for a in (0..n_mat).filter(|&a| used[a]) {
+        for b in (0..n_mat)
+            .filter(|&b| used[b])
+            .chain(wall_mats.iter().copied())
+        {
+            if table[a * n_mat + b].is_none() {
+                return Err(DemError::MissingInteraction {
+                    a: materials[a].name.clone(),
+                    b: materials[b].name.clone(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Pair parameters, effects and step shared by the contact stages.

@@ -19,7 +19,7 @@ use crate::dem::World;
 /// First bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"BALLAST\0";
 /// Format version this program writes and reads.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// What a checkpoint holds.
@@ -33,6 +33,8 @@ pub struct Checkpoint {
     pub world: World,
     /// Progress of the tamping cycle, in a tamping scene.
     pub cycle: Option<crate::tamping::CycleState>,
+    /// Progress through the stages, in a scene with stages.
+    pub stage: Option<crate::stages::StageState>,
 }
 
 /// Why a checkpoint cannot be written or read.

@@ -2,8 +2,6 @@
 //! one column group per measurement sphere, then, in a tamping scene, the
 //! cycle's phase, the sleeper's position and each tine's position and force.
 
-use std::fmt::Write;
-
 use super::sphere::MeasureSphere;
 use crate::dem::World;
 use crate::io::csv::number;
@@ -30,17 +28,26 @@ const TINE_COLUMNS: [&str; 7] = ["x", "y", "z", "fx", "fy", "fz", "f"];
 pub struct History {
     /// Measurement spheres, in scene order.
     pub spheres: Vec<MeasureSphere>,
-    /// Walls of a tamping cycle, when the scene has one.
-    pub tamping: Option<TampingWalls>,
+    /// Whether the scene has stages (a `stage` column).
+    pub staged: bool,
+    /// Number of tines, when the scene has a tamping cycle (the phase, the
+    /// sleeper and the tine columns).
+    pub tines: Option<usize>,
 }
 
-/// The walls a tamping cycle drives.
-#[derive(Debug, Clone)]
-pub struct TampingWalls {
-    /// The sleeper's wall.
-    pub sleeper: usize,
-    /// Each tine's wall.
-    pub tines: Vec<usize>,
+/// What the world alone does not say about a row: where the run is and which
+/// walls are the sleeper and the tines. Columns of what is not there yet (a
+/// sleeper or tines that enter in a later stage) are left empty.
+#[derive(Debug, Clone, Default)]
+pub struct Marks {
+    /// Stage being run (0-based).
+    pub stage: Option<usize>,
+    /// Phase of the tamping cycle.
+    pub phase: Option<Phase>,
+    /// Engine wall of the sleeper.
+    pub sleeper: Option<usize>,
+    /// Engine walls of the tines.
+    pub tines: Option<std::ops::Range<usize>>,
 }
 
 impl History {
@@ -49,21 +56,24 @@ impl History {
         let mut c: Vec<String> = ["step", "time", "kinetic_energy", "contacts", "max_overlap"]
             .map(String::from)
             .to_vec();
+        if self.staged {
+            c.push("stage".into());
+        }
         for i in 0..self.spheres.len() {
             c.extend(SPHERE_COLUMNS.iter().map(|name| format!("m{i}_{name}")));
         }
-        if let Some(t) = &self.tamping {
+        if let Some(tines) = self.tines {
             c.extend(["phase", "sleeper_z"].map(String::from));
-            for i in 0..t.tines.len() {
+            for i in 0..tines {
                 c.extend(TINE_COLUMNS.iter().map(|name| format!("tine{i}_{name}")));
             }
         }
         c
     }
 
-    /// One row for the world's current step (no newline); `phase` is the
-    /// tamping cycle's (its index in `Phase` order, lift = 0).
-    pub fn row(&self, world: &World, phase: Option<Phase>) -> String {
+    /// One row for the world's current step (no newline); the phase is the
+    /// tamping cycle's index in `Phase` order (lift = 0).
+    pub fn row(&self, world: &World, marks: &Marks) -> String {
         let mut row = format!(
             "{},{},{},{},{}",
             world.steps(),
@@ -72,6 +82,13 @@ impl History {
             world.contact_count(),
             number(world.max_overlap())
         );
+        let mut put = |v: Option<String>| {
+            row.push(',');
+            row.push_str(v.as_deref().unwrap_or(""));
+        };
+        if self.staged {
+            put(marks.stage.map(|s| s.to_string()));
+        }
         for s in &self.spheres {
             let m = s.sample(world);
             let t = m.stress;
@@ -85,19 +102,25 @@ impl History {
                 t.z_axis.x,
                 t.z_axis.y,
             ] {
-                write!(row, ",{}", number(v)).expect("writing to a String");
+                put(Some(number(v)));
             }
         }
-        if let Some(t) = &self.tamping {
-            let sleeper = &world.walls[t.sleeper];
-            let phase = phase.map_or(0, |p| p as u8);
-            write!(row, ",{phase},{}", number(sleeper.pose.offset.z)).expect("writing to a String");
-            for &w in &t.tines {
-                let wall = &world.walls[w];
-                let at = wall.pivot + wall.pose.offset;
-                let f = wall.force;
-                for v in [at.x, at.y, at.z, f.x, f.y, f.z, f.length()] {
-                    write!(row, ",{}", number(v)).expect("writing to a String");
+        if let Some(tines) = self.tines {
+            put(marks.phase.map(|p| (p as u8).to_string()));
+            put(marks.sleeper.map(|w| number(world.walls[w].pose.offset.z)));
+            let walls: Vec<Option<usize>> = match &marks.tines {
+                Some(r) => r.clone().map(Some).collect(),
+                None => vec![None; tines],
+            };
+            for w in walls {
+                let values = w.map(|w| {
+                    let wall = &world.walls[w];
+                    let at = wall.pivot + wall.pose.offset;
+                    let f = wall.force;
+                    [at.x, at.y, at.z, f.x, f.y, f.z, f.length()]
+                });
+                for k in 0..TINE_COLUMNS.len() {
+                    put(values.map(|v| number(v[k])));
                 }
             }
         }

@@ -2,8 +2,10 @@
 //! end, writes outputs and checkpoints as it goes, and stops cleanly when asked
 //! or when the physics blows up, saving the last good state either way.
 
+mod compat;
 pub mod outputs;
 pub mod progress;
+pub mod staging;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,11 +15,13 @@ use thiserror::Error;
 
 use crate::dem::{DemError, World};
 use crate::io::checkpoint::{self, Checkpoint, CheckpointError};
-use crate::measure::history::TampingWalls;
-use crate::measure::History;
-use crate::scene::model::{OutputSpec, Scene};
+use crate::measure::history::Marks;
+use crate::measure::{History, MeasureSphere};
+use crate::scene::model::OutputSpec;
 use crate::scene::{LoadedScene, SceneError};
+use crate::stages::{Stage, StageRecord, StageState};
 use crate::tamping::{PhaseRecord, Tamping};
+use compat::same_physics;
 use outputs::{OutputError, Outputs};
 pub use progress::Progress;
 
@@ -45,8 +49,13 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// When to stop.
     pub end: End,
-    /// Checkpoint to continue from.
+    /// Checkpoint to continue from (same scene).
     pub resume: Option<PathBuf>,
+    /// State at the end of a stage to run the next stages from (`NN_name.ckpt`);
+    /// the scene may change what only those stages use.
+    pub from: Option<PathBuf>,
+    /// Stage to stop after (default: the last).
+    pub stage: Option<String>,
     /// A fresh run may replace the results of an earlier run in `out`.
     pub overwrite: bool,
 }
@@ -86,8 +95,10 @@ pub struct Summary {
     /// Scene warnings (allowed but probably not meant); none when resumed.
     pub warnings: Vec<String>,
     /// One line per clump template; none when resumed (the checkpoint holds
-    /// the clumps, so nothing is packed).
+    /// the clumps, so nothing is packed) but those of stages entered since.
     pub templates: Vec<String>,
+    /// Stages finished so far, in a staged scene.
+    pub stages: Vec<StageRecord>,
 }
 
 /// Why a run failed.
@@ -103,7 +114,7 @@ pub enum RunError {
     #[error("{0}")]
     Output(#[from] OutputError),
     /// The checkpoint comes from another scene.
-    #[error("{checkpoint}: written from another scene ({differs} differ); resume with the scene and --set values that wrote it (only [output] and simulation.duration may change)")]
+    #[error("{checkpoint}: written from another scene ({differs} differ); continue it with the scene and --set values that wrote it (only [output] and simulation.duration may change, and, from the end of a stage, what only later stages use)")]
     OtherScene {
         /// Checkpoint file.
         checkpoint: PathBuf,
@@ -118,6 +129,17 @@ pub enum RunError {
         /// Result files found there.
         found: Vec<String>,
     },
+    /// The run's options do not fit the scene or the checkpoint.
+    #[error("{0}")]
+    Options(String),
+    /// A stage cannot begin.
+    #[error("stage \"{stage}\": {problem}")]
+    Stage {
+        /// Its name.
+        stage: String,
+        /// What is wrong.
+        problem: String,
+    },
     /// The simulation blew up; the last good state was saved.
     #[error("{error}\nthe last good state (step {saved_step}) is saved in {}", saved.display())]
     Engine {
@@ -128,6 +150,34 @@ pub enum RunError {
         /// Its step.
         saved_step: u64,
     },
+}
+
+/// What a run carries from step to step besides the world.
+struct Progressing {
+    world: World,
+    /// The tamping cycle, once it is in.
+    cycle: Option<Tamping>,
+    /// Where a staged run is.
+    stage: Option<StageState>,
+}
+
+impl Progressing {
+    fn marks(&self) -> Marks {
+        match (&self.cycle, &self.stage) {
+            (Some(c), stage) => Marks {
+                stage: stage.as_ref().map(|s| s.index),
+                phase: Some(c.state.phase),
+                sleeper: Some(c.sleeper_wall()),
+                tines: Some(c.tine_walls()),
+            },
+            (None, Some(s)) => Marks {
+                stage: Some(s.index),
+                sleeper: s.sleeper_wall,
+                ..Marks::default()
+            },
+            (None, None) => Marks::default(),
+        }
+    }
 }
 
 /// Runs `loaded` as `options` say; `stop` is polled between chunks of steps.
@@ -150,119 +200,182 @@ pub fn run(
             });
         }
     }
+    let stages = loaded.stages()?;
     let scene_toml = loaded.to_toml();
-    // a resumed run takes its world from the checkpoint and never rebuilds it
-    let (mut world, resume_step, measures, warnings, templates, mut cycle) = match &options.resume {
-        Some(path) => {
-            let ckpt = checkpoint::read(path)?;
-            same_physics(&ckpt.scene, &loaded.scene, path)?;
-            let measures = loaded.recording()?;
-            let mut cycle = loaded.tamping(ckpt.world.walls.len())?;
-            if let (Some(c), Some(state)) = (cycle.as_mut(), ckpt.cycle) {
-                c.state = state;
-            }
-            let step = ckpt.world.steps();
-            (
-                ckpt.world,
-                Some(step),
-                measures,
-                Vec::new(),
-                Vec::new(),
-                cycle,
-            )
-        }
-        None => {
-            let built = loaded.build()?;
-            (
-                built.world,
-                None,
-                built.measures,
-                built.warnings,
-                built.templates,
-                built.tamping,
-            )
-        }
-    };
+    let (mut run, resume_step, measures, mut warnings, mut templates) =
+        start(loaded, options, &stages)?;
     let spec = &loaded.scene.output;
     let history = History {
-        spheres: measures,
-        tamping: cycle.as_ref().map(|c| TampingWalls {
-            sleeper: c.sleeper_wall(),
-            tines: c.tine_walls().collect(),
-        }),
+        spheres: measures.clone(),
+        staged: !stages.is_empty(),
+        tines: loaded
+            .scene
+            .tamping
+            .as_ref()
+            .map(|t| 2 * t.tines.pairs.len()),
     };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
-    let phase = |c: &Option<Tamping>| c.as_ref().map(|c| c.state.phase);
     if resume_step.is_none() {
-        outputs.record(&world, phase(&cycle))?;
+        outputs.record(&run.world, &run.marks())?;
     }
     let end_step = match options.end {
-        End::Steps(n) => n,
-        End::Time(t) => steps_until(&world, t),
-        End::SceneDuration => steps_until(&world, loaded.scene.simulation.duration),
+        End::Steps(n) => Some(n),
+        End::Time(t) => Some(steps_until(&run.world, t)),
+        End::SceneDuration if stages.is_empty() => {
+            Some(steps_until(&run.world, loaded.scene.simulation.duration))
+        }
+        End::SceneDuration => None,
     };
+    let last_stage = match &options.stage {
+        Some(name) => stages.iter().position(|s| s.name == *name).ok_or_else(|| {
+            RunError::Options(format!(
+                "--stage {name}: the scene has no such stage; allowed: {}",
+                stage_names(&stages)
+            ))
+        })?,
+        None => stages.len().saturating_sub(1),
+    };
+    if let Some(state) = &run.stage {
+        if state.index > last_stage {
+            return Err(RunError::Options(format!(
+                "--stage {}: that stage is already done in the state this run starts from (it is at stage {} of {})",
+                stages[last_stage].name,
+                state.index + 1,
+                stages.len()
+            )));
+        }
+    }
     let ckpt_path = options.out.join(CHECKPOINT);
-    let save = |world: &World, cycle: &Option<Tamping>| {
-        if let Some(c) = cycle {
+    let save = |path: &Path, run: &Progressing| {
+        if let Some(c) = &run.cycle {
             write_phases(&options.out, &c.state.record)?;
         }
+        if let Some(s) = &run.stage {
+            staging::write_stages(&options.out, &s.records)?;
+        }
         checkpoint::write(
-            &ckpt_path,
+            path,
             &Checkpoint {
                 program: env!("CARGO_PKG_VERSION").to_string(),
                 scene: scene_toml.clone(),
-                world: world.clone(),
-                cycle: cycle.as_ref().map(|c| c.state.clone()),
+                world: run.world.clone(),
+                cycle: run.cycle.as_ref().map(|c| c.state.clone()),
+                stage: run.stage.clone(),
             },
         )
         .map_err(RunError::from)
     };
-    let first = world.steps();
+    let first = run.world.steps();
     let started = Instant::now();
     let mut outcome = Outcome::Finished;
-    while world.steps() < end_step {
+    let mut stage_clock = Instant::now();
+    loop {
+        if let Some(state) = run.stage.as_mut() {
+            if state.index > last_stage {
+                break;
+            }
+            if !state.entered {
+                let (cycle, lines) =
+                    staging::enter(loaded, &stages[state.index], state, &mut run.world)?;
+                if cycle.is_some() {
+                    run.cycle = cycle;
+                }
+                templates.extend(lines);
+            }
+        }
+        let step = run.world.steps();
+        if end_step.is_some_and(|end| step >= end) {
+            break;
+        }
         if stop.load(Ordering::Relaxed) {
             outcome = Outcome::Interrupted;
             break;
         }
-        let step = world.steps();
+        let stage = run.stage.as_ref().map(|s| (&stages[s.index], s));
         let chunk = CHUNK
-            .min(end_step - step)
+            .min(end_step.map_or(u64::MAX, |end| end - step))
             .min(outputs.steps_to_next(step))
-            .min(steps_to_checkpoint(spec, step));
-        let stepped = match cycle.as_mut() {
-            None => world.run(chunk).map(|()| chunk),
-            Some(c) => world.run_driven(chunk, |w| {
+            .min(steps_to_checkpoint(spec, step))
+            .min(stage.map_or(u64::MAX, |(st, s)| {
+                staging::steps_to_boundary(st, s, &run.world)
+            }));
+        let Progressing {
+            world,
+            cycle,
+            stage: state,
+        } = &mut run;
+        let stepped = match (cycle.as_mut(), state.as_ref()) {
+            (Some(c), _) => world.run_driven(chunk, |w| {
                 if c.done() {
                     return false;
                 }
                 c.before_step(w);
                 true
             }),
+            (None, Some(s)) => {
+                let stage = &stages[s.index];
+                world.run_driven(chunk, |w| {
+                    staging::drive(stage, s, w);
+                    true
+                })
+            }
+            (None, None) => world.run(chunk).map(|()| chunk),
         };
         if let Err(error) = stepped {
             outputs.flush()?;
-            save(&world, &cycle)?;
+            save(&ckpt_path, &run)?;
             return Err(RunError::Engine {
                 error,
                 saved: ckpt_path.clone(),
-                saved_step: world.steps(),
+                saved_step: run.world.steps(),
             });
         }
-        outputs.record(&world, phase(&cycle))?;
-        if spec.checkpoint_every > 0 && world.steps().is_multiple_of(spec.checkpoint_every) {
+        outputs.record(&run.world, &run.marks())?;
+        if spec.checkpoint_every > 0 && run.world.steps().is_multiple_of(spec.checkpoint_every) {
             outputs.flush()?;
-            save(&world, &cycle)?;
+            save(&ckpt_path, &run)?;
         }
-        progress.update(&world, end_step);
-        if cycle.as_ref().is_some_and(Tamping::done) {
-            break;
+        let label = run
+            .stage
+            .as_ref()
+            .map_or("", |s| stages[s.index].name.as_str());
+        let stage_end = run
+            .stage
+            .as_ref()
+            .and_then(|s| staging::end_step(&stages[s.index], s, &run.world));
+        progress.update(&run.world, end_step.or(stage_end), label);
+        match run.stage.as_ref() {
+            None if run.cycle.as_ref().is_some_and(Tamping::done) => break,
+            None => {}
+            Some(s) => {
+                let stage = &stages[s.index];
+                let Some(ended) =
+                    staging::ending(stage, s, &run.world, &measures, run.cycle.as_ref())
+                else {
+                    continue;
+                };
+                let state = run.stage.as_mut().expect("matched above");
+                state.wall_seconds += stage_clock.elapsed().as_secs_f64();
+                stage_clock = Instant::now();
+                let (record, warning) = staging::finish(stage, state, &run.world, &measures, ended);
+                state.records.push(record);
+                state.ended = Some(ended);
+                warnings.extend(warning);
+                outputs.flush()?;
+                save(&options.out.join(stage.checkpoint_name(state.index)), &run)?;
+                let state = run.stage.as_mut().expect("matched above");
+                state.next();
+            }
         }
+    }
+    if let Some(state) = run.stage.as_mut().filter(|s| s.entered) {
+        state.wall_seconds += stage_clock.elapsed().as_secs_f64();
     }
     let wall = started.elapsed();
     outputs.flush()?;
-    save(&world, &cycle)?;
+    save(&ckpt_path, &run)?;
     progress.finish();
+    let world = &run.world;
     let t = &world.timers;
     Ok(Summary {
         outcome,
@@ -282,7 +395,114 @@ pub fn run(
         }),
         warnings,
         templates,
+        stages: run.stage.map(|s| s.records).unwrap_or_default(),
     })
+}
+
+/// What a run starts from: a fresh build, a checkpoint to resume, or the end
+/// of a stage of an earlier run; with the measurement spheres, warnings and
+/// template lines (none but the spheres when a checkpoint gives the world).
+#[allow(clippy::type_complexity)]
+fn start(
+    loaded: &LoadedScene,
+    options: &RunOptions,
+    stages: &[Stage],
+) -> Result<
+    (
+        Progressing,
+        Option<u64>,
+        Vec<MeasureSphere>,
+        Vec<String>,
+        Vec<String>,
+    ),
+    RunError,
+> {
+    let staged = !stages.is_empty();
+    let (path, resuming) = match (&options.resume, &options.from) {
+        (None, None) => {
+            let built = loaded.build()?;
+            let stage = staged.then(|| StageState {
+                sleeper_wall: built.sleeper_wall,
+                ..StageState::new()
+            });
+            let run = Progressing {
+                world: built.world,
+                cycle: built.tamping,
+                stage,
+            };
+            return Ok((run, None, built.measures, built.warnings, built.templates));
+        }
+        (Some(path), _) => (path, true),
+        (None, Some(path)) => (path, false),
+    };
+    let ckpt = checkpoint::read(path)?;
+    let measures = loaded.recording()?;
+    let mut stage = ckpt.stage.clone();
+    if resuming {
+        same_physics(&ckpt.scene, &loaded.scene, path)?;
+    } else {
+        let state = stage.as_mut().filter(|s| s.ended.is_some() || !s.entered);
+        let Some(state) = state else {
+            return Err(RunError::Options(format!(
+                "--from {}: not the state at the end of a stage (those are the NN_name.ckpt files a staged run writes); continue it with --resume",
+                path.display()
+            )));
+        };
+        if state.ended.is_some() {
+            state.next();
+        }
+        if state.index == 0 {
+            return Err(RunError::Options(format!(
+                "--from {}: no stage has ended in it",
+                path.display()
+            )));
+        }
+        if state.index >= stages.len() {
+            return Err(RunError::Options(format!(
+                "--from {}: every stage has ended in it; nothing is left to run",
+                path.display()
+            )));
+        }
+        compat::same_until_stage(&ckpt.scene, &loaded.scene, stages, state.index - 1, path)?;
+    }
+    if stage.is_some() != staged {
+        return Err(RunError::OtherScene {
+            checkpoint: path.clone(),
+            differs: "[[stages]]".into(),
+        });
+    }
+    let mut cycle = match &stage {
+        None => loaded.tamping(ckpt.world.walls.len())?,
+        Some(s) => match (s.sleeper_wall, s.first_tine) {
+            (Some(sleeper), Some(first)) if s.entered && resuming => {
+                loaded.tamping_at(sleeper, first, s.start_time)?
+            }
+            _ => None,
+        },
+    };
+    if let (Some(c), Some(state)) = (cycle.as_mut(), ckpt.cycle) {
+        c.state = state;
+    }
+    let step = ckpt.world.steps();
+    let run = Progressing {
+        world: ckpt.world,
+        cycle,
+        stage,
+    };
+    // a run from a stage's end writes fresh outputs from where it starts
+    let resume_step = resuming.then_some(step);
+    Ok((run, resume_step, measures, Vec::new(), Vec::new()))
+}
+
+fn stage_names(stages: &[Stage]) -> String {
+    if stages.is_empty() {
+        return "none (the scene has no [[stages]])".into();
+    }
+    stages
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Name of the table of the tamping cycle's phases in the output folder.
@@ -316,36 +536,5 @@ fn steps_to_checkpoint(spec: &OutputSpec, step: u64) -> u64 {
     match spec.checkpoint_every {
         0 => u64::MAX,
         e => e - step % e,
-    }
-}
-
-/// Refuses a checkpoint whose physics differs from the scene being run. Only
-/// `[output]` and `simulation.duration` may change between the two.
-fn same_physics(saved: &str, scene: &Scene, path: &Path) -> Result<(), RunError> {
-    let other = |differs: String| RunError::OtherScene {
-        checkpoint: path.to_path_buf(),
-        differs,
-    };
-    let saved: Scene =
-        toml::from_str(saved).map_err(|e| other(format!("its scene does not parse: {e}")))?;
-    let physics = |s: &Scene| {
-        let mut s = s.clone();
-        s.output = OutputSpec::default();
-        s.simulation.duration = 1.0;
-        toml::Table::try_from(&s).expect("a scene always serialises")
-    };
-    let (a, b) = (physics(&saved), physics(scene));
-    let differs: Vec<String> = a
-        .keys()
-        .chain(b.keys())
-        .filter(|k| a.get(*k) != b.get(*k))
-        .map(|k| format!("[{k}]"))
-        .collect::<std::collections::BTreeSet<_>>()
-        .into_iter()
-        .collect();
-    if differs.is_empty() {
-        Ok(())
-    } else {
-        Err(other(differs.join(", ")))
     }
 }

@@ -7,9 +7,9 @@ use glam::DQuat;
 use crate::dem::clump::rigid::FREE;
 use crate::dem::World;
 use crate::io::csv::{number, CsvTable};
+use crate::measure::history::Marks;
 use crate::measure::History;
 use crate::scene::model::OutputSpec;
-use crate::tamping::Phase;
 
 /// Columns of `trajectory.csv` (`DESIGN.md`).
 pub const TRAJECTORY_COLUMNS: [&str; 22] = [
@@ -101,9 +101,9 @@ impl Outputs {
         .unwrap_or(u64::MAX)
     }
 
-    /// Writes whatever is due at the world's current step (`phase`: of the
-    /// tamping cycle, if any).
-    pub fn record(&mut self, world: &World, phase: Option<Phase>) -> Result<(), OutputError> {
+    /// Writes whatever is due at the world's current step (`marks`: where the
+    /// run is, for the history).
+    pub fn record(&mut self, world: &World, marks: &Marks) -> Result<(), OutputError> {
         let step = world.steps();
         let due = |every: u64| every > 0 && step.is_multiple_of(every);
         if let Some((table, history)) = self
@@ -112,7 +112,7 @@ impl Outputs {
             .filter(|_| due(self.spec.history_every))
         {
             table
-                .row(&history.row(world, phase))
+                .row(&history.row(world, marks))
                 .map_err(at(table.path()))?;
         }
         if let Some(table) = self

@@ -9,8 +9,9 @@ use crate::dem::World;
 
 /// Told about the world after every chunk of steps.
 pub trait Progress {
-    /// The world has advanced; the run ends at `end_step`.
-    fn update(&mut self, world: &World, end_step: u64);
+    /// The world has advanced in the part of the run named `label` (a stage,
+    /// or empty), which ends at `end_step` when that is known.
+    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str);
     /// The run is over.
     fn finish(&mut self);
 }
@@ -20,7 +21,7 @@ pub trait Progress {
 pub struct Silent;
 
 impl Progress for Silent {
-    fn update(&mut self, _: &World, _: u64) {}
+    fn update(&mut self, _: &World, _: Option<u64>, _: &str) {}
     fn finish(&mut self) {}
 }
 
@@ -50,9 +51,9 @@ impl Default for Bar {
 }
 
 impl Progress for Bar {
-    fn update(&mut self, world: &World, end_step: u64) {
+    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str) {
         if self.bar.is_none() {
-            let b = ProgressBar::new(end_step);
+            let b = ProgressBar::new(end_step.unwrap_or(world.steps()));
             b.set_style(
                 ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}  ETA {eta}")
                     .expect("a valid template"),
@@ -65,8 +66,12 @@ impl Progress for Bar {
         }
         let rate = (world.steps() - self.first_step) as f64 / self.started.elapsed().as_secs_f64();
         let bar = self.bar.as_ref().expect("set above");
+        bar.set_length(end_step.unwrap_or(world.steps()).max(world.steps()));
         bar.set_position(world.steps());
-        bar.set_message(format!("t = {:.6} s  {rate:.0} steps/s", world.time()));
+        bar.set_message(format!(
+            "{label} t = {:.6} s  {rate:.0} steps/s",
+            world.time()
+        ));
     }
 
     fn finish(&mut self) {
@@ -99,7 +104,7 @@ impl Lines {
 }
 
 impl Progress for Lines {
-    fn update(&mut self, world: &World, end_step: u64) {
+    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str) {
         let first = *self.first_step.get_or_insert(world.steps());
         if self.last.elapsed() < self.every {
             return;
@@ -107,13 +112,17 @@ impl Progress for Lines {
         self.last = Instant::now();
         let done = world.steps() - first;
         let rate = done as f64 / self.started.elapsed().as_secs_f64();
-        let eta = (end_step - world.steps()) as f64 / rate.max(1e-9);
+        let end = match end_step {
+            Some(end) => {
+                let eta = end.saturating_sub(world.steps()) as f64 / rate.max(1e-9);
+                format!("/{end}  ETA {eta:.0} s")
+            }
+            None => String::new(),
+        };
         eprintln!(
-            "step {}/{end_step}  t = {:.6} s  {:.0} steps/s  ETA {:.0} s",
+            "{label} step {}{end}  t = {:.6} s  {rate:.0} steps/s",
             world.steps(),
             world.time(),
-            rate,
-            eta
         );
     }
 

@@ -19,9 +19,9 @@ use super::source::SceneSource;
 use crate::dem::clump::ClumpSpec;
 use crate::dem::Damping;
 use crate::dem::{
-    BondStrength, ContactModel, DemError, Domain, EffectSwitches, HertzStiffness, Interaction,
-    Material, Motion, Path, RigidWall, Servo, SphereSpec, TimeStep, TriMesh, Wall, WallShape,
-    World, WorldBuilder, WorldConfig,
+    Additions, BondStrength, ContactModel, DemError, Domain, EffectSwitches, HertzStiffness,
+    Interaction, Material, Motion, Path, RigidWall, Servo, SphereSpec, TimeStep, TriMesh, Wall,
+    WallShape, World, WorldBuilder, WorldConfig,
 };
 use crate::measure::MeasureSphere;
 use rand::SeedableRng;
@@ -40,8 +40,11 @@ pub struct Built {
     pub warnings: Vec<String>,
     /// One line per clump body: its template and how well it fits its STL.
     pub templates: Vec<String>,
-    /// The tamping cycle, when the scene has one.
+    /// The tamping cycle of a scene without stages (a staged scene makes it
+    /// when its tamp stage begins).
     pub tamping: Option<crate::tamping::Tamping>,
+    /// Engine wall of the sleeper, when a staged scene puts it in from the start.
+    pub sleeper_wall: Option<usize>,
 }
 
 /// Cylinder facets when a scene does not say.
@@ -106,166 +109,46 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         }
         builder.interaction(a, b, law);
     }
+    let stages = super::stage::plan(scene)?;
+    let staged = !stages.is_empty();
     let mut walls = Vec::new();
     let mut wall_ranges = Vec::new();
     for (i, spec) in scene.walls.iter().enumerate() {
         let key = KeyPath::root("walls").index(i);
         let start = walls.len();
-        walls.extend(wall(&key, spec, &names, source)?);
+        if enters(&stages, &spec.stage) == 0 {
+            walls.extend(wall(&key, spec, &names, source)?);
+        }
         wall_ranges.push(start..walls.len());
     }
+    // staged, the sleeper enters in its stage and the tines in the tamp stage
+    let mut sleeper_wall = None;
     let tamping = match &scene.tamping {
-        Some(spec) => {
+        Some(spec) if !staged => {
             let first_wall = walls.len();
-            let mut built = super::tamping::build(spec, &names, source)?;
-            walls.append(&mut built.walls);
-            Some(built.placed_at(first_wall))
+            let built = super::tamping::build(spec, &names, source)?;
+            walls.push(built.sleeper.clone());
+            walls.extend(built.tines.iter().cloned());
+            Some(built.placed_at(first_wall, first_wall + 1, 0.0))
         }
-        None => None,
+        Some(spec) if enters(&stages, &spec.sleeper.stage) == 0 => {
+            sleeper_wall = Some(walls.len());
+            walls.push(super::tamping::sleeper(spec, &names)?.0);
+            None
+        }
+        _ => None,
     };
-    let domain = config.domain;
-    let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
-    let mut clumps = Vec::new();
     let mut templates = Vec::new();
     let mut cache = TemplateCache::default();
-    for (i, b) in scene.bodies.iter().enumerate() {
-        let key = KeyPath::root("bodies").index(i);
-        let material = check::material(key.key("material"), &b.material, &names)?;
-        let position = finite(key.key("position"), b.position)?;
-        if b.shape == BodyShape::Clump {
-            let density = scene.materials[material].density;
-            let (clump, line) = clump_body(&key, b, material, density, source, &mut cache)?;
-            clumps.push(clump);
-            templates.push(line);
-            continue;
-        }
-        let sphere = "shape = \"sphere\"";
-        for (name, given) in [
-            ("stl", b.stl.is_some()),
-            ("spheres", b.spheres.is_some()),
-            ("scale", b.scale.is_some()),
-            ("min_radius_ratio", b.min_radius_ratio.is_some()),
-            ("smoothness", b.smoothness.is_some()),
-            ("orientation", b.orientation.is_some()),
-        ] {
-            if given {
-                return Err(Invalid::at(
-                    key.key(name),
-                    format!("not used by {sphere} (it is for shape = \"clump\")"),
-                ));
-            }
-        }
-        let radius = positive(
-            key.key("radius"),
-            required(key.key("radius"), &b.radius, sphere)?,
-            "m",
-        )?;
-        if (0..3).any(|a| position[a] < domain.min[a] || position[a] > domain.max[a]) {
-            return Err(Invalid::new(
-                key.key("position"),
-                format!("{:?}", b.position),
-                "allowed: inside the domain (domain.min to domain.max)",
-            ));
-        }
-        let velocity = finite(key.key("velocity"), b.velocity)?;
-        let spin = finite(key.key("angular_velocity"), b.angular_velocity)?;
-        placed.push((Placed { position, radius }, material, velocity, spin));
-    }
-    for (i, f) in scene.fills.iter().enumerate() {
-        let key = KeyPath::root("fills").index(i);
-        let material = check::material(key.key("material"), &f.material, &names)?;
-        let velocity = finite(key.key("velocity"), f.velocity)?;
-        let mut existing: Vec<Placed> = placed.iter().map(|p| p.0).collect();
-        for c in &clumps {
-            let c: &ClumpSpec = c;
-            existing.extend(c.members.iter().map(|(o, r)| Placed {
-                position: c.position + c.orientation * *o,
-                radius: *r,
-            }));
-        }
-        let around = fill::Obstacles {
-            bodies: &existing,
-            walls: &walls,
-            domain: &domain,
-        };
-        let seed = f
-            .seed
-            .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
-        if f.shape == BodyShape::Sphere {
-            let sphere = "shape = \"sphere\" (they are for clump fills)";
-            if !f.stones.is_empty() {
-                return Err(Invalid::at(
-                    key.key("stones"),
-                    format!("not used by {sphere}"),
-                ));
-            }
-            absent(key.key("scale"), &f.scale, sphere)?;
-            absent(key.key("min_radius_ratio"), &f.min_radius_ratio, sphere)?;
-            absent(key.key("smoothness"), &f.smoothness, sphere)?;
-            let sphere = [std::f64::consts::PI / 6.0];
-            for (p, _, _) in fill::place(&key, f, &around, seed, &sphere, |_, d| 0.5 * d)? {
-                placed.push((p, material, velocity, DVec3::ZERO));
-            }
-            continue;
-        }
-        if f.stones.is_empty() {
-            return Err(Invalid::at(
-                key.key("stones"),
-                "missing; shape = \"clump\" fills need at least one stone STL",
-            ));
-        }
-        let scale = check::stl_scale(key.key("scale"), f.scale)?;
-        let pack = pack_spec(f.min_radius_ratio, f.smoothness);
-        let stones = f
-            .stones
-            .iter()
-            .enumerate()
-            .map(|(k, stl)| {
-                cache.get(
-                    &key.key("stones").index(k),
-                    stl,
-                    scale,
-                    pack,
-                    source,
-                    [key.key("min_radius_ratio"), key.key("smoothness")],
-                )
-            })
-            .collect::<Checked<Vec<_>>>()?;
-        for (k, t) in stones.iter().enumerate() {
-            templates.push(format!(
-                "{key}.stones[{k}]: template of {}",
-                t.template.description
-            ));
-        }
-        // stones in turn, each enlarged so that it passes exactly its drawn sieve size
-        let factors: Vec<f64> = stones
-            .iter()
-            .map(|t| t.template.volume() / t.sieve_size.powi(3))
-            .collect();
-        let reach =
-            |k: usize, d: f64| stones[k].template.bounding_radius * d / stones[k].sieve_size;
-        let density = scene.materials[material].density;
-        let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
-        for (p, d, k) in fill::place(&key, f, &around, seed, &factors, reach)? {
-            let t = &stones[k];
-            let at = Placement {
-                position: p.position,
-                orientation: random_rotation(&mut turn),
-                velocity,
-                angular_velocity: DVec3::ZERO,
-            };
-            let factor = d / t.sieve_size;
-            clumps.push(t.template.clump(factor, density, material, at));
-        }
-    }
-    for (p, material, velocity, angular_velocity) in placed {
-        builder.sphere(SphereSpec {
-            radius: p.radius,
-            material,
-            position: p.position,
-            velocity,
-            angular_velocity,
-        });
+    let entering = Entering {
+        scene,
+        source,
+        stages: &stages,
+        stage: 0,
+    };
+    let (spheres, clumps) = entering.bodies(Vec::new(), &walls, &mut cache, &mut templates)?;
+    for sphere in spheres {
+        builder.sphere(sphere);
     }
     for c in clumps {
         builder.clump(c);
@@ -282,7 +165,281 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
         warnings,
         templates,
         tamping,
+        sleeper_wall,
     })
+}
+
+/// Index of the stage a `stage = "..."` tag names (0 untagged or unstaged;
+/// tags are checked by `stage::plan`).
+fn enters(stages: &[crate::stages::Stage], tag: &Option<String>) -> usize {
+    tag.as_ref()
+        .and_then(|name| stages.iter().position(|s| s.name == *name))
+        .unwrap_or(0)
+}
+
+/// What stage `index` of a staged scene adds to `world` when it begins: its
+/// walls, the sleeper when it enters then, and its bodies and fills, placed
+/// clear of everything already in the world. Returns the additions, whether
+/// the sleeper is the last of their walls, and one line per clump template.
+pub fn stage_additions(
+    scene: &Scene,
+    source: &SceneSource,
+    index: usize,
+    world: &World,
+) -> Checked<(Additions, bool, Vec<String>)> {
+    let stages = super::stage::plan(scene)?;
+    let names = scene.material_names();
+    let mut walls = Vec::new();
+    for (i, spec) in scene.walls.iter().enumerate() {
+        if enters(&stages, &spec.stage) == index {
+            walls.extend(wall(
+                &KeyPath::root("walls").index(i),
+                spec,
+                &names,
+                source,
+            )?);
+        }
+    }
+    let sleeper = match &scene.tamping {
+        Some(spec) if index > 0 && enters(&stages, &spec.sleeper.stage) == index => {
+            walls.push(super::tamping::sleeper(spec, &names)?.0);
+            true
+        }
+        _ => false,
+    };
+    let existing: Vec<Placed> = world
+        .bodies
+        .position
+        .iter()
+        .zip(&world.bodies.radius)
+        .map(|(&position, &radius)| Placed { position, radius })
+        .collect();
+    let obstacles: Vec<Wall> = world.walls.iter().chain(&walls).cloned().collect();
+    let mut templates = Vec::new();
+    let entering = Entering {
+        scene,
+        source,
+        stages: &stages,
+        stage: index,
+    };
+    let (spheres, clumps) = entering.bodies(
+        existing,
+        &obstacles,
+        &mut TemplateCache::default(),
+        &mut templates,
+    )?;
+    let additions = Additions {
+        spheres,
+        clumps,
+        walls,
+    };
+    Ok((additions, sleeper, templates))
+}
+
+/// The bodies and fills of one stage of a scene.
+struct Entering<'a> {
+    scene: &'a Scene,
+    source: &'a SceneSource,
+    stages: &'a [crate::stages::Stage],
+    stage: usize,
+}
+
+impl Entering<'_> {
+    /// The explicit bodies, then the fills placed clear of `existing` bodies,
+    /// of the explicit ones and of `walls`.
+    fn bodies(
+        &self,
+        existing: Vec<Placed>,
+        walls: &[Wall],
+        cache: &mut TemplateCache,
+        templates: &mut Vec<String>,
+    ) -> Checked<(Vec<SphereSpec>, Vec<ClumpSpec>)> {
+        let scene = self.scene;
+        let source = self.source;
+        let names = scene.material_names();
+        let domain = world_config(scene)?.domain;
+        let mut placed: Vec<(Placed, usize, DVec3, DVec3)> = Vec::new();
+        let mut clumps = Vec::new();
+        for (i, b) in scene.bodies.iter().enumerate() {
+            if enters(self.stages, &b.stage) != self.stage {
+                continue;
+            }
+            let key = KeyPath::root("bodies").index(i);
+            let material = check::material(key.key("material"), &b.material, &names)?;
+            let position = finite(key.key("position"), b.position)?;
+            if b.shape == BodyShape::Clump {
+                let density = scene.materials[material].density;
+                let (clump, line) = clump_body(&key, b, material, density, source, cache)?;
+                clumps.push(clump);
+                templates.push(line);
+                continue;
+            }
+            placed.push(sphere_body(&key, b, material, position, &domain)?);
+        }
+        for (i, f) in scene.fills.iter().enumerate() {
+            if enters(self.stages, &f.stage) != self.stage {
+                continue;
+            }
+            let key = KeyPath::root("fills").index(i);
+            let material = check::material(key.key("material"), &f.material, &names)?;
+            let velocity = finite(key.key("velocity"), f.velocity)?;
+            let mut around_bodies = existing.clone();
+            around_bodies.extend(placed.iter().map(|p| p.0));
+            for c in &clumps {
+                let c: &ClumpSpec = c;
+                around_bodies.extend(c.members.iter().map(|(o, r)| Placed {
+                    position: c.position + c.orientation * *o,
+                    radius: *r,
+                }));
+            }
+            let around = fill::Obstacles {
+                bodies: &around_bodies,
+                walls,
+                domain: &domain,
+            };
+            let seed = f
+                .seed
+                .unwrap_or(scene.simulation.seed.wrapping_add(i as u64));
+            if f.shape == BodyShape::Sphere {
+                let sphere = "shape = \"sphere\" (they are for clump fills)";
+                if !f.stones.is_empty() {
+                    return Err(Invalid::at(
+                        key.key("stones"),
+                        format!("not used by {sphere}"),
+                    ));
+                }
+                absent(key.key("scale"), &f.scale, sphere)?;
+                absent(key.key("min_radius_ratio"), &f.min_radius_ratio, sphere)?;
+                absent(key.key("smoothness"), &f.smoothness, sphere)?;
+                let sphere = [std::f64::consts::PI / 6.0];
+                for (p, _, _) in fill::place(&key, f, &around, seed, &sphere, |_, d| 0.5 * d)? {
+                    placed.push((p, material, velocity, DVec3::ZERO));
+                }
+                continue;
+            }
+            clumps.extend(clump_fill(
+                &key, f, material, &around, seed, self, cache, templates,
+            )?);
+        }
+        let spheres = placed
+            .into_iter()
+            .map(|(p, material, velocity, angular_velocity)| SphereSpec {
+                radius: p.radius,
+                material,
+                position: p.position,
+                velocity,
+                angular_velocity,
+            })
+            .collect();
+        Ok((spheres, clumps))
+    }
+}
+
+/// An explicit sphere body, checked.
+fn sphere_body(
+    key: &KeyPath,
+    b: &super::model::BodySpec,
+    material: usize,
+    position: DVec3,
+    domain: &Domain,
+) -> Checked<(Placed, usize, DVec3, DVec3)> {
+    let sphere = "shape = \"sphere\"";
+    for (name, given) in [
+        ("stl", b.stl.is_some()),
+        ("spheres", b.spheres.is_some()),
+        ("scale", b.scale.is_some()),
+        ("min_radius_ratio", b.min_radius_ratio.is_some()),
+        ("smoothness", b.smoothness.is_some()),
+        ("orientation", b.orientation.is_some()),
+    ] {
+        if given {
+            return Err(Invalid::at(
+                key.key(name),
+                format!("not used by {sphere} (it is for shape = \"clump\")"),
+            ));
+        }
+    }
+    let radius = positive(
+        key.key("radius"),
+        required(key.key("radius"), &b.radius, sphere)?,
+        "m",
+    )?;
+    if (0..3).any(|a| position[a] < domain.min[a] || position[a] > domain.max[a]) {
+        return Err(Invalid::new(
+            key.key("position"),
+            format!("{:?}", b.position),
+            "allowed: inside the domain (domain.min to domain.max)",
+        ));
+    }
+    let velocity = finite(key.key("velocity"), b.velocity)?;
+    let spin = finite(key.key("angular_velocity"), b.angular_velocity)?;
+    Ok((Placed { position, radius }, material, velocity, spin))
+}
+
+/// The clumps of a clump fill: its stones packed (once each, through
+/// `cache`), placed around `around`, each turned at random.
+#[allow(clippy::too_many_arguments)]
+fn clump_fill(
+    key: &KeyPath,
+    f: &super::model::FillSpec,
+    material: usize,
+    around: &fill::Obstacles,
+    seed: u64,
+    entering: &Entering,
+    cache: &mut TemplateCache,
+    templates: &mut Vec<String>,
+) -> Checked<Vec<ClumpSpec>> {
+    if f.stones.is_empty() {
+        return Err(Invalid::at(
+            key.key("stones"),
+            "missing; shape = \"clump\" fills need at least one stone STL",
+        ));
+    }
+    let scale = check::stl_scale(key.key("scale"), f.scale)?;
+    let pack = pack_spec(f.min_radius_ratio, f.smoothness);
+    let stones = f
+        .stones
+        .iter()
+        .enumerate()
+        .map(|(k, stl)| {
+            cache.get(
+                &key.key("stones").index(k),
+                stl,
+                scale,
+                pack,
+                entering.source,
+                [key.key("min_radius_ratio"), key.key("smoothness")],
+            )
+        })
+        .collect::<Checked<Vec<_>>>()?;
+    for (k, t) in stones.iter().enumerate() {
+        templates.push(format!(
+            "{key}.stones[{k}]: template of {}",
+            t.template.description
+        ));
+    }
+    // stones in turn, each enlarged so that it passes exactly its drawn sieve size
+    let factors: Vec<f64> = stones
+        .iter()
+        .map(|t| t.template.volume() / t.sieve_size.powi(3))
+        .collect();
+    let reach = |k: usize, d: f64| stones[k].template.bounding_radius * d / stones[k].sieve_size;
+    let density = entering.scene.materials[material].density;
+    let velocity = DVec3::from_array(f.velocity);
+    let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut clumps = Vec::new();
+    for (p, d, k) in fill::place(key, f, around, seed, &factors, reach)? {
+        let t = &stones[k];
+        let at = Placement {
+            position: p.position,
+            orientation: random_rotation(&mut turn),
+            velocity,
+            angular_velocity: DVec3::ZERO,
+        };
+        let factor = d / t.sieve_size;
+        clumps.push(t.template.clump(factor, density, material, at));
+    }
+    Ok(clumps)
 }
 
 fn world_config(scene: &Scene) -> Checked<WorldConfig> {

@@ -12,6 +12,7 @@ pub mod key;
 pub mod model;
 pub mod overrides;
 pub mod source;
+pub mod stage;
 pub mod tamping;
 
 pub use build::Built;
@@ -70,16 +71,59 @@ impl LoadedScene {
         build::recording(&self.scene).map_err(|e| self.locator.locate(e))
     }
 
-    /// The tamping cycle of a scene whose world (from a checkpoint) has
-    /// `walls` walls, the cycle's last; `None` without `[tamping]`.
+    /// The tamping cycle of a scene without stages whose world (from a
+    /// checkpoint) has `walls` walls, the cycle's last; `None` without `[tamping]`.
     pub fn tamping(&self, walls: usize) -> Result<Option<crate::tamping::Tamping>, SceneError> {
+        let tines = self
+            .scene
+            .tamping
+            .as_ref()
+            .map_or(0, |t| 2 * t.tines.pairs.len());
+        let first_tine = walls.saturating_sub(tines);
+        self.tamping_at(first_tine.saturating_sub(1), first_tine, 0.0)
+    }
+
+    /// The tamping cycle with the sleeper at engine wall `sleeper` and the
+    /// tines from `first_tine` on, starting `start_time` s later than the
+    /// scene says; `None` without `[tamping]`.
+    pub fn tamping_at(
+        &self,
+        sleeper: usize,
+        first_tine: usize,
+        start_time: f64,
+    ) -> Result<Option<crate::tamping::Tamping>, SceneError> {
         let Some(spec) = &self.scene.tamping else {
             return Ok(None);
         };
         let built = tamping::build(spec, &self.scene.material_names(), &self.source)
             .map_err(|e| self.locator.locate(e))?;
-        let first_wall = walls.saturating_sub(built.walls.len());
-        Ok(Some(built.placed_at(first_wall)))
+        Ok(Some(built.placed_at(sleeper, first_tine, start_time)))
+    }
+
+    /// The tines of `[tamping]` as walls, in tine order.
+    pub fn tine_walls(&self) -> Result<Vec<crate::dem::Wall>, SceneError> {
+        let Some(spec) = &self.scene.tamping else {
+            return Ok(Vec::new());
+        };
+        tamping::build(spec, &self.scene.material_names(), &self.source)
+            .map(|b| b.tines)
+            .map_err(|e| self.locator.locate(e))
+    }
+
+    /// The stages, checked (empty for a scene without stages).
+    pub fn stages(&self) -> Result<Vec<crate::stages::Stage>, SceneError> {
+        stage::plan(&self.scene).map_err(|e| self.locator.locate(e))
+    }
+
+    /// What stage `index` adds to `world` when it begins (see
+    /// [`build::stage_additions`]).
+    pub fn stage_additions(
+        &self,
+        index: usize,
+        world: &crate::dem::World,
+    ) -> Result<(crate::dem::Additions, bool, Vec<String>), SceneError> {
+        build::stage_additions(&self.scene, &self.source, index, world)
+            .map_err(|e| self.locator.locate(e))
     }
 
     /// The scene as TOML, with every default written out.

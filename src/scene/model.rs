@@ -38,6 +38,10 @@ pub struct Scene {
     /// The tamping cycle: sleeper, tines and the 13 inputs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tamping: Option<super::tamping::TampingSpec>,
+    /// Stages run in order, each ending in a checkpoint (none: one run to
+    /// `simulation.duration`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stages: Vec<super::stage::StageSpec>,
 }
 
 impl Scene {
@@ -300,6 +304,9 @@ pub struct BodySpec {
     /// Clump: rotation of the STL frame, unit quaternion w, x, y, z.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orientation: Option<[f64; 4]>,
+    /// Stage it enters in (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage: Option<String>,
 }
 
 /// Where a fill puts its bodies.
@@ -407,6 +414,9 @@ pub struct FillSpec {
     /// Clumps: PFC-style smoothness, [0, 180).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub smoothness: Option<f64>,
+    /// Stage it enters in (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage: Option<String>,
 }
 
 fn default_shape() -> BodyShape {
@@ -488,6 +498,9 @@ pub struct WallSpec {
     /// How it moves (static when left out).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motion: Option<MotionSpec>,
+    /// Stage it enters in (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage: Option<String>,
 }
 
 /// `motion = { kind = ..., ... }` of a wall.

@@ -149,6 +149,9 @@ pub struct SleeperSpec {
     /// Axes it may move along when free.
     #[serde(default = "defaults::free_axes")]
     pub free_axes: [bool; 3],
+    /// Stage it enters in, in a scene with stages (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage: Option<String>,
 }
 
 /// `[tamping.tines]`: one tine design in pairs across the sleeper.
@@ -247,30 +250,58 @@ impl Default for VibrationSpec {
     }
 }
 
-/// The tamping walls, to add to the world in this order, and the cycle.
+/// The tamping walls and the cycle that drives them.
 pub struct BuiltTamping {
-    /// The sleeper then the tines.
-    pub walls: Vec<Wall>,
+    /// The sleeper.
+    pub sleeper: Wall,
+    /// The tines, in tine order (to add after one another).
+    pub tines: Vec<Wall>,
     /// The cycle, its walls not yet placed among the world's.
     tamping: Tamping,
 }
 
 impl BuiltTamping {
-    /// The cycle, with its walls at engine walls `first_wall..`.
-    pub fn placed_at(self, first_wall: usize) -> Tamping {
+    /// The cycle, with the sleeper at engine wall `sleeper` and the tines at
+    /// `first_tine..`, starting `start_time` later than the scene says (the
+    /// time its stage begins at).
+    pub fn placed_at(self, sleeper: usize, first_tine: usize, start_time: f64) -> Tamping {
+        let start_time = self.tamping.start_time + start_time;
         Tamping {
-            first_wall,
+            sleeper,
+            first_tine,
+            start_time,
+            state: CycleState::new(start_time, self.tamping.tines.len()),
             ..self.tamping
         }
     }
 }
 
-/// Builds `spec` (key `tamping`): the sleeper's and the tines' walls, and the cycle.
-pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Checked<BuiltTamping> {
-    let key = KeyPath::root("tamping");
-    let inputs = inputs(&key, spec)?;
+/// The sleeper of `spec` (key `tamping.sleeper`) as a free rigid-body wall,
+/// and its body.
+pub fn sleeper(spec: &TampingSpec, names: &[String]) -> Checked<(Wall, RigidWall)> {
     let s = &spec.sleeper;
-    let sk = key.key("sleeper");
+    let sk = KeyPath::root("tamping").key("sleeper");
+    let (lo, hi) = sleeper_box(spec)?;
+    let mass = positive(sk.key("mass"), s.mass, "kg")?;
+    let material = check::material(sk.key("material"), &s.material, names)?;
+    let mesh = TriMesh::from_soup(&tine::cuboid(lo, hi), 1e-9)
+        .map_err(|e| check::from_engine(sk.clone(), e))?;
+    let body = RigidWall {
+        mass,
+        applied_force: DVec3::ZERO,
+        free_axes: DVec3::from_array(s.free_axes.map(|f| if f { 1.0 } else { 0.0 })),
+    };
+    let bottom = DVec3::from_array(s.bottom_center);
+    let wall = Wall::new(WallShape::Mesh(mesh), material)
+        .with_pivot(bottom)
+        .with_motion(Motion::RigidBody(body));
+    Ok((wall, body))
+}
+
+/// Corners of the sleeper box, checked.
+fn sleeper_box(spec: &TampingSpec) -> Checked<(DVec3, DVec3)> {
+    let s = &spec.sleeper;
+    let sk = KeyPath::root("tamping").key("sleeper");
     let bottom = finite(sk.key("bottom_center"), s.bottom_center)?;
     let size = finite(sk.key("size"), s.size)?;
     if size.min_element() <= 0.0 {
@@ -280,20 +311,19 @@ pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Chec
             "allowed: > 0 m each",
         ));
     }
-    let mass = positive(sk.key("mass"), s.mass, "kg")?;
-    let sleeper_material = check::material(sk.key("material"), &s.material, names)?;
     let lo = bottom - DVec3::new(0.5 * size.x, 0.5 * size.y, 0.0);
     let hi = bottom + DVec3::new(0.5 * size.x, 0.5 * size.y, size.z);
-    let mesh = TriMesh::from_soup(&tine::cuboid(lo, hi), 1e-9)
-        .map_err(|e| check::from_engine(sk.clone(), e))?;
-    let sleeper_body = RigidWall {
-        mass,
-        applied_force: DVec3::ZERO,
-        free_axes: DVec3::from_array(s.free_axes.map(|f| if f { 1.0 } else { 0.0 })),
-    };
-    let mut walls = vec![Wall::new(WallShape::Mesh(mesh), sleeper_material)
-        .with_pivot(bottom)
-        .with_motion(Motion::RigidBody(sleeper_body))];
+    Ok((lo, hi))
+}
+
+/// Builds `spec` (key `tamping`): the sleeper's and the tines' walls, and the cycle.
+pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Checked<BuiltTamping> {
+    let key = KeyPath::root("tamping");
+    let inputs = inputs(&key, spec)?;
+    let (sleeper, sleeper_body) = self::sleeper(spec, names)?;
+    let (lo, hi) = sleeper_box(spec)?;
+    let (bottom, size) = (DVec3::from_array(spec.sleeper.bottom_center), hi - lo);
+    let mut walls = Vec::new();
     let t = &spec.tines;
     let tk = key.key("tines");
     let material = check::material(tk.key("material"), &t.material, names)?;
@@ -388,11 +418,13 @@ pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Chec
     let start_time = non_negative(key.key("start_time"), spec.start_time, "s")?;
     let state = CycleState::new(start_time, tines.len());
     Ok(BuiltTamping {
-        walls,
+        sleeper,
+        tines: walls,
         tamping: Tamping {
             inputs,
             tines,
-            first_wall: 0,
+            sleeper: 0,
+            first_tine: 0,
             sleeper_body,
             start_time,
             state,

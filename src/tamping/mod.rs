@@ -6,12 +6,14 @@
 
 pub mod cycle;
 pub mod tine;
+pub mod traffic;
 pub mod vibration;
 
 use glam::DVec3;
 
 use crate::dem::{Motion, RigidWall, World};
 pub use cycle::{CycleInputs, CycleState, Phase, PhaseRecord, SqueezeMotion, TinePlacement};
+pub use traffic::Traffic;
 pub use vibration::Vibration;
 
 /// A scene's tamping cycle with the walls it drives.
@@ -21,8 +23,10 @@ pub struct Tamping {
     pub inputs: CycleInputs,
     /// Where each tine sits before the cycle.
     pub tines: Vec<TinePlacement>,
-    /// Engine wall of the sleeper; the tines' walls follow it in order.
-    pub first_wall: usize,
+    /// Engine wall of the sleeper.
+    pub sleeper: usize,
+    /// Engine wall of the first tine; the others follow it in tine order.
+    pub first_tine: usize,
     /// The sleeper as a free rigid body (its motion whenever the cycle lets it go).
     pub sleeper_body: RigidWall,
     /// Simulated time the cycle starts at, s.
@@ -34,12 +38,12 @@ pub struct Tamping {
 impl Tamping {
     /// Engine wall of the sleeper.
     pub fn sleeper_wall(&self) -> usize {
-        self.first_wall
+        self.sleeper
     }
 
     /// Engine walls of the tines, in tine order.
     pub fn tine_walls(&self) -> std::ops::Range<usize> {
-        self.first_wall + 1..self.first_wall + 1 + self.tines.len()
+        self.first_tine..self.first_tine + self.tines.len()
     }
 
     /// Sets the motions of the sleeper and the tines for the world's next step.
