@@ -35,4 +35,5 @@ pub mod run;
 pub mod scene;
 pub mod stages;
 pub mod stones;
+pub mod sweep;
 pub mod tamping;

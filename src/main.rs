@@ -22,6 +22,9 @@ struct Cli {
 enum Command {
     /// Runs a scene headless: outputs, checkpoints, progress, a summary.
     Run(cli::run::RunArgs),
+    /// Runs a scene once per combination of the values varied (from a saved
+    /// stage, typically the loaded state before tamping) and tabulates them.
+    Sweep(cli::sweep::SweepArgs),
     /// Checks scenes against stored baselines (bitwise unless tolerated), or blesses them.
     Check(cli::check::CheckArgs),
     /// Generates the stone library (STL files and index.toml), seeded.
@@ -97,6 +100,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::Run(args)) => cli::run::run(&args),
         Some(Command::Check(args)) => cli::check::run(&args),
+        Some(Command::Sweep(args)) => cli::sweep::run(&args),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),
         Some(Command::Stones { seed, count, out }) => cli::stones(seed, count, &out),
         Some(Command::Tines {

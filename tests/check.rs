@@ -6,13 +6,14 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const SCENES: [&str; 6] = [
+const SCENES: [&str; 7] = [
     "example:drop",
     "example:settle_box",
     "example:pour_on_mesh",
     "example:stones_drop",
     "example:assorted_stones",
     "example:tamp_bed",
+    "example:half_track_small",
 ];
 
 fn stored() -> PathBuf {

@@ -29,7 +29,7 @@ const TRAJECTORY: &str = "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz
 #[test]
 fn every_example_runs_and_writes_design_columns() {
     let names: Vec<&str> = examples::names().collect();
-    assert_eq!(names.len(), 6, "{names:?}");
+    assert_eq!(names.len(), 7, "{names:?}");
     for name in names {
         // write every output often so each one is exercised
         let sets = [
@@ -56,9 +56,11 @@ fn every_example_runs_and_writes_design_columns() {
             .tamping
             .as_ref()
             .map_or(0, |t| 2 + 7 * 2 * t.tines.pairs.len());
+        // a staged scene adds the stage column
+        let staged = usize::from(!loaded.scene.stages.is_empty());
         assert_eq!(
             header.len(),
-            5 + 8 * measures + tamping,
+            5 + staged + 8 * measures + tamping,
             "{name}: {header:?}"
         );
         let rows: Vec<&str> = lines.collect();

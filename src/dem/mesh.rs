@@ -26,6 +26,10 @@ pub struct TriMesh {
     pub triangles: Vec<[u32; 3]>,
     /// Vertices at the wall's current pose, m.
     pub world: Vec<DVec3>,
+    /// Whether every edge joins exactly two triangles: the mesh bounds a
+    /// solid (a sleeper, a tine), so points can be inside it.
+    #[serde(default)]
+    pub closed: bool,
 }
 
 impl TriMesh {
@@ -45,11 +49,29 @@ impl TriMesh {
                 allowed: "at least one non-degenerate triangle".into(),
             });
         }
+        let closed = every_edge_shared_twice(&triangles);
         Ok(TriMesh {
             world: vertices.clone(),
             vertices,
             triangles,
+            closed,
         })
+    }
+
+    /// Whether `p` lies inside the solid a closed mesh bounds, at the current
+    /// pose (always false for an open mesh): the triangles' solid angles seen
+    /// from `p` sum to ±4π inside and to 0 outside.
+    pub fn contains(&self, p: DVec3) -> bool {
+        if !self.closed {
+            return false;
+        }
+        let winding: f64 = (0..self.triangles.len())
+            .map(|t| {
+                let [a, b, c] = self.corners(t);
+                solid_angle(p, a, b, c)
+            })
+            .sum();
+        winding.abs() > 2.0 * std::f64::consts::PI
     }
 
     /// Corner positions of triangle `t` at the current pose.
@@ -78,6 +100,28 @@ impl TriMesh {
             |(lo, hi), p| (lo.min(*p), hi.max(*p)),
         )
     }
+}
+
+/// Signed solid angle of triangle `a b c` seen from `p`, sr (Van Oosterom &
+/// Strackee 1983): positive when the triangle turns counter-clockwise seen from `p`.
+pub fn solid_angle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (x, y, z) = (a - p, b - p, c - p);
+    let (lx, ly, lz) = (x.length(), y.length(), z.length());
+    let num = x.dot(y.cross(z));
+    let den = lx * ly * lz + x.dot(y) * lz + y.dot(z) * lx + z.dot(x) * ly;
+    2.0 * num.atan2(den)
+}
+
+/// Whether every edge of `triangles` belongs to exactly two of them.
+fn every_edge_shared_twice(triangles: &[[u32; 3]]) -> bool {
+    let mut edges: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+        .collect();
+    edges.sort_unstable();
+    edges
+        .chunk_by(|a, b| a == b)
+        .all(|shared| shared.len() == 2)
 }
 
 /// Welds a triangle soup: vertices closer than `tolerance` (m) become one, and

@@ -397,19 +397,27 @@ impl Wall {
     }
 
     /// Distance from `p` to the wall at its current pose, m: signed for a plane
-    /// (negative behind it), unsigned for a mesh. Placing bodies uses it.
+    /// (negative behind it) and for a closed mesh (negative inside the solid
+    /// it bounds), unsigned for an open mesh. Placing bodies uses it.
     pub fn distance_to(&self, p: DVec3) -> f64 {
         match &self.shape {
             WallShape::Plane { .. } => {
                 let (point, normal) = self.plane().expect("a plane wall");
                 (p - point).dot(normal)
             }
-            WallShape::Mesh(mesh) => (0..mesh.triangles.len())
-                .map(|t| {
-                    let [a, b, c] = mesh.corners(t);
-                    closest_point_on_triangle(p, a, b, c).0.distance(p)
-                })
-                .fold(f64::INFINITY, f64::min),
+            WallShape::Mesh(mesh) => {
+                let d = (0..mesh.triangles.len())
+                    .map(|t| {
+                        let [a, b, c] = mesh.corners(t);
+                        closest_point_on_triangle(p, a, b, c).0.distance(p)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                if mesh.contains(p) {
+                    -d
+                } else {
+                    d
+                }
+            }
         }
     }
 

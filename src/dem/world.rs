@@ -226,7 +226,7 @@ impl WorldBuilder {
         for w in &mut world.walls {
             w.update_geometry();
         }
-        world.initial_forces(true)?;
+        world.initial_forces()?;
         Ok(world)
     }
 }
@@ -402,10 +402,14 @@ impl World {
     }
 
     /// Adds bodies and walls after those the world has (what a stage adds:
-    /// ballast, a sleeper, tines), checked as at build. Contact histories are
-    /// kept, prescribed motions of the new walls start now, the critical time
-    /// step is estimated again (and an automatic step follows it), and forces
-    /// are evaluated at the current state without advancing any history.
+    /// ballast, a sleeper, tines), checked as at build. Everything already
+    /// there keeps its state, forces and contact histories; prescribed motions
+    /// of the new walls start now; the critical time step is estimated again
+    /// (and an automatic step follows it). The new bodies start without force,
+    /// and they and the new walls first act at the next step's contact
+    /// evaluation, as any contact that begins during a step does: evaluating
+    /// forces here would give the resting contacts a force other than the
+    /// step's own (its dashpot looks half a step ahead) and kick them.
     /// Bonds are made only at build. Returns the engine indices of the new
     /// walls; on error the world is left as it was.
     pub fn extend(&mut self, add: Additions) -> Result<std::ops::Range<usize>, DemError> {
@@ -437,7 +441,6 @@ impl World {
         self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
         self.dt = choose_time_step(&self.config, &self.critical)?;
         self.needs_rebuild = true;
-        self.initial_forces(false)?;
         Ok(first..self.walls.len())
     }
 
@@ -903,7 +906,7 @@ impl World {
     }
 
     /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
-    fn initial_forces(&mut self, make_bonds: bool) -> Result<(), DemError> {
+    fn initial_forces(&mut self) -> Result<(), DemError> {
         let s = &mut self.scratch;
         s.position.clone_from(&self.bodies.position);
         s.velocity.clone_from(&self.bodies.velocity);
@@ -911,7 +914,7 @@ impl World {
         s.force.resize(self.bodies.len(), DVec3::ZERO);
         s.torque.resize(self.bodies.len(), DVec3::ZERO);
         self.rebuild_if_needed()?;
-        if make_bonds && self.active.bonds {
+        if self.active.bonds {
             self.create_bonds();
         }
         self.contact_stage(0.0)?;

@@ -204,6 +204,11 @@ pub fn run(
     let scene_toml = loaded.to_toml();
     let (mut run, resume_step, measures, mut warnings, mut templates) =
         start(loaded, options, &stages)?;
+    if resume_step.is_none() {
+        if let Some(c) = &run.cycle {
+            warnings.extend(crowded_tines(c, &run.world));
+        }
+    }
     let spec = &loaded.scene.output;
     let history = History {
         spheres: measures.clone(),
@@ -215,7 +220,8 @@ pub fn run(
             .map(|t| 2 * t.tines.pairs.len()),
     };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
-    if resume_step.is_none() {
+    // the state a run from a stage's end starts in is the last row of the run that wrote it
+    if resume_step.is_none() && options.from.is_none() {
         outputs.record(&run.world, &run.marks())?;
     }
     let end_step = match options.end {
@@ -277,8 +283,9 @@ pub fn run(
             if !state.entered {
                 let (cycle, lines) =
                     staging::enter(loaded, &stages[state.index], state, &mut run.world)?;
-                if cycle.is_some() {
-                    run.cycle = cycle;
+                if let Some(c) = cycle {
+                    warnings.extend(crowded_tines(&c, &run.world));
+                    run.cycle = Some(c);
                 }
                 templates.extend(lines);
             }
@@ -492,6 +499,21 @@ fn start(
     // a run from a stage's end writes fresh outputs from where it starts
     let resume_step = resuming.then_some(step);
     Ok((run, resume_step, measures, Vec::new(), Vec::new()))
+}
+
+/// A warning when the tines of the next crib (periodic images) leave a gap
+/// narrower than the largest sphere between themselves and these tines.
+fn crowded_tines(cycle: &Tamping, world: &World) -> Option<String> {
+    let gap = cycle.image_gap(world)?;
+    let largest = 2.0 * world.bodies.radius.iter().copied().fold(0.0, f64::max);
+    (gap < largest).then(|| {
+        format!(
+            "the tines come within {:.1} mm of the periodic images of the tines across the crib (the largest sphere is {:.1} mm): \
+             bodies caught between them are crushed between prescribed walls; lower tamping.tines.opening or lengthen the period",
+            gap.max(0.0) * 1e3,
+            largest * 1e3
+        )
+    })
 }
 
 fn stage_names(stages: &[Stage]) -> String {

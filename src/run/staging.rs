@@ -34,6 +34,17 @@ pub fn enter(
     if tamp {
         add.walls.extend(loaded.tine_walls()?);
     }
+    let name = |w: usize| match w {
+        w if w >= own_walls => format!("tine {}", w - own_walls),
+        w if sleeper && w + 1 == own_walls => "the sleeper".to_string(),
+        w => format!("its wall {} (engine wall {})", w + 1, world.walls.len() + w),
+    };
+    if let Some(problem) = first_overlap(world, &add.walls, name) {
+        return Err(RunError::Stage {
+            stage: stage.name.clone(),
+            problem,
+        });
+    }
     let walls = world.extend(add).map_err(|error| RunError::Stage {
         stage: stage.name.clone(),
         problem: format!("what it adds does not fit the world: {error}"),
@@ -55,6 +66,35 @@ pub fn enter(
     })?;
     let cycle = loaded.tamping_at(sleeper, first_tine, world.time())?;
     Ok((cycle, templates))
+}
+
+/// Bodies may touch a wall that comes in, but not sink into it by more than
+/// this share of their radius (the contact would throw them out).
+const ENTRY_OVERLAP: f64 = 0.05;
+
+/// Says which new wall cuts into a body of the world, and how deep.
+fn first_overlap(
+    world: &World,
+    walls: &[crate::dem::Wall],
+    name: impl Fn(usize) -> String,
+) -> Option<String> {
+    let b = &world.bodies;
+    walls.iter().enumerate().find_map(|(w, wall)| {
+        let (count, deepest) = (0..b.len())
+            .map(|i| b.radius[i] - wall.distance_to(b.position[i]))
+            .zip(&b.radius)
+            .filter(|(overlap, r)| *overlap > ENTRY_OVERLAP * **r)
+            .fold((0, 0.0f64), |(n, d), (overlap, _)| (n + 1, d.max(overlap)));
+        (count > 0).then(|| {
+            format!(
+                "{} cuts into {count} bodies, up to {:.1} mm deep; \
+                 place it clear of the ballast (bodies may touch it, not sink {:.0} % of their radius into it)",
+                name(w),
+                deepest * 1e3,
+                ENTRY_OVERLAP * 100.0
+            )
+        })
+    })
 }
 
 /// Steps to run before the stage must be looked at again (a reading of its

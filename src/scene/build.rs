@@ -179,7 +179,8 @@ fn enters(stages: &[crate::stages::Stage], tag: &Option<String>) -> usize {
 
 /// What stage `index` of a staged scene adds to `world` when it begins: its
 /// walls, the sleeper when it enters then, and its bodies and fills, placed
-/// clear of everything already in the world. Returns the additions, whether
+/// clear of everything already in the world (nothing for the first stage,
+/// whose things the world is built with). Returns the additions, whether
 /// the sleeper is the last of their walls, and one line per clump template.
 pub fn stage_additions(
     scene: &Scene,
@@ -187,6 +188,10 @@ pub fn stage_additions(
     index: usize,
     world: &World,
 ) -> Checked<(Additions, bool, Vec<String>)> {
+    if index == 0 {
+        // the first stage's walls and bodies are the world's from its build
+        return Ok((Additions::default(), false, Vec::new()));
+    }
     let stages = super::stage::plan(scene)?;
     let names = scene.material_names();
     let mut walls = Vec::new();
@@ -201,7 +206,7 @@ pub fn stage_additions(
         }
     }
     let sleeper = match &scene.tamping {
-        Some(spec) if index > 0 && enters(&stages, &spec.sleeper.stage) == index => {
+        Some(spec) if enters(&stages, &spec.sleeper.stage) == index => {
             walls.push(super::tamping::sleeper(spec, &names)?.0);
             true
         }
@@ -884,8 +889,9 @@ fn path(key: &KeyPath, spec: &MotionSpec) -> Checked<Path> {
     })
 }
 
-/// What a run of `scene` records besides the world: its measurement spheres,
-/// once `[output]` is checked. A resumed run needs only this, not a new world.
+/// What a run of `scene` records besides the world: its measurement spheres
+/// (a tamping scene without `[[measure]]` measures under the sleeper), once
+/// `[output]` is checked. A resumed run needs only this, not a new world.
 pub fn recording(scene: &Scene) -> Checked<Vec<MeasureSphere>> {
     if scene.output.frames_every > 0 {
         return Err(Invalid::new(
@@ -894,12 +900,15 @@ pub fn recording(scene: &Scene) -> Checked<Vec<MeasureSphere>> {
             "PNG frames need the renderer, which is not built yet; allowed: 0 (vtk_every writes files for ParaView)",
         ));
     }
-    scene
-        .measure
-        .iter()
-        .enumerate()
-        .map(|(i, m)| measure(KeyPath::root("measure").index(i), m))
-        .collect()
+    match &scene.tamping {
+        Some(spec) if scene.measure.is_empty() => Ok(super::tamping::default_measures(spec)),
+        _ => scene
+            .measure
+            .iter()
+            .enumerate()
+            .map(|(i, m)| measure(KeyPath::root("measure").index(i), m))
+            .collect(),
+    }
 }
 
 fn measure(key: KeyPath, spec: &MeasureSpec) -> Checked<MeasureSphere> {

@@ -21,6 +21,7 @@ const ASSETS: &[(&str, &[u8])] = &[
     asset!("assets/scenes/stones_drop.toml"),
     asset!("assets/scenes/assorted_stones.toml"),
     asset!("assets/scenes/tamp_bed.toml"),
+    asset!("assets/scenes/half_track_small.toml"),
     asset!("assets/meshes/ridge.stl"),
     asset!("assets/stones/s01.stl"),
     asset!("assets/stones/s02.stl"),

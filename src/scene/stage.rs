@@ -214,13 +214,14 @@ fn until(key: &KeyPath, spec: &UntilSpec) -> Checked<Until> {
 
 fn traffic(key: &KeyPath, spec: &TrafficSpec) -> Checked<Traffic> {
     let axle_load = positive(key.key("axle_load"), spec.axle_load, "N")?;
-    let share = within(
-        key.key("share"),
-        spec.share,
-        f64::MIN_POSITIVE,
-        1.0,
-        "(of the axle load)",
-    )?;
+    if !(spec.share > 0.0 && spec.share <= 1.0) {
+        return Err(Invalid::new(
+            key.key("share"),
+            spec.share,
+            "allowed: 0 < share <= 1 (of the axle load)",
+        ));
+    }
+    let share = spec.share;
     let uplift = within(
         key.key("uplift"),
         spec.uplift,

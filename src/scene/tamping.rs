@@ -298,6 +298,24 @@ pub fn sleeper(spec: &TampingSpec, names: &[String]) -> Checked<(Wall, RigidWall
     Ok((wall, body))
 }
 
+/// Measurement spheres of a tamping scene that lists none: one under the
+/// sleeper's middle at each tine pair, of radius 0.4 × the sleeper width
+/// (at most 0.45 × the height of its bottom), its top 0.2 radius below the
+/// sleeper bottom.
+pub fn default_measures(spec: &TampingSpec) -> Vec<crate::measure::MeasureSphere> {
+    let [x, _, z] = spec.sleeper.bottom_center;
+    let radius = (0.4 * spec.sleeper.size[0]).min(0.45 * z);
+    spec.tines
+        .pairs
+        .iter()
+        .filter(|_| radius > 0.0)
+        .map(|&y| crate::measure::MeasureSphere {
+            center: DVec3::new(x, y, z - 1.2 * radius),
+            radius,
+        })
+        .collect()
+}
+
 /// Corners of the sleeper box, checked.
 fn sleeper_box(spec: &TampingSpec) -> Checked<(DVec3, DVec3)> {
     let s = &spec.sleeper;

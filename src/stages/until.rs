@@ -108,7 +108,7 @@ impl Until {
         let mut unmet = Vec::new();
         let mut at_most = |name: &str, value: f64, limit: Option<f64>, unit: &str| {
             if let Some(l) = limit {
-                if !(value <= l) {
+                if value.is_nan() || value > l {
                     unmet.push(format!("{name} {value:.4e}{unit} above {l:.4e}{unit}"));
                 }
             }
@@ -134,7 +134,7 @@ impl Until {
         );
         if let Some(l) = self.solid_fraction {
             let value = r.solid_fraction.unwrap_or(f64::NAN);
-            if !(value >= l) {
+            if value.is_nan() || value < l {
                 unmet.push(format!("solid_fraction {value:.4} below {l:.4}"));
             }
         }

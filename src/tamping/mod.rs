@@ -92,6 +92,50 @@ impl Tamping {
         }
     }
 
+    /// Along a periodic track, the tines of the next crib are the periodic
+    /// images of this sleeper's: the narrowest gap between a tine and the
+    /// image of another (or its own) at their starting poses, less both
+    /// vibration strokes along the track, m; `None` when the track is not
+    /// periodic. A body caught in a gap narrower than itself is crushed
+    /// between two prescribed walls.
+    pub fn image_gap(&self, world: &World) -> Option<f64> {
+        let domain = &world.config.domain;
+        if !domain.periodic[0] {
+            return None;
+        }
+        let period = domain.size().x;
+        let bounds: Vec<(DVec3, DVec3)> = self
+            .tine_walls()
+            .filter_map(|w| match &world.walls[w].shape {
+                crate::dem::WallShape::Mesh(m) => Some(m.world_bounds()),
+                crate::dem::WallShape::Plane { .. } => None,
+            })
+            .collect();
+        let stroke = (0..100)
+            .map(|k| {
+                let t = k as f64 / (100.0 * self.inputs.frequency);
+                let shake =
+                    self.inputs
+                        .vibration
+                        .at(t, self.inputs.frequency, self.inputs.amplitude);
+                shake.offset.x.abs()
+            })
+            .fold(0.0, f64::max);
+        let mut gap = f64::INFINITY;
+        for a in &bounds {
+            for b in &bounds {
+                if a.1.y < b.0.y || b.1.y < a.0.y {
+                    continue;
+                }
+                for shift in [-period, period] {
+                    let (lo, hi) = (b.0.x + shift, b.1.x + shift);
+                    gap = gap.min((lo - a.1.x).max(a.0.x - hi).max(0.0));
+                }
+            }
+        }
+        Some(gap - 2.0 * stroke)
+    }
+
     /// Whether the cycle is over.
     pub fn done(&self) -> bool {
         self.state.done()

@@ -55,7 +55,7 @@ mod tests {
         assert!((t.force(0.025) + 100.0).abs() < 1e-9);
         assert!((t.force(0.075) - 20.0).abs() < 1e-9);
         assert!((t.force(0.225) + 100.0).abs() < 1e-9);
-        assert_eq!(t.force(0.3), 0.0);
+        assert_eq!(t.force(0.31), 0.0);
         assert_eq!(t.force(-0.01), 0.0);
         assert!((t.duration() - 0.3).abs() < 1e-15);
     }

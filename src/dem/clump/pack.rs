@@ -13,7 +13,7 @@ use glam::{DMat3, DVec3};
 use thiserror::Error;
 
 use super::solid::Solid;
-use crate::dem::mesh::closest_point_on_triangle;
+use crate::dem::mesh::{closest_point_on_triangle, solid_angle};
 
 /// Most voxels a packing samples the solid with.
 const MAX_VOXELS: usize = 400_000;
@@ -73,12 +73,7 @@ fn depth(solid: &Solid, p: DVec3) -> Option<f64> {
     for t in &solid.triangles {
         let [a, b, c] = t.map(|i| solid.vertices[i as usize]);
         distance = distance.min(closest_point_on_triangle(p, a, b, c).0.distance(p));
-        // solid angle of the triangle seen from p (Van Oosterom & Strackee)
-        let (x, y, z) = (a - p, b - p, c - p);
-        let (lx, ly, lz) = (x.length(), y.length(), z.length());
-        let num = x.dot(y.cross(z));
-        let den = lx * ly * lz + x.dot(y) * lz + y.dot(z) * lx + z.dot(x) * ly;
-        winding += 2.0 * num.atan2(den);
+        winding += solid_angle(p, a, b, c);
     }
     (winding > 2.0 * std::f64::consts::PI).then_some(distance)
 }
