@@ -167,6 +167,14 @@ fn five_stages_run_in_order_and_the_tamping_stage_reruns_from_the_loaded_state()
         err.contains("--stage drown") && err.contains("already done"),
         "{err}"
     );
+    // tines lowered into the ballast are refused, pointing back at the saved state
+    let low = ["--from", from, "--set", "tamping.tines.tip_start=0.2"];
+    let low = ballast(&low, &dir.path().join("low"));
+    let err = String::from_utf8_lossy(&low.stderr);
+    assert!(
+        err.contains("tine 0 cuts into") && err.contains(&format!("--from {from}")),
+        "{err}"
+    );
     let unknown = ballast(&["--stage", "squeeze"], &dir.path().join("unknown"));
     let err = String::from_utf8_lossy(&unknown.stderr);
     assert!(err.contains("ballast, sleeper, drown, load, tamp"), "{err}");

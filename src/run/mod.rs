@@ -275,14 +275,31 @@ pub fn run(
     let started = Instant::now();
     let mut outcome = Outcome::Finished;
     let mut stage_clock = Instant::now();
+    let first_stage = run.stage.as_ref().map(|s| s.index);
     loop {
         if let Some(state) = run.stage.as_mut() {
             if state.index > last_stage {
                 break;
             }
             if !state.entered {
-                let (cycle, lines) =
-                    staging::enter(loaded, &stages[state.index], state, &mut run.world)?;
+                let index = state.index;
+                let (cycle, lines) = staging::enter(loaded, &stages[index], state, &mut run.world)
+                    .map_err(|e| match (e, index.checked_sub(1)) {
+                        (RunError::Stage { stage, problem }, Some(before)) => {
+                            let saved = match &options.from {
+                                Some(from) if Some(index) == first_stage => from.clone(),
+                                _ => options.out.join(stages[before].checkpoint_name(before)),
+                            };
+                            RunError::Stage {
+                                stage,
+                                problem: format!(
+                                    "{problem}\nthe state before it is saved in {0}: change the scene and continue with --from {0}",
+                                    saved.display()
+                                ),
+                            }
+                        }
+                        (e, _) => e,
+                    })?;
                 if let Some(c) = cycle {
                     warnings.extend(crowded_tines(&c, &run.world));
                     run.cycle = Some(c);
