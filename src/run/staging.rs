@@ -31,8 +31,13 @@ pub fn enter(
     let (mut add, sleeper, templates) = loaded.stage_additions(state.index, world)?;
     let tamp = stage.kind == StageKind::Tamp;
     let own_walls = add.walls.len();
-    if tamp {
-        add.walls.extend(loaded.tine_walls()?);
+    // the tamping is built once: its tines go in now, its cycle drives them
+    let tamping = match tamp {
+        true => loaded.built_tamping()?,
+        false => None,
+    };
+    if let Some(t) = &tamping {
+        add.walls.extend(t.tines.iter().cloned());
     }
     let name = |w: usize| match w {
         w if w >= own_walls => format!("tine {}", w - own_walls),
@@ -55,17 +60,17 @@ pub fn enter(
     state.entered = true;
     state.start_step = world.steps();
     state.start_time = world.time();
-    if !tamp {
+    let Some(tamping) = tamping else {
         return Ok((None, templates));
-    }
+    };
     let first_tine = walls.start + own_walls;
     state.first_tine = Some(first_tine);
     let sleeper = state.sleeper_wall.ok_or_else(|| RunError::Stage {
         stage: stage.name.clone(),
         problem: "the sleeper is not in the world".into(),
     })?;
-    let cycle = loaded.tamping_at(sleeper, first_tine, world.time())?;
-    Ok((cycle, templates))
+    let cycle = tamping.placed_at(sleeper, first_tine, world.time());
+    Ok((Some(cycle), templates))
 }
 
 /// Bodies may touch a wall that comes in, but not sink into it by more than
@@ -80,7 +85,17 @@ fn first_overlap(
 ) -> Option<String> {
     let b = &world.bodies;
     walls.iter().enumerate().find_map(|(w, wall)| {
+        // a body farther than its radius from a mesh's bounds cannot touch it
+        let bounds = match &wall.shape {
+            crate::dem::WallShape::Mesh(m) => Some(m.world_bounds()),
+            crate::dem::WallShape::Plane { .. } => None,
+        };
+        let near = |i: usize| {
+            let (x, r) = (b.position[i], b.radius[i]);
+            bounds.is_none_or(|(lo, hi)| x.clamp(lo, hi).distance_squared(x) < r * r)
+        };
         let (count, deepest) = (0..b.len())
+            .filter(|&i| near(i))
             .map(|i| b.radius[i] - wall.distance_to(b.position[i]))
             .zip(&b.radius)
             .filter(|(overlap, r)| *overlap > ENTRY_OVERLAP * **r)

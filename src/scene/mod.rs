@@ -92,21 +92,19 @@ impl LoadedScene {
         first_tine: usize,
         start_time: f64,
     ) -> Result<Option<crate::tamping::Tamping>, SceneError> {
+        Ok(self
+            .built_tamping()?
+            .map(|b| b.placed_at(sleeper, first_tine, start_time)))
+    }
+
+    /// The sleeper's and the tines' walls and the cycle of `[tamping]`, the
+    /// walls not yet in a world; `None` without `[tamping]`.
+    pub fn built_tamping(&self) -> Result<Option<tamping::BuiltTamping>, SceneError> {
         let Some(spec) = &self.scene.tamping else {
             return Ok(None);
         };
-        let built = tamping::build(spec, &self.scene.material_names(), &self.source)
-            .map_err(|e| self.locator.locate(e))?;
-        Ok(Some(built.placed_at(sleeper, first_tine, start_time)))
-    }
-
-    /// The tines of `[tamping]` as walls, in tine order.
-    pub fn tine_walls(&self) -> Result<Vec<crate::dem::Wall>, SceneError> {
-        let Some(spec) = &self.scene.tamping else {
-            return Ok(Vec::new());
-        };
         tamping::build(spec, &self.scene.material_names(), &self.source)
-            .map(|b| b.tines)
+            .map(Some)
             .map_err(|e| self.locator.locate(e))
     }
 
