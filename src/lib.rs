@@ -35,5 +35,6 @@ pub mod run;
 pub mod scene;
 pub mod stages;
 pub mod stones;
+pub mod study;
 pub mod sweep;
 pub mod tamping;

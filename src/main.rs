@@ -25,6 +25,9 @@ enum Command {
     /// Runs a scene once per combination of the values varied (from a saved
     /// stage, typically the loaded state before tamping) and tabulates them.
     Sweep(cli::sweep::SweepArgs),
+    /// Runs a fixed study of several scenes and writes its report.
+    #[command(subcommand)]
+    Study(cli::study::Study),
     /// Checks scenes against stored baselines (bitwise unless tolerated), or blesses them.
     Check(cli::check::CheckArgs),
     /// Generates the stone library (STL files and index.toml), seeded.
@@ -101,6 +104,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => cli::run::run(&args),
         Some(Command::Check(args)) => cli::check::run(&args),
         Some(Command::Sweep(args)) => cli::sweep::run(&args),
+        Some(Command::Study(study)) => cli::study::run(&study),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),
         Some(Command::Stones { seed, count, out }) => cli::stones(seed, count, &out),
         Some(Command::Tines {

@@ -71,3 +71,75 @@ fn stress_of_a_sphere_pressed_into_the_floor() {
     assert!(s.stress.x_axis.x.abs() < 1e-12 * expected.abs());
     assert_eq!(s.coordination, 1.0, "one body inside, one contact");
 }
+
+/// A two-member dumbbell clump (members of radius `r` at ±`r` along x of
+/// `at`), of the solid volume `volume` in basalt.
+fn dumbbell(at: DVec3, r: f64, volume: f64, material: usize) -> ballast::dem::clump::ClumpSpec {
+    ballast::dem::clump::ClumpSpec {
+        members: vec![(DVec3::new(-r, 0.0, 0.0), r), (DVec3::new(r, 0.0, 0.0), r)],
+        material,
+        mass: 2750.0 * volume,
+        inertia: DVec3::splat(1e-6),
+        position: at,
+        orientation: glam::DQuat::IDENTITY,
+        velocity: DVec3::ZERO,
+        angular_velocity: DVec3::ZERO,
+    }
+}
+
+/// Clumps count their solid volume (mass / density), not their overlapping
+/// members: whole inside, none outside, and a share of a clump the sphere cuts
+/// (a dumbbell cut through its waist: half, to the 16³ grid's 1/16).
+#[test]
+fn clumps_count_their_solid_volume() {
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let (r, volume) = (0.01, 7e-6);
+    b.clump(dumbbell(DVec3::ZERO, r, volume, m));
+    b.clump(dumbbell(DVec3::new(0.5, 0.0, 0.0), r, volume, m));
+    // waist on the sphere's surface (R ≫ r: the surface is nearly flat there)
+    b.clump(dumbbell(DVec3::new(0.0, 0.2, 0.0), r, volume, m));
+    let world = b.build().unwrap();
+    let big: f64 = 0.2;
+    let s = MeasureSphere {
+        center: DVec3::ZERO,
+        radius: big,
+    }
+    .sample(&world);
+    let sphere = 4.0 / 3.0 * PI * big.powi(3);
+    let solid = s.solid_fraction * sphere;
+    assert!(
+        (solid - 1.5 * volume).abs() < volume / 16.0,
+        "{solid} vs {}",
+        1.5 * volume
+    );
+}
+
+/// Two clumps touching at both their members are one contact each, as
+/// neighbours; a clump on a wall at two members touches one wall.
+#[test]
+fn clump_coordination_counts_neighbours() {
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let r = 0.01;
+    // a lying on the floor at both members, b on top of it, overlapping 0.1 mm at both
+    b.clump(dumbbell(DVec3::new(0.0, 0.0, r - 1e-4), r, 7e-6, m));
+    b.clump(dumbbell(DVec3::new(0.0, 0.0, 3.0 * r - 3e-4), r, 7e-6, m));
+    b.wall(floor());
+    let world = b.build().unwrap();
+    assert_eq!(
+        world.contact_count(),
+        4,
+        "two member pairs, two members on the floor"
+    );
+    let s = MeasureSphere {
+        center: DVec3::ZERO,
+        radius: 0.1,
+    }
+    .sample(&world);
+    // a: b and the floor; b: a
+    assert!((s.coordination - 1.5).abs() < 1e-12, "{}", s.coordination);
+    assert_eq!(ballast::measure::contacts::census(&world), (1, 1));
+}

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod run;
+pub mod study;
 pub mod sweep;
 
 use std::process::ExitCode;

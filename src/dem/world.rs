@@ -388,6 +388,45 @@ impl World {
         Ok(())
     }
 
+    /// Coulomb friction between materials `a` and `b` (none without an interaction).
+    pub fn friction(&self, a: usize, b: usize) -> Option<f64> {
+        let n = self.materials.len();
+        (a < n && b < n)
+            .then(|| self.table[a * n + b].map(|p| p.friction))
+            .flatten()
+    }
+
+    /// Sets the Coulomb friction between materials `a` and `b` from the next
+    /// step on (what a compaction stage does with μ = 0). The kernels stay
+    /// those the world was built with: a world built frictionless stays so,
+    /// and a frictional one keeps its tangential springs, which slide at the
+    /// new cap. A pair without an interaction is left as it is.
+    pub fn set_friction(&mut self, a: usize, b: usize, friction: f64) -> Result<(), DemError> {
+        let n = self.materials.len();
+        if a >= n || b >= n {
+            return Err(DemError::InvalidParameter {
+                what: "friction material".into(),
+                key: "material",
+                value: a.max(b) as f64,
+                allowed: format!("a material index below {n}"),
+            });
+        }
+        if !(friction >= 0.0 && friction.is_finite()) {
+            return Err(DemError::InvalidParameter {
+                what: "friction".into(),
+                key: "friction",
+                value: friction,
+                allowed: ">= 0".into(),
+            });
+        }
+        for (i, j) in [(a, b), (b, a)] {
+            if let Some(p) = self.table[i * n + j].as_mut() {
+                p.friction = friction;
+            }
+        }
+        Ok(())
+    }
+
     /// Gives wall `w` a new motion, starting now from its current pose.
     pub fn set_wall_motion(&mut self, w: usize, motion: Motion) {
         let wall = &mut self.walls[w];
@@ -907,6 +946,26 @@ impl World {
 
     /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
     fn initial_forces(&mut self) -> Result<(), DemError> {
+        self.start_forces(true)
+    }
+
+    /// Evaluates the forces of step 0 again, before the first step: what a
+    /// change of the contact laws at the start ([`World::set_friction`] for a
+    /// first stage of its own friction) needs, so that the first step starts
+    /// from forces of the new laws. Refused once the world has stepped.
+    pub fn restart_forces(&mut self) -> Result<(), DemError> {
+        if self.steps > 0 {
+            return Err(DemError::InvalidParameter {
+                what: "restart_forces after stepping".into(),
+                key: "steps",
+                value: self.steps as f64,
+                allowed: "0 (only before the first step)".into(),
+            });
+        }
+        self.start_forces(false)
+    }
+
+    fn start_forces(&mut self, make_bonds: bool) -> Result<(), DemError> {
         let s = &mut self.scratch;
         s.position.clone_from(&self.bodies.position);
         s.velocity.clone_from(&self.bodies.velocity);
@@ -914,7 +973,7 @@ impl World {
         s.force.resize(self.bodies.len(), DVec3::ZERO);
         s.torque.resize(self.bodies.len(), DVec3::ZERO);
         self.rebuild_if_needed()?;
-        if self.active.bonds {
+        if make_bonds && self.active.bonds {
             self.create_bonds();
         }
         self.contact_stage(0.0)?;

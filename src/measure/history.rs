@@ -1,8 +1,11 @@
 //! Rows of `history.csv`: `step,time,kinetic_energy,contacts,max_overlap`, then
 //! one column group per measurement sphere, then, in a tamping scene, the
-//! cycle's phase, the sleeper's position and each tine's position and force.
+//! cycle's phase, the sleeper's position and each tine's position and force,
+//! then each named wall's displacement and the force on it.
 
 use super::sphere::MeasureSphere;
+use glam::DVec3;
+
 use crate::dem::World;
 use crate::io::csv::number;
 use crate::tamping::Phase;
@@ -23,6 +26,21 @@ const SPHERE_COLUMNS: [&str; 8] = [
 /// height, on the shaft axis) is, and the force the ballast puts on it.
 const TINE_COLUMNS: [&str; 7] = ["x", "y", "z", "fx", "fy", "fz", "f"];
 
+/// Columns of a named wall, after its `NAME_` prefix: how far it has moved
+/// since it was built, and the force the bodies put on it (all its engine
+/// walls together: a box's six planes).
+const WALL_COLUMNS: [&str; 6] = ["dx", "dy", "dz", "fx", "fy", "fz"];
+
+/// A wall the scene names (`name = "..."`): its displacement and the force
+/// on it are columns of the history.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedWall {
+    /// Its name, the prefix of its columns.
+    pub name: String,
+    /// The engine walls it became (a box is up to six planes).
+    pub walls: std::ops::Range<usize>,
+}
+
 /// Builds the header and rows of a scene's history.
 #[derive(Debug, Clone, Default)]
 pub struct History {
@@ -33,6 +51,8 @@ pub struct History {
     /// Number of tines, when the scene has a tamping cycle (the phase, the
     /// sleeper and the tine columns).
     pub tines: Option<usize>,
+    /// Named walls; their columns are empty until they are in the world.
+    pub walls: Vec<NamedWall>,
 }
 
 /// What the world alone does not say about a row: where the run is and which
@@ -67,6 +87,9 @@ impl History {
             for i in 0..tines {
                 c.extend(TINE_COLUMNS.iter().map(|name| format!("tine{i}_{name}")));
             }
+        }
+        for w in &self.walls {
+            c.extend(WALL_COLUMNS.iter().map(|name| format!("{}_{name}", w.name)));
         }
         c
     }
@@ -122,6 +145,17 @@ impl History {
                 for k in 0..TINE_COLUMNS.len() {
                     put(values.map(|v| number(v[k])));
                 }
+            }
+        }
+        for named in &self.walls {
+            let values = (named.walls.end <= world.walls.len()).then(|| {
+                let walls = &world.walls[named.walls.clone()];
+                let d = walls[0].pose.offset;
+                let f: DVec3 = walls.iter().map(|w| w.force).sum();
+                [d.x, d.y, d.z, f.x, f.y, f.z]
+            });
+            for k in 0..WALL_COLUMNS.len() {
+                put(values.map(|v| number(v[k])));
             }
         }
         row

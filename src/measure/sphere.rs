@@ -5,6 +5,8 @@ use std::f64::consts::PI;
 
 use glam::{DMat3, DVec3};
 
+use super::contacts::{body_slots, touching};
+use crate::dem::clump::FREE;
 use crate::dem::World;
 
 /// A measurement sphere.
@@ -21,7 +23,8 @@ pub struct MeasureSphere {
 pub struct SphereSample {
     /// Solid volume inside / sphere volume.
     pub solid_fraction: f64,
-    /// Contacts per body, over bodies whose centre is inside (0 when none is).
+    /// Distinct bodies and walls touched per body, over bodies whose centroid
+    /// is inside (0 when none is).
     pub coordination: f64,
     /// Average stress, Pa, compression negative (symmetric).
     pub stress: DMat3,
@@ -40,30 +43,47 @@ pub fn intersection_volume(a: f64, b: f64, d: f64) -> f64 {
     }
 }
 
+/// Grid points per axis over a clump's bounds when the sphere cuts it.
+const CUT_CLUMP_GRID: usize = 16;
+
 impl MeasureSphere {
     /// Reads the world's last step.
     ///
-    /// Solid fraction: exact partial volumes of the spheres it cuts, minus the
-    /// lens volumes of the contacts whose contact point lies inside. Stress:
-    /// σ = (1/V) Σ_c F^c ⊗ l^c over contacts inside, with F^c the force on a body
-    /// and l^c its branch vector (to the other centre, or to the wall contact point).
+    /// Solid fraction: exact partial volumes of the free spheres it cuts, the
+    /// solid volume (mass / density) of each clump inside, a share of it for a
+    /// clump it cuts, minus the lens volumes of the contacts whose contact
+    /// point lies inside. The share of a cut clump is the share of its members'
+    /// union inside, counted on a 16³ grid over the clump's bounds (midpoint
+    /// rule: off by about one grid layer, 1/16 of the clump, at worst, and the
+    /// errors of the clumps around the surface largely cancel).
+    ///
+    /// Coordination: distinct bodies and walls each body touches (two clumps
+    /// touching at two members are one contact), over the bodies whose
+    /// centroid is inside. Stress: σ = (1/V) Σ_c F^c ⊗ l^c over contacts
+    /// inside, with F^c the force on a sphere and l^c its branch vector (to
+    /// the other centre, or to the wall contact point).
     pub fn sample(&self, world: &World) -> SphereSample {
         let b = &world.bodies;
         let domain = &world.config.domain;
         let to = |x: DVec3| domain.min_image(x - self.center);
         let inside = |x: DVec3| to(x).length() < self.radius;
         let volume = 4.0 / 3.0 * PI * self.radius.powi(3);
+        let free = |i: usize| world.clumps.owner.get(i).is_none_or(|&o| o == FREE);
         let mut solid = 0.0;
-        let mut members = Vec::with_capacity(b.len());
-        for (x, r) in b.position.iter().zip(&b.radius) {
-            let d = to(*x).length();
-            solid += intersection_volume(self.radius, *r, d);
-            members.push(d < self.radius);
+        let mut centroid_inside = vec![false; body_slots(world)];
+        for (i, (x, r)) in b.position.iter().zip(&b.radius).enumerate() {
+            if free(i) {
+                let d = to(*x).length();
+                solid += intersection_volume(self.radius, *r, d);
+                centroid_inside[i] = d < self.radius;
+            }
         }
-        let mut contacts = 0usize;
+        for c in 0..world.clumps.len() {
+            centroid_inside[b.len() + c] = inside(world.clumps.position[c]);
+            solid += self.clump_solid(world, c);
+        }
         let mut sum = DMat3::ZERO;
         for (i, j, f, overlap) in world.pair_contacts() {
-            contacts += usize::from(members[i]) + usize::from(members[j]);
             let branch = domain.min_image(b.position[j] - b.position[i]);
             let point = b.position[i] + branch.normalize_or_zero() * (b.radius[i] - 0.5 * overlap);
             if inside(point) {
@@ -71,13 +91,19 @@ impl MeasureSphere {
                 sum += outer(f, branch);
             }
         }
-        for (body, _, f, arm) in world.wall_contacts() {
-            contacts += usize::from(members[body]);
-            if inside(b.position[body] + arm) {
+        for (i, _, f, arm) in world.wall_contacts() {
+            if inside(b.position[i] + arm) {
                 sum += outer(f, arm);
             }
         }
-        let count = members.iter().filter(|&&m| m).count();
+        let contacts: usize = touching(world)
+            .iter()
+            .map(|&(p, q)| {
+                usize::from(centroid_inside[p])
+                    + centroid_inside.get(q).map_or(0, |&m| usize::from(m))
+            })
+            .sum();
+        let count = centroid_inside.iter().filter(|&&m| m).count();
         let stress = sum / volume;
         SphereSample {
             solid_fraction: solid / volume,
@@ -88,6 +114,45 @@ impl MeasureSphere {
             },
             stress: (stress + stress.transpose()) * 0.5,
         }
+    }
+
+    /// Solid volume of clump `c` inside the sphere.
+    fn clump_solid(&self, world: &World, c: usize) -> f64 {
+        let b = &world.bodies;
+        let domain = &world.config.domain;
+        let first = world.clumps.first[c] as usize;
+        let members = first..first + world.clumps.count[c] as usize;
+        // member centres relative to the sphere's centre (nearest image)
+        let at: Vec<(DVec3, f64)> = members
+            .clone()
+            .map(|i| (domain.min_image(b.position[i] - self.center), b.radius[i]))
+            .collect();
+        let solid = world.clumps.mass[c] / world.materials[b.material[first] as usize].density;
+        if at.iter().all(|(x, r)| x.length() + r <= self.radius) {
+            return solid;
+        }
+        if at.iter().all(|(x, r)| x.length() - r >= self.radius) {
+            return 0.0;
+        }
+        let lo = at.iter().fold(DVec3::INFINITY, |m, (x, r)| m.min(*x - *r));
+        let hi = at
+            .iter()
+            .fold(DVec3::NEG_INFINITY, |m, (x, r)| m.max(*x + *r));
+        let cell = (hi - lo) / CUT_CLUMP_GRID as f64;
+        let (mut in_union, mut in_both) = (0usize, 0usize);
+        for k in 0..CUT_CLUMP_GRID.pow(3) {
+            let ijk = DVec3::new(
+                (k % CUT_CLUMP_GRID) as f64,
+                (k / CUT_CLUMP_GRID % CUT_CLUMP_GRID) as f64,
+                (k / CUT_CLUMP_GRID.pow(2)) as f64,
+            );
+            let p = lo + (ijk + 0.5) * cell;
+            if at.iter().any(|(x, r)| p.distance_squared(*x) < r * r) {
+                in_union += 1;
+                in_both += usize::from(p.length() < self.radius);
+            }
+        }
+        solid * in_both as f64 / in_union.max(1) as f64
     }
 }
 

@@ -201,6 +201,7 @@ pub fn run(
         }
     }
     let stages = loaded.stages()?;
+    let named_walls = loaded.named_walls()?;
     let scene_toml = loaded.to_toml();
     let (mut run, resume_step, measures, mut warnings, mut templates) =
         start(loaded, options, &stages)?;
@@ -218,6 +219,7 @@ pub fn run(
             .tamping
             .as_ref()
             .map(|t| 2 * t.tines.pairs.len()),
+        walls: named_walls,
     };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
     // the state a run from a stage's end starts in is the last row of the run that wrote it
@@ -382,6 +384,7 @@ pub fn run(
                 state.wall_seconds += stage_clock.elapsed().as_secs_f64();
                 stage_clock = Instant::now();
                 let (record, warning) = staging::finish(stage, state, &run.world, &measures, ended);
+                staging::restore_friction(loaded, stage, &mut run.world)?;
                 state.records.push(record);
                 state.ended = Some(ended);
                 warnings.extend(warning);

@@ -57,6 +57,16 @@ pub fn enter(
     if sleeper {
         state.sleeper_wall = Some(walls.start + own_walls - 1);
     }
+    if let Some(mu) = stage.friction {
+        set_friction(loaded, stage, world, |_| mu)?;
+        // a first stage's friction holds from the first step's forces on
+        if world.steps() == 0 {
+            world.restart_forces().map_err(|error| RunError::Stage {
+                stage: stage.name.clone(),
+                problem: format!("its friction: {error}"),
+            })?;
+        }
+    }
     state.entered = true;
     state.start_step = world.steps();
     state.start_time = world.time();
@@ -71,6 +81,41 @@ pub fn enter(
     })?;
     let cycle = tamping.placed_at(sleeper, first_tine, world.time());
     Ok((Some(cycle), templates))
+}
+
+/// Gives the scene's interactions back their own friction when `stage`
+/// changed it.
+pub fn restore_friction(
+    loaded: &LoadedScene,
+    stage: &Stage,
+    world: &mut World,
+) -> Result<(), RunError> {
+    match stage.friction {
+        Some(_) => set_friction(loaded, stage, world, |own| own),
+        None => Ok(()),
+    }
+}
+
+/// Sets each scene interaction's friction to `value(its own)`.
+fn set_friction(
+    loaded: &LoadedScene,
+    stage: &Stage,
+    world: &mut World,
+    value: impl Fn(f64) -> f64,
+) -> Result<(), RunError> {
+    let names = loaded.scene.material_names();
+    let index = |name: &String| names.iter().position(|n| n == name);
+    for spec in &loaded.scene.interactions {
+        if let (Some(a), Some(b)) = (index(&spec.between[0]), index(&spec.between[1])) {
+            world
+                .set_friction(a, b, value(spec.friction))
+                .map_err(|error| RunError::Stage {
+                    stage: stage.name.clone(),
+                    problem: format!("its friction: {error}"),
+                })?;
+        }
+    }
+    Ok(())
 }
 
 /// Bodies may touch a wall that comes in, but not sink into it by more than
@@ -215,12 +260,14 @@ pub fn finish(
         StageKind::Load(_, u) => u.as_ref(),
         StageKind::Tamp => None,
     };
+    // a stage without criteria (a fixed duration) ends at its max_time as meant
+    let unmet = until.map(|u| u.unmet(&reading)).unwrap_or_default();
     let warning = match (ended, until) {
-        (Ending::MaxTime, Some(u)) => Some(format!(
+        (Ending::MaxTime, Some(u)) if !unmet.is_empty() => Some(format!(
             "stage \"{}\" ended at its max_time ({} s) before its criteria held: {}",
             stage.name,
             u.max_time,
-            u.unmet(&reading).join(", ")
+            unmet.join(", ")
         )),
         _ => None,
     };

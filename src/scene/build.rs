@@ -10,6 +10,7 @@ use super::clump::{clump_body, pack_spec, random_rotation, Placement, TemplateCa
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
+use super::layout::{closed_faces, BOX_FACES};
 use super::model::BodyShape;
 use super::model::{
     Dt, InteractionSpec, MeasureSpec, ModelName, MotionSpec, Scene, StiffnessName, WallKind,
@@ -642,19 +643,15 @@ fn wall(
                 ));
             }
             let open = spec.open.clone().unwrap_or_default();
-            const FACES: [&str; 6] = ["-x", "+x", "-y", "+y", "-z", "+z"];
-            if let Some(bad) = open.iter().find(|f| !FACES.contains(&f.as_str())) {
+            if let Some(bad) = open.iter().find(|f| !BOX_FACES.contains(&f.as_str())) {
                 return Err(Invalid::new(
                     key.key("open"),
                     format!("\"{bad}\""),
                     "allowed faces: \"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"",
                 ));
             }
-            let planes = FACES
-                .iter()
-                .enumerate()
-                .filter(|(_, f)| !open.iter().any(|o| o == *f))
-                .map(|(i, _)| {
+            let planes = closed_faces(&open)
+                .map(|i| {
                     let axis = DVec3::AXES[i / 2];
                     let (point, normal) = if i % 2 == 0 {
                         (min, axis)

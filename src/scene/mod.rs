@@ -9,6 +9,7 @@ pub mod examples;
 pub mod fill;
 pub mod gradation;
 pub mod key;
+pub mod layout;
 pub mod model;
 pub mod overrides;
 pub mod source;
@@ -111,6 +112,11 @@ impl LoadedScene {
     /// The stages, checked (empty for a scene without stages).
     pub fn stages(&self) -> Result<Vec<crate::stages::Stage>, SceneError> {
         stage::plan(&self.scene).map_err(|e| self.locator.locate(e))
+    }
+
+    /// The walls the scene names, with their engine walls (see [`layout`]).
+    pub fn named_walls(&self) -> Result<Vec<layout::NamedWall>, SceneError> {
+        layout::named_walls(&self.scene).map_err(|e| self.locator.locate(e))
     }
 
     /// What stage `index` adds to `world` when it begins (see

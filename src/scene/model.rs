@@ -498,6 +498,10 @@ pub struct WallSpec {
     /// How it moves (static when left out).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motion: Option<MotionSpec>,
+    /// Name: its displacement and the force on it become `history.csv`
+    /// columns `NAME_dx` … `NAME_fz`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Stage it enters in (default: the first).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stage: Option<String>,

@@ -25,6 +25,10 @@ pub struct StageSpec {
     /// Load: the traffic cycles.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub traffic: Option<TrafficSpec>,
+    /// Friction coefficient of every interaction while the stage runs (the
+    /// scene's come back when it ends), e.g. 0 to compact a bed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
 }
 
 /// Stage kinds.
@@ -127,6 +131,7 @@ pub fn plan(scene: &Scene) -> Checked<Vec<Stage>> {
         stages.push(Stage {
             name: spec.name.clone(),
             kind: kind(&key, spec)?,
+            friction: friction(scene, &key, spec.friction)?,
         });
     }
     check_tags(scene, &stages)?;
@@ -175,6 +180,24 @@ fn kind(key: &KeyPath, spec: &StageSpec) -> Checked<StageKind> {
             Ok(StageKind::Tamp)
         }
     }
+}
+
+/// A stage's friction: at least 0, and above 0 only where the scene runs
+/// with friction (a frictionless world has no tangential springs to use it).
+fn friction(scene: &Scene, key: &KeyPath, friction: Option<f64>) -> Checked<Option<f64>> {
+    let Some(mu) = friction else {
+        return Ok(None);
+    };
+    let mu = non_negative(key.key("friction"), mu, "")?;
+    let frictional = scene.effects.friction && scene.interactions.iter().any(|i| i.friction > 0.0);
+    if mu > 0.0 && !frictional {
+        return Err(Invalid::new(
+            key.key("friction"),
+            mu,
+            "allowed: 0 in a scene without friction (effects.friction = false or every interaction's friction 0)",
+        ));
+    }
+    Ok(Some(mu))
 }
 
 fn until(key: &KeyPath, spec: &UntilSpec) -> Checked<Until> {

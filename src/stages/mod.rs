@@ -44,6 +44,8 @@ pub struct Stage {
     pub name: String,
     /// What it does.
     pub kind: StageKind,
+    /// Friction of every interaction while it runs, when it overrides the scene's.
+    pub friction: Option<f64>,
 }
 
 impl Stage {

@@ -9,6 +9,6 @@ pub mod solid;
 pub mod union;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
-pub use rigid::{ClumpSpec, Clumps};
+pub use rigid::{ClumpSpec, Clumps, FREE};
 pub use solid::{MassProperties, Solid, SolidError};
 pub use union::{union_mass_properties, UnionMass};

@@ -1,0 +1,71 @@
+//! `ballast study`: fixed experiments with a report.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use ballast::run::progress::Lines;
+use ballast::study::ShapeStudy;
+
+/// The studies.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum Study {
+    /// The thesis' shape study (chapter 4): four gradations settled,
+    /// compacted under 25 kg with friction 0, and penetrated by a tine
+    /// twisting at 45 Hz; writes report.md, CSV tables and PNG charts.
+    Shapes {
+        /// Share of the thesis' 4300 particles per gradation, (0, 1]; lengths
+        /// scale with its cube root.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Output folder.
+        #[arg(long, default_value = "study_shapes")]
+        out: PathBuf,
+        /// Only these gradations (comma separated): identical_spheres,
+        /// assorted_spheres, identical_irregular, assorted_irregular.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
+}
+
+/// Runs `ballast study ...`.
+pub fn run(study: &Study) -> ExitCode {
+    let Study::Shapes { scale, out, only } = study;
+    let options = ShapeStudy {
+        out: out.clone(),
+        scale: *scale,
+        only: only.clone(),
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+        eprintln!("error: cannot catch Ctrl-C: {e}");
+        return ExitCode::FAILURE;
+    }
+    let mut progress = Lines::new(Duration::from_secs(30));
+    match ballast::study::shapes(&options, &stop, &mut progress) {
+        Ok(results) => {
+            for r in &results {
+                println!(
+                    "{}: solid fraction {:.2} % → {:.2} %, coordination {:.2} → {:.2}, wall time {:.0} / {:.0} / {:.0} s",
+                    r.run.gradation.name,
+                    100.0 * r.settled.solid_fraction,
+                    100.0 * r.compacted.solid_fraction,
+                    r.settled.coordination,
+                    r.compacted.coordination,
+                    r.wall_seconds[0],
+                    r.wall_seconds[1],
+                    r.wall_seconds[2]
+                );
+            }
+            println!("report: {}", out.join("report.md").display());
+            ExitCode::SUCCESS
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}

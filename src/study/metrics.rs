@@ -1,0 +1,209 @@
+//! What the shape study reads off a saved state (settled, compacted) and off
+//! the insertion's history.
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::shapes::{GradationRun, Setup, CLEARANCE, FREQUENCY, STAGES};
+use crate::dem::World;
+use crate::io::checkpoint;
+use crate::measure::contacts::census;
+use crate::measure::MeasureSphere;
+
+/// What a state of the bed reads.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateMetrics {
+    /// Top of the highest sphere, m.
+    pub bed_height: f64,
+    /// The measurement sphere it was read in.
+    pub sphere: MeasureSphere,
+    /// Solid fraction in it.
+    pub solid_fraction: f64,
+    /// Coordination number in it (distinct neighbours and walls per body).
+    pub coordination: f64,
+    /// Contacts between bodies, whole assembly.
+    pub body_contacts: usize,
+    /// Contacts of bodies with walls, whole assembly.
+    pub wall_contacts: usize,
+    /// Magnitude of every sphere–sphere contact force, N.
+    pub forces: Vec<f64>,
+}
+
+/// Measurement spheres stay this many mean diameters clear of the walls,
+/// the floor and the surface.
+const CLEAR_DIAMETERS: f64 = 1.5;
+
+/// Mean particle diameter of the study's gradations, m.
+const MEAN_DIAMETER: f64 = 0.04;
+
+impl StateMetrics {
+    /// Reads `world` in a container of `setup`'s radius: one measurement
+    /// sphere in the middle of the bed, as large as stays clear of its bounds.
+    pub fn of(world: &World, setup: &Setup) -> StateMetrics {
+        let bed_height = super::shapes::heap_top(world);
+        let radius = (setup.radius.min(0.5 * bed_height) - CLEAR_DIAMETERS * MEAN_DIAMETER)
+            .max(MEAN_DIAMETER);
+        let sphere = MeasureSphere {
+            center: DVec3::new(0.0, 0.0, 0.5 * bed_height),
+            radius,
+        };
+        let sample = sphere.sample(world);
+        let (body_contacts, wall_contacts) = census(world);
+        StateMetrics {
+            bed_height,
+            sphere,
+            solid_fraction: sample.solid_fraction,
+            coordination: sample.coordination,
+            body_contacts,
+            wall_contacts,
+            forces: world
+                .pair_contacts()
+                .map(|(_, _, f, _)| f.length())
+                .collect(),
+        }
+    }
+}
+
+/// Everything the report needs about one gradation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GradationResult {
+    /// Where it ran.
+    pub run: GradationRun,
+    /// Bodies (spheres or clumps).
+    pub bodies: usize,
+    /// Spheres in the engine (clump members included).
+    pub spheres: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// After settling.
+    pub settled: StateMetrics,
+    /// After compaction.
+    pub compacted: StateMetrics,
+    /// Insertion: depth below the compacted surface (m), vertical force on the
+    /// tine (N, upward positive), and that force averaged over one twist period.
+    pub insertion: Vec<(f64, f64, f64)>,
+    /// Wall-clock seconds of each stage.
+    pub wall_seconds: [f64; 3],
+    /// Simulated seconds of each stage.
+    pub sim_seconds: [f64; 3],
+}
+
+impl GradationResult {
+    /// Reads what `run` left.
+    pub fn read(run: &GradationRun, setup: &Setup) -> Result<GradationResult, String> {
+        let mut wall_seconds = [0.0; 3];
+        let mut sim_seconds = [0.0; 3];
+        let mut worlds = Vec::new();
+        for (k, name) in STAGES.iter().enumerate() {
+            let path = run.checkpoint(k);
+            let c = checkpoint::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let record = c
+                .stage
+                .as_ref()
+                .and_then(|s| s.records.iter().rev().find(|r| r.name == *name))
+                .ok_or_else(|| format!("{}: no record of stage {name}", path.display()))?;
+            wall_seconds[k] = record.wall_seconds;
+            sim_seconds[k] = record.end.1 - record.start.1;
+            worlds.push(c.world);
+        }
+        let insertion = insertion(&run.stage_dir(2).join("history.csv"), worlds[2].dt())?;
+        Ok(GradationResult {
+            run: run.clone(),
+            bodies: worlds[0].body_count(),
+            spheres: worlds[0].bodies.len(),
+            dt: worlds[0].dt(),
+            settled: StateMetrics::of(&worlds[0], setup),
+            compacted: StateMetrics::of(&worlds[1], setup),
+            insertion,
+            wall_seconds,
+            sim_seconds,
+        })
+    }
+}
+
+/// The insertion curve from a history with `tine_dz` and `tine_fz` columns:
+/// depth below where the tip came in, less the clearance it came in with.
+fn insertion(history: &Path, dt: f64) -> Result<Vec<(f64, f64, f64)>, String> {
+    let text =
+        std::fs::read_to_string(history).map_err(|e| format!("{}: {e}", history.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|c| *c == name)
+            .ok_or_else(|| format!("{}: no column {name}", history.display()))
+    };
+    let (step, dz, fz) = (column("step")?, column("tine_dz")?, column("tine_fz")?);
+    let mut rows: Vec<(f64, f64, f64)> = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let value = |c: usize| f.get(c).and_then(|v| v.parse::<f64>().ok());
+        if let (Some(s), Some(d), Some(force)) = (value(step), value(dz), value(fz)) {
+            rows.push((s, -d, force));
+        }
+    }
+    let spacing = match rows.as_slice() {
+        [a, b, ..] => (b.0 - a.0) * dt,
+        _ => dt,
+    };
+    let half = ((0.5 / FREQUENCY) / spacing).round() as usize;
+    let forces: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    let averaged = moving_average(&forces, half);
+    Ok(rows
+        .iter()
+        .zip(averaged)
+        .map(|(r, a)| (r.1 - CLEARANCE, r.2, a))
+        .collect())
+}
+
+/// Centred moving average over `2 half + 1` values (fewer at the ends).
+pub fn moving_average(values: &[f64], half: usize) -> Vec<f64> {
+    (0..values.len())
+        .map(|i| {
+            let window = &values[i.saturating_sub(half)..(i + half + 1).min(values.len())];
+            window.iter().sum::<f64>() / window.len() as f64
+        })
+        .collect()
+}
+
+/// Shares of contact forces by f / ⟨f⟩ in bins of `width` up to `max`
+/// (the last bin takes the rest): (bin start, share).
+pub fn force_distribution(forces: &[f64], width: f64, max: f64) -> Vec<(f64, f64)> {
+    let bins = (max / width).round() as usize;
+    let mut counts = vec![0usize; bins];
+    let mean = forces.iter().sum::<f64>() / forces.len().max(1) as f64;
+    for f in forces {
+        let bin = ((f / mean.max(f64::MIN_POSITIVE)) / width) as usize;
+        counts[bin.min(bins - 1)] += 1;
+    }
+    counts
+        .iter()
+        .enumerate()
+        .map(|(i, &n)| (i as f64 * width, n as f64 / forces.len().max(1) as f64))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moving_average_is_centred_and_shrinks_at_the_ends() {
+        let v = [0.0, 3.0, 6.0, 9.0];
+        assert_eq!(moving_average(&v, 1), vec![1.5, 3.0, 6.0, 7.5]);
+        assert_eq!(moving_average(&v, 0), v.to_vec());
+    }
+
+    #[test]
+    fn force_shares_sum_to_one_and_fall_in_their_bins() {
+        let d = force_distribution(&[1.0, 1.0, 2.0, 8.0], 0.5, 3.0);
+        // mean 3: 1/3, 1/3, 2/3 and 8/3 of the mean
+        assert_eq!(d.len(), 6);
+        assert_eq!(d[0], (0.0, 0.5));
+        assert_eq!(d[1], (0.5, 0.25));
+        assert_eq!(d[5], (2.5, 0.25));
+        assert!((d.iter().map(|b| b.1).sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,290 @@
+//! The shape study's report: `report.md` beside the thesis' published
+//! figures, `shapes.csv`, `tine_force.csv`, `force_distribution.csv` and PNG
+//! charts.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::charts;
+use super::metrics::{force_distribution, GradationResult};
+use super::shapes::{Setup, FREQUENCY, INSERT_SPEED, STAGES};
+use crate::io::csv::number;
+
+/// Width and end of the contact force distribution's bins, in mean forces.
+const FORCE_BIN: f64 = 0.25;
+const FORCE_MAX: f64 = 5.0;
+
+/// Thesis chapter 4: the highest solid fraction and coordination number its
+/// spheres and its clumps reached.
+const THESIS_SPHERES: (f64, f64) = (0.6335, 6.3);
+const THESIS_CLUMPS: (f64, f64) = (0.698, 10.9);
+
+/// Writes every file of the report into `out`.
+pub fn write(
+    out: &Path,
+    setup: &Setup,
+    scale: f64,
+    results: &[GradationResult],
+) -> Result<(), String> {
+    let save = |name: &str, text: String| {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    };
+    save("shapes.csv", summary_csv(results))?;
+    save("tine_force.csv", tine_csv(results))?;
+    save("force_distribution.csv", distribution_csv(results))?;
+    draw(out, results)?;
+    save("report.md", markdown(setup, scale, results))
+}
+
+fn summary_csv(results: &[GradationResult]) -> String {
+    let mut text = String::from(
+        "gradation,bodies,spheres,dt,settled_solid_fraction,compacted_solid_fraction,\
+         settled_coordination,compacted_coordination,settled_contacts,compacted_contacts,\
+         settled_wall_contacts,compacted_wall_contacts,tine_force_at_depth,peak_tine_force,\
+         settle_seconds,compact_seconds,insert_seconds,settle_sim_seconds,compact_sim_seconds,\
+         insert_sim_seconds,thesis_settle_hours,thesis_compact_hours,thesis_insert_hours\n",
+    );
+    for r in results {
+        let (s, c) = (&r.settled, &r.compacted);
+        let mut row: Vec<String> = vec![
+            r.run.gradation.name.into(),
+            r.bodies.to_string(),
+            r.spheres.to_string(),
+            number(r.dt),
+            number(s.solid_fraction),
+            number(c.solid_fraction),
+            number(s.coordination),
+            number(c.coordination),
+            s.body_contacts.to_string(),
+            c.body_contacts.to_string(),
+            s.wall_contacts.to_string(),
+            c.wall_contacts.to_string(),
+            number(force_at_depth(r)),
+            number(peak_force(r)),
+        ];
+        row.extend(r.wall_seconds.iter().map(|&v| number(v)));
+        row.extend(r.sim_seconds.iter().map(|&v| number(v)));
+        row.extend(r.run.gradation.thesis_hours.iter().map(|&v| number(v)));
+        text += &row.join(",");
+        text.push('\n');
+    }
+    text
+}
+
+/// Filtered tine force at the end of the insertion, N.
+fn force_at_depth(r: &GradationResult) -> f64 {
+    r.insertion.last().map_or(f64::NAN, |p| p.2)
+}
+
+/// Largest filtered tine force, N.
+fn peak_force(r: &GradationResult) -> f64 {
+    r.insertion.iter().map(|p| p.2).fold(f64::NAN, f64::max)
+}
+
+fn tine_csv(results: &[GradationResult]) -> String {
+    let mut text = String::from("gradation,depth,force_z,force_z_filtered\n");
+    for r in results {
+        for (d, f, a) in &r.insertion {
+            let _ = writeln!(
+                text,
+                "{},{},{},{}",
+                r.run.gradation.name,
+                number(*d),
+                number(*f),
+                number(*a)
+            );
+        }
+    }
+    text
+}
+
+fn distribution_csv(results: &[GradationResult]) -> String {
+    let mut text = String::from("gradation,state,bin_start,bin_end,share\n");
+    for r in results {
+        for (state, m) in [("settled", &r.settled), ("compacted", &r.compacted)] {
+            for (start, share) in force_distribution(&m.forces, FORCE_BIN, FORCE_MAX) {
+                let _ = writeln!(
+                    text,
+                    "{},{state},{},{},{}",
+                    r.run.gradation.name,
+                    number(start),
+                    number(start + FORCE_BIN),
+                    number(share)
+                );
+            }
+        }
+    }
+    text
+}
+
+fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
+    let label = |r: &GradationResult| r.run.gradation.label.to_string();
+    let rows = |f: &dyn Fn(&GradationResult) -> (f64, f64)| -> Vec<(String, f64, f64)> {
+        results
+            .iter()
+            .map(|r| {
+                let (a, b) = f(r);
+                (label(r), a, b)
+            })
+            .collect()
+    };
+    charts::ranges(
+        &out.join("solid_fraction.png"),
+        "Solid fraction: settled (colour) → compacted (black)",
+        "solid fraction, %",
+        &rows(&|r| {
+            (
+                100.0 * r.settled.solid_fraction,
+                100.0 * r.compacted.solid_fraction,
+            )
+        }),
+        &[
+            ("thesis spheres, highest".into(), 100.0 * THESIS_SPHERES.0),
+            ("thesis clumps, highest".into(), 100.0 * THESIS_CLUMPS.0),
+        ],
+    )?;
+    charts::ranges(
+        &out.join("coordination.png"),
+        "Coordination number: settled (colour) → compacted (black)",
+        "contacts per particle",
+        &rows(&|r| (r.settled.coordination, r.compacted.coordination)),
+        &[
+            ("thesis spheres, highest".into(), THESIS_SPHERES.1),
+            ("thesis clumps, highest".into(), THESIS_CLUMPS.1),
+        ],
+    )?;
+    let total = |m: &super::metrics::StateMetrics| (m.body_contacts + m.wall_contacts) as f64;
+    charts::ranges(
+        &out.join("contacts.png"),
+        "Contacts, particle–particle and particle–wall: settled (colour) → compacted (black)",
+        "contacts",
+        &rows(&|r| (total(&r.settled), total(&r.compacted))),
+        &[],
+    )?;
+    let tine: Vec<(String, Vec<(f64, f64)>)> = results
+        .iter()
+        .map(|r| (label(r), r.insertion.iter().map(|p| (p.0, p.2)).collect()))
+        .collect();
+    charts::lines(
+        &out.join("tine_force.png"),
+        "Vertical force on the tine (averaged over one twist period)",
+        ("depth below the compacted surface, m", "force, N"),
+        &tine,
+    )?;
+    let distribution: Vec<(String, Vec<(f64, f64)>)> = results
+        .iter()
+        .map(|r| {
+            let bins = force_distribution(&r.compacted.forces, FORCE_BIN, FORCE_MAX);
+            let points = bins
+                .iter()
+                .map(|(s, p)| (s + 0.5 * FORCE_BIN, *p))
+                .collect();
+            (label(r), points)
+        })
+        .collect();
+    charts::lines(
+        &out.join("force_distribution.png"),
+        "Contact forces after compaction",
+        ("contact force / mean contact force", "share of contacts"),
+        &distribution,
+    )
+}
+
+fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
+    let mut m = String::new();
+    let _ = writeln!(m, "# Shape study (thesis chapter 4)\n");
+    let _ = writeln!(
+        m,
+        "{} particles per gradation (scale {scale}), settled in a cylinder of radius {:.3} m, \
+         compacted under a {:.1} kg lid with friction 0, then a flat tine twisting ±{:.2} rad at \
+         {FREQUENCY} Hz about its shaft pushed up to {:.3} m into the bed at {INSERT_SPEED} m/s (stopping 0.12 m above the floor). \
+         Basalt everywhere (Table 4.1: 2750 kg/m³, E 50 GPa, ν 0.2, μ 0.6, damping ratio 0.6), Hertz–Mindlin. \
+         Solid fraction and coordination are read in a measurement sphere in the middle of the bed, \
+         1.5 diameters clear of the walls, the floor and the surface.\n",
+        setup.count,
+        setup.radius,
+        setup.lid_mass,
+        super::shapes::TWIST,
+        setup.depth
+    );
+    let _ = writeln!(m, "## Compaction, coordination, contacts\n");
+    let _ = writeln!(
+        m,
+        "| gradation | bodies | spheres | solid fraction settled → compacted | coordination settled → compacted | contacts settled → compacted |"
+    );
+    let _ = writeln!(m, "|---|---|---|---|---|---|");
+    for r in results {
+        let (s, c) = (&r.settled, &r.compacted);
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {:.2} % → {:.2} % | {:.2} → {:.2} | {} → {} |",
+            r.run.gradation.label,
+            r.bodies,
+            r.spheres,
+            100.0 * s.solid_fraction,
+            100.0 * c.solid_fraction,
+            s.coordination,
+            c.coordination,
+            s.body_contacts + s.wall_contacts,
+            c.body_contacts + c.wall_contacts
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nThesis (PFC3D): spheres at most {:.2} % and {:.1}; clumps {:.1} % and {:.1}; \
+         compacted clumps have about twice the contacts of spheres.\n",
+        100.0 * THESIS_SPHERES.0,
+        THESIS_SPHERES.1,
+        100.0 * THESIS_CLUMPS.0,
+        THESIS_CLUMPS.1
+    );
+    let _ = writeln!(m, "![solid fraction](solid_fraction.png)\n\n![coordination](coordination.png)\n\n![contacts](contacts.png)\n");
+    let _ = writeln!(m, "## Tine insertion\n");
+    let _ = writeln!(m, "| gradation | force at full depth, N | peak force, N |");
+    let _ = writeln!(m, "|---|---|---|");
+    for r in results {
+        let _ = writeln!(
+            m,
+            "| {} | {:.1} | {:.1} |",
+            r.run.gradation.label,
+            force_at_depth(r),
+            peak_force(r)
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nThesis: spheres resist much less, growing linearly with depth; clumps irregularly.\n\n\
+         ![tine force](tine_force.png)\n\n![contact forces](force_distribution.png)\n"
+    );
+    let _ = writeln!(m, "## Wall time\n");
+    let _ = writeln!(
+        m,
+        "| gradation | time step, µs | {} (simulated s) | thesis PFC3D hours |",
+        STAGES.map(|s| format!("{s}, s")).join(" | ")
+    );
+    let _ = writeln!(m, "|---|---|---|---|---|---|");
+    for r in results {
+        let stages: Vec<String> = (0..3)
+            .map(|k| format!("{:.0} ({:.3})", r.wall_seconds[k], r.sim_seconds[k]))
+            .collect();
+        let h = r.run.gradation.thesis_hours;
+        let _ = writeln!(
+            m,
+            "| {} | {:.3} | {} | {} / {} / {} |",
+            r.run.gradation.label,
+            r.dt * 1e6,
+            stages.join(" | "),
+            h[0],
+            h[1],
+            h[2]
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\nWall seconds on this machine ({} threads); the thesis' hours are for its own hardware \
+         and stage ends, so compare the ratios between gradations rather than the totals.",
+        rayon::current_num_threads()
+    );
+    m
+}

@@ -1,0 +1,157 @@
+//! `ballast study shapes` at a reduced scale (172 particles per gradation):
+//! the sphere gradations run their three stages, the lid compacts the bed,
+//! the tine reaches its depth, the report's tables and charts are written;
+//! the clump gradations' scenes build.
+
+use std::sync::atomic::AtomicBool;
+
+use ballast::run::progress::Silent;
+use ballast::scene::{LoadedScene, SceneSource};
+use ballast::study::{self, ShapeStudy};
+
+/// Width and height of a PNG, from its IHDR chunk.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "a PNG signature");
+    let be = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+/// The sphere gradations run through (the clumps' smallest Hertz step makes
+/// theirs minutes even at this scale; their scenes are built below).
+#[test]
+fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let options = ShapeStudy {
+        out: dir.path().to_path_buf(),
+        scale: 0.04,
+        only: vec!["identical_spheres".into(), "assorted_spheres".into()],
+    };
+    let results = study::shapes(&options, &AtomicBool::new(false), &mut Silent).unwrap();
+    assert_eq!(results.len(), 2);
+    let setup = study::Setup::at(0.04).unwrap();
+    for r in &results {
+        let name = r.run.gradation.name;
+        assert_eq!((r.bodies, r.spheres), (setup.count, setup.count), "{name}");
+        assert!(
+            r.compacted.bed_height < r.settled.bed_height,
+            "{name}: the lid presses the bed down ({} → {} m)",
+            r.settled.bed_height,
+            r.compacted.bed_height
+        );
+        for m in [&r.settled, &r.compacted] {
+            assert!(
+                (0.45..0.7).contains(&m.solid_fraction) && m.coordination > 2.0,
+                "{name}: a granular bed ({} solid, coordination {})",
+                m.solid_fraction,
+                m.coordination
+            );
+        }
+        // pushed at 0.5 m/s for as long as its depth takes: the last row is there
+        let depth = r.insertion.last().unwrap().0;
+        let planned = r.sim_seconds[2] * study::shapes::INSERT_SPEED - study::shapes::CLEARANCE;
+        assert!(
+            (depth - planned).abs() < 0.01 * planned,
+            "{name}: {depth} of {planned} m"
+        );
+        assert!(
+            r.insertion.iter().any(|p| p.2 > 0.0),
+            "{name}: the bed resists"
+        );
+        assert!(r.wall_seconds.iter().all(|&s| s > 0.0));
+        // the folder's scene is a scene ballast runs: the three stages
+        let scene = r.run.dir.join("scene.toml");
+        let loaded = LoadedScene::load(SceneSource::from_file(&scene).unwrap(), &[]).unwrap();
+        let stages: Vec<String> = loaded
+            .stages()
+            .unwrap()
+            .into_iter()
+            .map(|s| s.name)
+            .collect();
+        assert_eq!(stages, study::shapes::STAGES);
+    }
+    let out = dir.path();
+    let summary = std::fs::read_to_string(out.join("shapes.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 3, "a header and two gradations");
+    for table in ["tine_force.csv", "force_distribution.csv", "report.md"] {
+        assert!(
+            std::fs::metadata(out.join(table)).unwrap().len() > 100,
+            "{table}"
+        );
+    }
+    for chart in [
+        "solid_fraction.png",
+        "coordination.png",
+        "contacts.png",
+        "tine_force.png",
+        "force_distribution.png",
+    ] {
+        let bytes = std::fs::read(out.join(chart)).unwrap();
+        assert_eq!(png_size(&bytes), (900, 520), "{chart}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("63.35 %") && report.contains("assorted spheres"));
+}
+
+/// The clump gradations' scenes build: every clump placed, members more
+/// than bodies, stones of the volume of 40 mm spheres on average.
+#[test]
+fn clump_gradation_scenes_build() {
+    let setup = study::Setup::at(0.04).unwrap();
+    for g in &study::GRADATIONS[2..] {
+        let dir = tempfile::tempdir().unwrap();
+        let stones = dir.path().join("stones");
+        std::fs::create_dir_all(&stones).unwrap();
+        let study::shapes::Shape::Clumps(names) = g.shape else {
+            panic!("{} is a clump gradation", g.name)
+        };
+        for s in names {
+            let bytes = ballast::scene::examples::asset(&format!("assets/stones/{s}.stl")).unwrap();
+            std::fs::write(stones.join(format!("{s}.stl")), bytes).unwrap();
+        }
+        std::fs::write(
+            dir.path().join("tine.stl"),
+            study::shapes::tine(&setup).stl_bytes(),
+        )
+        .unwrap();
+        let text = study::shapes::scene_text(g, &setup, Default::default());
+        let source = SceneSource::from_text("scene.toml", &text, dir.path());
+        let built = LoadedScene::load(source, &[]).unwrap().build().unwrap();
+        let world = &built.world;
+        assert_eq!(world.body_count(), setup.count, "{}", g.name);
+        assert!(world.bodies.len() > 5 * setup.count, "{}: members", g.name);
+        let volume: f64 = world.clumps.mass.iter().map(|m| m / 2750.0).sum::<f64>();
+        let sphere = std::f64::consts::PI / 6.0 * 0.04f64.powi(3);
+        let mean = volume / setup.count as f64;
+        assert!(
+            (0.6 * sphere..1.8 * sphere).contains(&mean),
+            "{}: mean stone volume {mean} m³ vs a 40 mm sphere's {sphere}",
+            g.name
+        );
+    }
+}
+
+#[test]
+fn scales_out_of_range_are_refused() {
+    for (scale, says) in [
+        (0.0, "0 < scale <= 1"),
+        (1.5, "0 < scale <= 1"),
+        (0.001, "too few"),
+    ] {
+        let e = study::Setup::at(scale).unwrap_err();
+        assert!(e.contains(says), "{e}");
+    }
+    let e = study::shapes(
+        &ShapeStudy {
+            out: std::env::temp_dir().join("ballast_study_unused"),
+            scale: 0.04,
+            only: vec!["cubes".into()],
+        },
+        &AtomicBool::new(false),
+        &mut Silent,
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("--only cubes") && e.contains("identical_spheres"),
+        "{e}"
+    );
+}
