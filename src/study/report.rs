@@ -260,8 +260,10 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let _ = writeln!(m, "## Wall time\n");
     let _ = writeln!(
         m,
-        "| gradation | time step, µs | {} (simulated s) | thesis PFC3D hours |",
-        STAGES.map(|s| format!("{s}, s")).join(" | ")
+        "| gradation | time step, µs | {} | thesis PFC3D hours |",
+        STAGES
+            .map(|s| format!("{s}: wall s (simulated s)"))
+            .join(" | ")
     );
     let _ = writeln!(m, "|---|---|---|---|---|---|");
     for r in results {
