@@ -143,3 +143,44 @@ fn clump_coordination_counts_neighbours() {
     assert!((s.coordination - 1.5).abs() < 1e-12, "{}", s.coordination);
     assert_eq!(ballast::measure::contacts::census(&world), (1, 1));
 }
+
+/// Load paths join body centroids: two clumps touching at two members are
+/// one segment between their centres of mass carrying both contacts' force;
+/// each clump member on the floor is a segment from the clump's centre to the
+/// contact point. The threshold keeps only the strongest.
+#[test]
+fn load_paths_join_centroids() {
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let r = 0.01;
+    let (low, high) = (
+        DVec3::new(0.0, 0.0, r - 1e-4),
+        DVec3::new(0.0, 0.0, 3.0 * r - 3e-4),
+    );
+    b.clump(dumbbell(low, r, 7e-6, m));
+    b.clump(dumbbell(high, r, 7e-6, m));
+    b.wall(floor());
+    let world = b.build().unwrap();
+    let segments = ballast::measure::chains::segments(&world);
+    assert_eq!(
+        segments.len(),
+        3,
+        "one between the clumps, two on the floor"
+    );
+    let between = segments[0];
+    assert_eq!((between.from, between.to), (low, high));
+    let pair_sum: DVec3 = world.pair_contacts().map(|c| c.2).sum();
+    // the lower clump's members come first, so each pair's force is on it
+    assert!((between.force - pair_sum).length() < 1e-9 * pair_sum.length());
+    assert!(
+        between.force.z < 0.0,
+        "the upper clump pushes the lower one down"
+    );
+    for s in &segments[1..] {
+        assert_eq!(s.from, low);
+        assert!(s.to.z.abs() < 2e-4, "to the floor contact point: {}", s.to);
+    }
+    let strongest = ballast::measure::chains::strongest(&segments, 0.99);
+    assert!(!strongest.is_empty() && strongest.len() < segments.len());
+}

@@ -58,23 +58,14 @@ pub fn particles(world: &World) -> String {
     out
 }
 
-/// Contacts as lines from centre to centre (minimum image across periodic
-/// boundaries) and from centre to wall contact point, with their force.
+/// Contacts as lines between body centroids (minimum image across periodic
+/// boundaries; two clumps joined at several members as one line with the
+/// summed force) and from a centroid to its wall contact point, with their
+/// force: the load paths of [`crate::measure::chains`].
 pub fn contacts(world: &World) -> String {
-    let b = &world.bodies;
-    let domain = &world.config.domain;
-    let mut ends = Vec::new();
-    let mut force = Vec::new();
-    for (i, j, f, _) in world.pair_contacts() {
-        let x = b.position[i];
-        ends.extend([x, x + domain.min_image(b.position[j] - x)]);
-        force.push(f);
-    }
-    for (body, _, f, arm) in world.wall_contacts() {
-        let x = b.position[body];
-        ends.extend([x, x + arm]);
-        force.push(f);
-    }
+    let segments = crate::measure::chains::segments(world);
+    let ends: Vec<DVec3> = segments.iter().flat_map(|s| [s.from, s.to]).collect();
+    let force: Vec<DVec3> = segments.iter().map(|s| s.force).collect();
     let m = force.len();
     let mut out = header(&format!("ballast contacts, step {}", world.steps()));
     points(&mut out, &ends);
