@@ -1,9 +1,10 @@
 //! The reduced tamping cycle on a settled bed (example `tamp_bed`), through
 //! the real `ballast run`: every phase of the sleeper and of both tines
 //! happens in order, the vibrating tips never cross the squeezing limit
-//! (1e-9 m), and the tamping changes the solid fraction under the sleeper
-//! (by more than 0.5 percentage points between the start of the cycle and
-//! the end).
+//! (1e-9 m), each tine's squeeze ends with the ballast pushing back at the
+//! squeeze force (its mean over a vibration period within 5 %), and the
+//! tamping changes the solid fraction under the sleeper (by more than 0.5
+//! percentage points between the start of the cycle and the end).
 
 mod common;
 
@@ -15,7 +16,15 @@ fn a_reduced_cycle_runs_every_phase_and_changes_the_compaction_under_the_sleeper
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("tamp");
     let run = Command::new(env!("CARGO_BIN_EXE_ballast"))
-        .args(["run", "--example", "tamp_bed", "--out"])
+        // rows every 50 steps: about 140 per vibration period
+        .args([
+            "run",
+            "--example",
+            "tamp_bed",
+            "--set",
+            "output.history_every=50",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -72,6 +81,27 @@ fn a_reduced_cycle_runs_every_phase_and_changes_the_compaction_under_the_sleeper
             r["tine1_x"]
         );
         assert!(r["tine0_f"].is_finite() && r["tine1_f"].is_finite());
+    }
+    // force control: over the last vibration period (35 Hz) of each tine's
+    // squeeze, the ballast pushes back with the squeeze force, 150 N (5 %)
+    for (k, toward) in [(0, 1.0), (1, -1.0)] {
+        let end = phases
+            .iter()
+            .find(|p| p.0 == k.to_string() && p.1 == "squeeze")
+            .unwrap()
+            .3;
+        let fx = format!("tine{k}_fx");
+        let window: Vec<f64> = rows
+            .iter()
+            .filter(|r| r["time"] > end - 1.0 / 35.0 && r["time"] <= end)
+            .map(|r| -r[fx.as_str()] * toward)
+            .collect();
+        let mean = window.iter().sum::<f64>() / window.len() as f64;
+        assert!(
+            window.len() >= 100 && (mean - 150.0).abs() < 0.05 * 150.0,
+            "tine {k} ends its squeeze at {mean} N (mean of {} rows)",
+            window.len()
+        );
     }
     let start = phases[0].2;
     let before = rows.iter().rfind(|r| r["time"] <= start).unwrap()["m0_solid_fraction"];
