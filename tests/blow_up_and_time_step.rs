@@ -96,3 +96,62 @@ fn forced_huge_time_step_blows_up_cleanly() {
     }
     assert!(w.bodies.position[0].is_finite() && w.bodies.velocity[0].is_finite());
 }
+
+/// A clump's automatic step follows the mass its contacts move: a lopsided
+/// dumbbell of 5 mm members gets a step more than 1.5 × its members'
+/// Rayleigh step, and even at the critical estimate itself (safety 1) its
+/// elastic, frictionless bounces on a floor keep the total energy within 1 %
+/// over 12 000 steps (0.14 s: a fall and impacts that trade fall for spin).
+#[test]
+fn clump_step_follows_its_contact_mass_and_stays_stable() {
+    use ballast::dem::clump::ClumpSpec;
+    let mut cfg = common::config(TimeStep::Auto);
+    cfg.gravity = glam::DVec3::new(0.0, 0.0, -9.81);
+    let mut b = ballast::dem::WorldBuilder::new(cfg);
+    let m = b.material(common::basalt());
+    b.interaction(m, m, Interaction::hertz(0.0, 1.0));
+    let r = 0.005;
+    // members 5 mm at −5 mm and +25 mm of the centre of mass: mass of a 40 mm stone
+    b.clump(ClumpSpec {
+        members: vec![
+            (glam::DVec3::new(-0.005, 0.0, 0.0), r),
+            (glam::DVec3::new(0.025, 0.0, 0.0), r),
+        ],
+        material: m,
+        mass: 0.09,
+        inertia: glam::DVec3::new(2e-6, 2.5e-5, 2.5e-5),
+        position: glam::DVec3::new(0.0, 0.0, 0.04),
+        orientation: glam::DQuat::from_rotation_y(0.5),
+        velocity: glam::DVec3::ZERO,
+        angular_velocity: glam::DVec3::ZERO,
+    });
+    b.wall(common::floor());
+    let mut w = b.build().unwrap();
+    let member = 0.2 * ballast::dem::timestep::rayleigh_time(r, &common::basalt());
+    assert!(
+        w.dt() > 1.5 * member,
+        "dt {} vs the member's {member}",
+        w.dt()
+    );
+    assert!(
+        w.critical().limit.contains("clump member"),
+        "{}",
+        w.critical().limit
+    );
+    // at the estimate itself, without the safety factor (at twice it, 4 % drift)
+    let critical = w.critical().dt;
+    w.set_time_step(TimeStep::Fixed(critical)).unwrap();
+    let start = w.energy().total();
+    let mut worst: f64 = 0.0;
+    let mut touched = false;
+    for _ in 0..6000 {
+        w.run(2).unwrap();
+        touched |= w.contact_count() > 0;
+        worst = worst.max((w.energy().total() - start).abs());
+    }
+    assert!(touched, "it reached the floor");
+    assert!(
+        worst < 0.01 * start.abs(),
+        "energy drift {worst} J of {start} J"
+    );
+}

@@ -4,6 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::body::Bodies;
+use super::clump::rigid::FREE;
+use super::clump::Clumps;
 use super::material::{LawKind, Material, PairParams};
 use super::wall::Wall;
 
@@ -25,16 +27,57 @@ pub fn rayleigh_time(radius: f64, material: &Material) -> f64 {
         / (0.1631 * material.poisson + 0.8766)
 }
 
+/// Mass a contact on sphere `i` moves, kg, at least: the sphere's own, or for
+/// a clump member the clump's effective mass at the member's surface,
+/// 1 / (1/M + Σ_k ρ_k² / I_k) over the principal axes k, ρ_k the farthest the
+/// member's surface gets from axis k (a contact's lever about that axis is at
+/// most ρ_k, whatever its normal).
+fn contact_mass(bodies: &Bodies, clumps: &Clumps, i: usize) -> f64 {
+    match clumps.owner.get(i).copied().unwrap_or(FREE) {
+        FREE => bodies.mass[i],
+        c => {
+            let c = c as usize;
+            let (p, r) = (clumps.offset[i], bodies.radius[i]);
+            let lever = |a: f64, b: f64| (a.hypot(b) + r).powi(2);
+            let inertia = clumps.inertia[c];
+            let turn = lever(p.y, p.z) / inertia.x
+                + lever(p.x, p.z) / inertia.y
+                + lever(p.x, p.y) / inertia.z;
+            1.0 / (1.0 / clumps.mass[c] + turn)
+        }
+    }
+}
+
+/// Undamped Hertz critical time of sphere `i`: its Rayleigh time, and for a
+/// clump member that time scaled by (m_eff / m_sphere)^(1/3), m_eff its
+/// clump's [`contact_mass`] and m_sphere a free sphere of its radius. A
+/// contact on a member is as stiff as on that sphere at the same overlap but
+/// drives the heavier clump: at the overlap its weight makes, the period
+/// grows as m^(1/3) (as m^(2/5) at the overlap of an impact), so the member's
+/// step is longer; never shorter than the sphere's own.
+fn hertz_time(bodies: &Bodies, clumps: &Clumps, materials: &[Material], i: usize) -> f64 {
+    let material = &materials[bodies.material[i] as usize];
+    let r = bodies.radius[i];
+    let rayleigh = rayleigh_time(r, material);
+    if clumps.owner.get(i).is_none_or(|&o| o == FREE) {
+        return rayleigh;
+    }
+    let sphere = material.density * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    rayleigh * (contact_mass(bodies, clumps, i) / sphere).cbrt().max(1.0)
+}
+
 /// The critical time step of a world's bodies, interactions and walls.
 ///
 /// Viscous damping ratio β reduces each estimate by √(1+β²) − β, the stability
 /// limit of a damped oscillator under central differences.
 ///
 /// `table` is row-major over materials; a body uses Hertz if any Hertz pair
-/// involves its material, and the linear estimate uses the lightest body of
-/// each material with the stiffest linear pair it can meet.
+/// involves its material, and the linear estimate uses the lightest contact
+/// mass of each material ([`contact_mass`]) with the stiffest linear pair it
+/// can meet.
 pub fn critical_time_step(
     bodies: &Bodies,
+    clumps: &Clumps,
     materials: &[Material],
     table: &[Option<PairParams>],
     walls: &[Wall],
@@ -45,17 +88,15 @@ pub fn critical_time_step(
         limit: "no contacts possible".into(),
     };
     let mut min_mass = vec![f64::INFINITY; n_mat];
-    let mut min_radius = vec![f64::INFINITY; n_mat];
+    // shortest Hertz time of each material, and the sphere that has it
+    let mut min_hertz = vec![(f64::INFINITY, 0usize); n_mat];
     for i in 0..bodies.len() {
         let m = bodies.material[i] as usize;
-        // a clump member has no mass of its own; its contacts move the clump's
-        let mass = if bodies.mass[i] > 0.0 {
-            bodies.mass[i]
-        } else {
-            1.0 / bodies.inv_mass[i]
-        };
-        min_mass[m] = min_mass[m].min(mass);
-        min_radius[m] = min_radius[m].min(bodies.radius[i]);
+        min_mass[m] = min_mass[m].min(contact_mass(bodies, clumps, i));
+        let t = hertz_time(bodies, clumps, materials, i);
+        if t < min_hertz[m].0 {
+            min_hertz[m] = (t, i);
+        }
     }
     for a in 0..n_mat {
         if !min_mass[a].is_finite() {
@@ -66,7 +107,7 @@ pub fn critical_time_step(
                 continue;
             };
             let undamped = match p.kind {
-                LawKind::Hertz => rayleigh_time(min_radius[a], &materials[a]),
+                LawKind::Hertz => min_hertz[a].0,
                 // the stiffest case is a light body against a heavy one: m* → m/2 at most
                 LawKind::Linear => (0.5 * min_mass[a] / p.normal).sqrt(),
             };
@@ -74,12 +115,18 @@ pub fn critical_time_step(
             let beta = p.beta_normal.max(p.beta_shear);
             let dt = undamped * ((1.0 + beta * beta).sqrt() - beta);
             if dt < best.dt {
+                let i = min_hertz[a].1;
+                let member = clumps.owner.get(i).is_some_and(|&o| o != FREE);
                 best = Critical {
                     dt,
                     limit: match p.kind {
+                        LawKind::Hertz if member => format!(
+                            "Rayleigh time of a '{}' clump member, R = {} m, scaled by its clump's effective mass",
+                            materials[a].name, bodies.radius[i]
+                        ),
                         LawKind::Hertz => format!(
                             "Rayleigh time of the smallest '{}' sphere, R = {} m",
-                            materials[a].name, min_radius[a]
+                            materials[a].name, bodies.radius[i]
                         ),
                         LawKind::Linear => format!(
                             "sqrt(m*/k_n) of the lightest '{}' body against '{}'",

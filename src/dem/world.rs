@@ -193,7 +193,7 @@ impl WorldBuilder {
                 });
             }
         }
-        let critical = critical_time_step(&bodies, &self.materials, &table, &self.walls);
+        let critical = critical_time_step(&bodies, &clumps, &self.materials, &table, &self.walls);
         let dt = choose_time_step(&cfg, &critical)?;
         let kinds: Vec<LawKind> = table.iter().flatten().map(|p| p.kind).collect();
         let laws = if kinds.iter().all(|&k| k == LawKind::Linear) && !kinds.is_empty() {
@@ -358,7 +358,13 @@ impl World {
 
     /// Changes the time step (same rules as at build: refused above critical unless `force`).
     pub fn set_time_step(&mut self, choice: TimeStep) -> Result<(), DemError> {
-        self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
+        self.critical = critical_time_step(
+            &self.bodies,
+            &self.clumps,
+            &self.materials,
+            &self.table,
+            &self.walls,
+        );
         let mut cfg = self.config;
         cfg.time_step = choice;
         self.dt = choose_time_step(&cfg, &self.critical)?;
@@ -477,7 +483,13 @@ impl World {
             let motion = self.walls[w].motion.clone();
             self.set_wall_motion(w, motion);
         }
-        self.critical = critical_time_step(&self.bodies, &self.materials, &self.table, &self.walls);
+        self.critical = critical_time_step(
+            &self.bodies,
+            &self.clumps,
+            &self.materials,
+            &self.table,
+            &self.walls,
+        );
         self.dt = choose_time_step(&self.config, &self.critical)?;
         self.needs_rebuild = true;
         Ok(first..self.walls.len())
