@@ -184,3 +184,79 @@ fn load_paths_join_centroids() {
     let strongest = ballast::measure::chains::strongest(&segments, 0.99);
     assert!(!strongest.is_empty() && strongest.len() < segments.len());
 }
+
+/// Stress of a uniformly compressed packing is the load on it: columns of a
+/// simple cubic stack (periodic across, 16 × 16 columns 2.2 radii apart,
+/// 20 layers) pressed between a floor and a lid with the same force in every
+/// contact (the wall overlaps 2^(−1/3) of the sphere–sphere ones, R* being r
+/// against r/2). A measurement sphere of 7 column spacings at an arbitrary
+/// point reads σ_zz = −(lid force) / (cell area) within 1 %: counting the
+/// lattice's contacts inside a sphere of that size is within 0.6 % of its
+/// volume's share wherever it sits.
+#[test]
+fn stress_of_a_uniformly_compressed_lattice_is_the_applied_load() {
+    use ballast::dem::{Domain, Wall, WallShape};
+    let (r, delta): (f64, f64) = (0.01, 2e-5);
+    let (a, s) = (2.2 * r, 2.0 * r - delta);
+    let wall_delta = delta * 0.5f64.cbrt();
+    let (columns, layers) = (16usize, 20usize);
+    let side = columns as f64 * a;
+    let top = 2.0 * (r - wall_delta) + (layers - 1) as f64 * s;
+    let mut cfg = config(TimeStep::Fixed(1e-7));
+    cfg.domain = Domain::new(
+        DVec3::new(0.0, 0.0, -0.05),
+        DVec3::new(side, side, top + 0.05),
+    )
+    .with_periodic([true, true, false]);
+    let mut b = WorldBuilder::new(cfg);
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    for i in 0..columns {
+        for j in 0..columns {
+            for k in 0..layers {
+                let x = DVec3::new(
+                    (i as f64 + 0.5) * a,
+                    (j as f64 + 0.5) * a,
+                    r - wall_delta + k as f64 * s,
+                );
+                b.sphere(SphereSpec::at_rest(r, m, x));
+            }
+        }
+    }
+    b.wall(floor());
+    b.wall(Wall::new(
+        WallShape::Plane {
+            point: DVec3::new(0.0, 0.0, top),
+            normal: DVec3::NEG_Z,
+        },
+        m,
+    ));
+    let world = b.build().unwrap();
+    let per_contact: Vec<f64> = world.pair_contacts().map(|c| c.2.length()).collect();
+    let f = per_contact[0];
+    assert_eq!(per_contact.len(), columns * columns * (layers - 1));
+    assert!(
+        per_contact.iter().all(|g| (g - f).abs() < 1e-9 * f),
+        "one force in every contact"
+    );
+    let load = world.walls[1].force.z;
+    assert!(
+        (load - (columns * columns) as f64 * f).abs() < 1e-6 * load,
+        "the lid carries every column"
+    );
+    let sample = MeasureSphere {
+        center: DVec3::new(0.37 * side, 0.61 * side, 0.5 * top + 0.3 * s),
+        radius: 7.0 * a,
+    }
+    .sample(&world);
+    let pressure = load / (side * side);
+    let szz = sample.stress.z_axis.z;
+    assert!(
+        (szz + pressure).abs() < 0.01 * pressure,
+        "σ_zz {szz} Pa under {pressure} Pa"
+    );
+    assert!(
+        sample.stress.x_axis.x.abs() < 1e-9 * pressure,
+        "no lateral contacts"
+    );
+}

@@ -282,11 +282,13 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
             h[2]
         );
     }
-    let _ = writeln!(
+    let _ =
+        writeln!(
         m,
-        "\nWall seconds on this machine ({} threads); the thesis' hours are for its own hardware \
-         and stage ends, so compare the ratios between gradations rather than the totals.",
-        rayon::current_num_threads()
+        "\nWall seconds on this machine ({} worker thread{}); the thesis' hours are for its own \
+         hardware and stage ends, so compare the ratios between gradations rather than the totals.",
+        rayon::current_num_threads(),
+        if rayon::current_num_threads() == 1 { "" } else { "s" }
     );
     m
 }
