@@ -483,14 +483,8 @@ impl World {
             let motion = self.walls[w].motion.clone();
             self.set_wall_motion(w, motion);
         }
-        self.critical = critical_time_step(
-            &self.bodies,
-            &self.clumps,
-            &self.materials,
-            &self.table,
-            &self.walls,
-        );
-        self.dt = choose_time_step(&self.config, &self.critical)?;
+        // the same choice of step, estimated again for what came in
+        self.set_time_step(self.config.time_step)?;
         self.needs_rebuild = true;
         Ok(first..self.walls.len())
     }
