@@ -38,3 +38,4 @@ pub mod stones;
 pub mod study;
 pub mod sweep;
 pub mod tamping;
+pub mod view;

@@ -1,6 +1,7 @@
 //! The `ballast` command line.
 
 mod cli;
+mod render;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,6 +29,8 @@ enum Command {
     /// Runs a fixed study of several scenes and writes its report.
     #[command(subcommand)]
     Study(cli::study::Study),
+    /// Draws a checkpoint or a scene's initial state into a PNG, headless.
+    Render(cli::render::RenderArgs),
     /// Checks scenes against stored baselines (bitwise unless tolerated), or blesses them.
     Check(cli::check::CheckArgs),
     /// Generates the stone library (STL files and index.toml), seeded.
@@ -103,6 +106,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::Run(args)) => cli::run::run(&args),
         Some(Command::Check(args)) => cli::check::run(&args),
+        Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Sweep(args)) => cli::sweep::run(&args),
         Some(Command::Study(study)) => cli::study::run(&study),
         Some(Command::Examples { name }) => cli::examples(name.as_deref()),

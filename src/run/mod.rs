@@ -278,6 +278,13 @@ pub fn run(
     let mut outcome = Outcome::Finished;
     let mut stage_clock = Instant::now();
     let first_stage = run.stage.as_ref().map(|s| s.index);
+    // a viewer sees the state the run starts from before the first step
+    let label = run
+        .stage
+        .as_ref()
+        .and_then(|s| stages.get(s.index))
+        .map_or("", |st| st.name.as_str());
+    progress.update(&run.world, &run.marks(), end_step, label);
     loop {
         if let Some(state) = run.stage.as_mut() {
             if state.index > last_stage {
@@ -318,7 +325,13 @@ pub fn run(
             break;
         }
         let stage = run.stage.as_ref().map(|s| (&stages[s.index], s));
+        let allowed = progress.allowance();
+        if stop.load(Ordering::Relaxed) {
+            outcome = Outcome::Interrupted;
+            break;
+        }
         let chunk = CHUNK
+            .min(allowed.max(1))
             .min(end_step.map_or(u64::MAX, |end| end - step))
             .min(outputs.steps_to_next(step))
             .min(steps_to_checkpoint(spec, step))
@@ -369,7 +382,7 @@ pub fn run(
             .stage
             .as_ref()
             .and_then(|s| staging::end_step(&stages[s.index], s, &run.world));
-        progress.update(&run.world, end_step.or(stage_end), label);
+        progress.update(&run.world, &run.marks(), end_step.or(stage_end), label);
         match run.stage.as_ref() {
             None if run.cycle.as_ref().is_some_and(Tamping::done) => break,
             None => {}

@@ -6,12 +6,20 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::dem::World;
+use crate::measure::history::Marks;
 
 /// Told about the world after every chunk of steps.
 pub trait Progress {
     /// The world has advanced in the part of the run named `label` (a stage,
-    /// or empty), which ends at `end_step` when that is known.
-    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str);
+    /// or empty), which ends at `end_step` when that is known; `marks` say
+    /// which walls are the sleeper and tines and what phase the cycle is in.
+    fn update(&mut self, world: &World, marks: &Marks, end_step: Option<u64>, label: &str);
+    /// The most steps the run may take before its next update. A viewer
+    /// that pauses the run blocks here (the run's stop flag still ends it
+    /// once this returns); the default lets the run go at its own pace.
+    fn allowance(&mut self) -> u64 {
+        u64::MAX
+    }
     /// The run is over.
     fn finish(&mut self);
 }
@@ -21,7 +29,7 @@ pub trait Progress {
 pub struct Silent;
 
 impl Progress for Silent {
-    fn update(&mut self, _: &World, _: Option<u64>, _: &str) {}
+    fn update(&mut self, _: &World, _: &Marks, _: Option<u64>, _: &str) {}
     fn finish(&mut self) {}
 }
 
@@ -51,7 +59,7 @@ impl Default for Bar {
 }
 
 impl Progress for Bar {
-    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str) {
+    fn update(&mut self, world: &World, _: &Marks, end_step: Option<u64>, label: &str) {
         if self.bar.is_none() {
             let b = ProgressBar::new(end_step.unwrap_or(world.steps()));
             b.set_style(
@@ -104,7 +112,7 @@ impl Lines {
 }
 
 impl Progress for Lines {
-    fn update(&mut self, world: &World, end_step: Option<u64>, label: &str) {
+    fn update(&mut self, world: &World, _: &Marks, end_step: Option<u64>, label: &str) {
         let first = *self.first_step.get_or_insert(world.steps());
         if self.last.elapsed() < self.every {
             return;

@@ -261,6 +261,11 @@ pub struct BuiltTamping {
 }
 
 impl BuiltTamping {
+    /// The cycle's inputs, checked (what the app plots the trajectory from).
+    pub fn inputs(&self) -> &CycleInputs {
+        &self.tamping.inputs
+    }
+
     /// The cycle, with the sleeper at engine wall `sleeper` and the tines at
     /// `first_tine..`, starting `start_time` later than the scene says (the
     /// time its stage begins at).

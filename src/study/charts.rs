@@ -21,7 +21,9 @@ const COLOURS: [RGBColor; 4] = [
 
 static FONT: Once = Once::new();
 
-fn font() {
+/// Makes "sans-serif" plotters text use the embedded Ubuntu font (once per
+/// process): charts and headless frames need no system fonts.
+pub fn register_font() {
     FONT.call_once(|| {
         // the font is valid TrueType embedded at compile time; a failure here
         // would show as missing text, never as a wrong figure
@@ -46,7 +48,7 @@ pub fn ranges(
     rows: &[(String, f64, f64)],
     references: &[(String, f64)],
 ) -> Result<(), String> {
-    font();
+    register_font();
     let values = rows
         .iter()
         .flat_map(|r| [r.1, r.2])
@@ -118,7 +120,7 @@ pub fn lines(
     (x_desc, y_desc): (&str, &str),
     series: &[(String, Vec<(f64, f64)>)],
 ) -> Result<(), String> {
-    font();
+    register_font();
     let points = || series.iter().flat_map(|s| s.1.iter());
     let x = padded(points().map(|p| p.0));
     let y = padded(points().map(|p| p.1));

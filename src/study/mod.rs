@@ -1,7 +1,7 @@
 //! Studies: fixed experiments that run several scenes and write one report
 //! (`ballast study NAME`).
 
-mod charts;
+pub mod charts;
 pub mod metrics;
 mod report;
 pub mod shapes;

@@ -1,0 +1,13 @@
+//! What a picture of a world shows, as plain data: spheres, wall meshes and
+//! load-path segments with their colours, and the camera that looks at them.
+//! Built from the World here; drawn by the renderer of the binary (the core
+//! never sees the GPU), so the app's viewport and headless frames show the
+//! same thing.
+
+pub mod camera;
+pub mod colour;
+pub mod frame;
+
+pub use camera::{Camera, NamedView};
+pub use colour::ColourBy;
+pub use frame::{Cut, Frame, FrameError, FrameOptions, Legend, MeshVertex, SegmentInstance, SphereInstance};
