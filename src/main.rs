@@ -1,5 +1,6 @@
 //! The `ballast` command line.
 
+mod app;
 mod cli;
 mod render;
 
@@ -21,6 +22,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Opens the desktop app on a scene file (default: the embedded example
+    /// scene); what `ballast` with no command does where there is a display.
+    App {
+        /// Scene file (TOML).
+        scene: Option<PathBuf>,
+    },
     /// Runs a scene headless: outputs, checkpoints, progress, a summary.
     Run(cli::run::RunArgs),
     /// Runs a scene once per combination of the values varied (from a saved
@@ -176,13 +183,29 @@ fn main() -> ExitCode {
                 ..Default::default()
             })
         }
+        Some(Command::App { scene }) => open_app(scene),
+        None if app::has_display() => open_app(None),
         None => {
-            // Until the app lands, the main job is the default scene, headless.
             eprintln!(
-                "ballast: no command given; running the example scene '{}' headless into out/ (see --help)",
+                "ballast: no display, so no app; running the example scene '{}' headless into out/ (see --help)",
                 ballast::scene::examples::DEFAULT
             );
             cli::run::run(&cli::run::RunArgs::default_scene())
+        }
+    }
+}
+
+/// Opens the app on `scene`, or on the embedded default example.
+fn open_app(scene: Option<PathBuf>) -> ExitCode {
+    let source = match &scene {
+        Some(path) => ballast::scene::SceneSource::from_file(path),
+        None => ballast::scene::SceneSource::example(ballast::scene::examples::DEFAULT),
+    };
+    match source {
+        Ok(source) => app::run(source, scene),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

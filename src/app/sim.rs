@@ -32,6 +32,9 @@ pub struct Pace {
     pub max_rate: f64,
     /// Pause when the stage or the tamping phase changes.
     pub to_next_stage: bool,
+    /// Steps between recorded frames (0: not recording): the run stops at
+    /// each multiple until the UI has taken its snapshot.
+    pub record_every: u64,
 }
 
 impl Default for Pace {
@@ -41,6 +44,7 @@ impl Default for Pace {
             budget: 0,
             max_rate: 0.0,
             to_next_stage: false,
+            record_every: 0,
         }
     }
 }
@@ -188,7 +192,12 @@ impl Simulation {
 
     /// The latest snapshot, if a new one came since the last call.
     pub fn take_snapshot(&self) -> Option<Snapshot> {
-        lock(&self.shared.latest).take()
+        let taken = lock(&self.shared.latest).take();
+        if taken.is_some() {
+            // a recording run waits for its frame to be taken
+            self.shared.wake.notify_all();
+        }
+        taken
     }
 
     /// Whether the run has ended (finished, stopped or failed).
@@ -283,7 +292,10 @@ impl Viewer {
         }
         if let Some(tines) = &marks.tines {
             for (k, w) in tines.clone().enumerate() {
-                values.push((format!("tine {} force, N", k + 1), world.walls[w].force.length()));
+                values.push((
+                    format!("tine {} force, N", k + 1),
+                    world.walls[w].force.length(),
+                ));
             }
         }
         if let Some(w) = marks.sleeper {
@@ -431,7 +443,9 @@ impl Progress for Viewer {
         let due = self
             .last_publish
             .is_none_or(|t| t.elapsed().as_secs_f64() >= 1.0 / FRAMES_PER_SECOND);
-        if due || paused || *lock(&self.shared.view) != self.view {
+        let every = lock(&self.shared.pace).record_every;
+        let recorded = every > 0 && world.steps().is_multiple_of(every);
+        if due || paused || recorded || *lock(&self.shared.view) != self.view {
             self.publish(world, marks, end_step, label);
         }
     }
@@ -442,6 +456,19 @@ impl Progress for Viewer {
             if self.shared.stop.load(Ordering::Relaxed) {
                 return 1;
             }
+            if pace.record_every > 0 && lock(&self.shared.latest).is_some() {
+                pace = self
+                    .shared
+                    .wake
+                    .wait(pace)
+                    .unwrap_or_else(|p| p.into_inner());
+                continue;
+            }
+            // a recording run stops at each multiple of its interval
+            let to_frame = match pace.record_every {
+                0 => u64::MAX,
+                n => n - self.step % n,
+            };
             if !pace.paused {
                 self.paused_world = None;
                 if pace.max_rate > 0.0 {
@@ -450,15 +477,16 @@ impl Progress for Viewer {
                     let steps = (rate / FRAMES_PER_SECOND).ceil().max(1.0) as u64;
                     drop(pace);
                     std::thread::sleep(Duration::from_secs_f64(steps as f64 / rate));
+                    let steps = steps.min(to_frame);
                     self.granted = Some((steps, self.step));
                     return steps;
                 }
                 self.granted = None;
-                return u64::MAX;
+                return to_frame;
             }
             if pace.budget > 0 {
-                let steps = pace.budget;
-                pace.budget = 0;
+                let steps = pace.budget.min(to_frame);
+                pace.budget -= steps;
                 self.granted = Some((steps, self.step));
                 return steps;
             }

@@ -126,7 +126,10 @@ impl TrajectoryEditor {
         self.kind = kind;
         if kind == 3 {
             egui::Grid::new("trajectory expressions").show(ui, |ui| {
-                for (i, name) in ["x(t), m", "y(t), m", "z(t), m", "angle(t), rad"].iter().enumerate() {
+                for (i, name) in ["x(t), m", "y(t), m", "z(t), m", "angle(t), rad"]
+                    .iter()
+                    .enumerate()
+                {
                     ui.label(*name);
                     ui.text_edit_singleline(&mut self.expression[i]);
                     ui.end_row();
@@ -159,7 +162,10 @@ impl TrajectoryEditor {
                             plot.line(Line::new(*name, PlotPoints::from(path.offsets[i].clone())));
                         }
                         if path.peak_angle > 0.0 {
-                            plot.line(Line::new("angle, mrad", PlotPoints::from(path.angle.clone())));
+                            plot.line(Line::new(
+                                "angle, mrad",
+                                PlotPoints::from(path.angle.clone()),
+                            ));
                         }
                     });
                 ui.label(summary(&path));

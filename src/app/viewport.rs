@@ -70,9 +70,13 @@ impl Viewport {
             }
             self.target = Some(target);
         }
-        let camera = self
-            .camera
-            .get_or_insert_with(|| Camera::framing(frame.bounds.0, frame.bounds.1, NamedView::Iso));
+        // the first frame with something in it sets the camera
+        let empty = frame.spheres.is_empty() && frame.triangles.is_empty();
+        if self.camera.is_none() && !empty {
+            self.look(frame, NamedView::Iso);
+        }
+        let mut fallback = Camera::framing(frame.bounds.0, frame.bounds.1, NamedView::Iso);
+        let camera = self.camera.as_mut().unwrap_or(&mut fallback);
         let target = self.target.as_ref().expect("made above");
         self.renderer
             .prepare(device, queue, frame, camera, target.aspect());

@@ -8,14 +8,10 @@ use std::time::Instant;
 use ballast::dem::World;
 use ballast::io::checkpoint;
 use ballast::scene::{LoadedScene, SceneSource};
-use ballast::view::{Camera, ColourBy, Cut, Frame, FrameOptions, NamedView};
+use ballast::view::{Camera, ColourBy, Cut, Frame, FrameOptions, NamedView, CHAIN_PARTICLE_SCALE};
 use glam::DVec3;
 
 use crate::render::offscreen::Offscreen;
-
-/// Drawn radius over true radius when load paths are shown, so the paths
-/// between centroids are not hidden inside the spheres.
-const CHAIN_PARTICLE_SCALE: f32 = 0.3;
 
 /// Arguments of `ballast render`.
 #[derive(Debug, Clone, clap::Args)]
@@ -165,7 +161,10 @@ fn is_checkpoint(path: &Path) -> bool {
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("'{s}': allowed: WIDTHxHEIGHT, each 16 to 8192 pixels, e.g. 1280x720");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
     if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
         return Err(bad());
     }
@@ -174,7 +173,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// `y=0.3` → hide y > 0.3; `-z=0.1` → hide z < 0.1.
 fn parse_cut(s: &str) -> Result<Cut, String> {
-    let bad = || format!("'{s}': allowed: AXIS=VALUE or -AXIS=VALUE, AXIS x, y or z, VALUE in m, e.g. y=0.3");
+    let bad = || {
+        format!("'{s}': allowed: AXIS=VALUE or -AXIS=VALUE, AXIS x, y or z, VALUE in m, e.g. y=0.3")
+    };
     let (axis, value) = s.split_once('=').ok_or_else(bad)?;
     let (sign, axis) = match axis.trim().strip_prefix('-') {
         Some(a) => (-1.0, a),

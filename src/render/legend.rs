@@ -45,10 +45,18 @@ pub fn draw(rgb: &mut [u8], size: (u32, u32), frame: &Frame) -> Result<(), Strin
             .map_err(|e| e.to_string())?;
         }
         let label = |v: f64| format!("{} {}", short(v), legend.unit);
-        root.draw(&Text::new(label(legend.max), (x, top - 2 * font_size as i32), style.clone()))
-            .map_err(|e| e.to_string())?;
-        root.draw(&Text::new(label(legend.min), (x, top + bar_height + 4), style.clone()))
-            .map_err(|e| e.to_string())?;
+        root.draw(&Text::new(
+            label(legend.max),
+            (x, top - 2 * font_size as i32),
+            style.clone(),
+        ))
+        .map_err(|e| e.to_string())?;
+        root.draw(&Text::new(
+            label(legend.min),
+            (x, top + bar_height + 4),
+            style.clone(),
+        ))
+        .map_err(|e| e.to_string())?;
         root.draw(&Text::new(
             legend.quantity.clone(),
             (x, top - 3 * font_size as i32 - 4),

@@ -101,8 +101,9 @@ impl SceneSource {
                 std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
             }
             // an absolute path (a tine the app imported) is never an embedded asset
-            Base::Embedded(_) if Path::new(relative).is_absolute() => std::fs::read(relative)
-                .map_err(|e| format!("cannot read {relative}: {e}")),
+            Base::Embedded(_) if Path::new(relative).is_absolute() => {
+                std::fs::read(relative).map_err(|e| format!("cannot read {relative}: {e}"))
+            }
             Base::Embedded(dir) => {
                 let path = normalise(&Path::new(dir).join(relative));
                 examples::asset(&path)

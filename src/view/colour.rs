@@ -132,6 +132,9 @@ mod tests {
         for c in ColourBy::ALL {
             assert_eq!(c.name().parse::<ColourBy>(), Ok(c));
         }
-        assert!("speed".parse::<ColourBy>().unwrap_err().contains("velocity"));
+        assert!("speed"
+            .parse::<ColourBy>()
+            .unwrap_err()
+            .contains("velocity"));
     }
 }

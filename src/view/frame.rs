@@ -69,6 +69,10 @@ impl Cut {
     }
 }
 
+/// Drawn radius over true radius while load paths are shown, so the paths
+/// between centroids are not hidden inside the spheres.
+pub const CHAIN_PARTICLE_SCALE: f32 = 0.3;
+
 /// What a frame shows and how.
 #[derive(Debug, Clone, Default)]
 pub struct FrameOptions<'a> {
@@ -352,7 +356,11 @@ fn load_paths(
             let rgb = colour::ramp(unit_share(f, &legend));
             SegmentInstance {
                 from: s.from.as_vec3().to_array(),
-                width: if max > 0.0 { (widest * f / max) as f32 } else { 0.0 },
+                width: if max > 0.0 {
+                    (widest * f / max) as f32
+                } else {
+                    0.0
+                },
                 to: s.to.as_vec3().to_array(),
                 force: f as f32,
                 colour: [rgb[0], rgb[1], rgb[2], 1.0],

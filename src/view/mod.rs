@@ -10,4 +10,7 @@ pub mod frame;
 
 pub use camera::{Camera, NamedView};
 pub use colour::ColourBy;
-pub use frame::{Cut, Frame, FrameError, FrameOptions, Legend, MeshVertex, SegmentInstance, SphereInstance};
+pub use frame::{
+    Cut, Frame, FrameError, FrameOptions, Legend, MeshVertex, SegmentInstance, SphereInstance,
+    CHAIN_PARTICLE_SCALE,
+};
