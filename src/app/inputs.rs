@@ -118,17 +118,20 @@ impl InputsEditor {
         };
         let mut changed = false;
         egui::Grid::new("tamping inputs")
-            .num_columns(3)
+            .num_columns(4)
             .striped(true)
             .show(ui, |ui| {
                 for n in &NUMERIC {
-                    ui.label(format!("{:>2}  {}", n.number, n.label));
+                    ui.label(format!("{:>2}", n.number));
+                    let label = ui.label(n.label);
                     let mut value = (n.read)(&spec);
-                    let response = ui.add(
-                        egui::DragValue::new(&mut value)
-                            .speed(n.speed)
-                            .max_decimals(6),
-                    );
+                    let response = ui
+                        .add(
+                            egui::DragValue::new(&mut value)
+                                .speed(n.speed)
+                                .max_decimals(6),
+                        )
+                        .labelled_by(label.id);
                     ui.label(n.unit);
                     ui.end_row();
                     if response.changed() {
@@ -136,7 +139,8 @@ impl InputsEditor {
                     }
                     self.show_problem(ui, n.key);
                 }
-                ui.label(" 3  squeeze motion");
+                ui.label(" 3");
+                ui.label("squeeze motion");
                 let mut pivot = matches!(spec.squeeze, SqueezeSpec::Pivot { .. });
                 let height = match spec.squeeze {
                     SqueezeSpec::Pivot { pivot_height } => pivot_height,
@@ -191,7 +195,8 @@ impl InputsEditor {
         }
     }
 
-    /// The refusal shown now, if any (for tests and the status bar).
+    /// The refusal shown now, if any.
+    #[cfg(test)]
     pub fn problem(&self) -> Option<&str> {
         self.problem.as_ref().map(|(_, m)| m.as_str())
     }

@@ -139,10 +139,17 @@ pub struct BallastApp {
 }
 
 impl BallastApp {
-    /// The app on `doc`, its run started and paused.
+    /// The app on `doc`, its run started and paused, writing into a new
+    /// session folder under the scene's output folder.
     pub fn new(cc: &eframe::CreationContext<'_>, doc: Document) -> Self {
+        let out = session_folder(&doc);
+        BallastApp::writing_to(cc, doc, out)
+    }
+
+    /// The app on `doc`, its runs writing into `out`.
+    pub fn writing_to(cc: &eframe::CreationContext<'_>, doc: Document, out: PathBuf) -> Self {
         let mut app = BallastApp {
-            out: session_folder(&doc),
+            out,
             doc,
             sim: None,
             snapshot: Snapshot::default(),
@@ -538,6 +545,38 @@ impl BallastApp {
         });
     }
 
+    /// Files dropped on the window: a scene opens, a tine STL is imported.
+    fn dropped(&mut self, ctx: &egui::Context) {
+        let files: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        for path in files {
+            let ext = path
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase());
+            match ext.as_deref() {
+                Some("stl") => {
+                    let result = tines::import(&mut self.doc, &path);
+                    self.stale |= result.is_ok();
+                    self.tines.message = Some(result.clone());
+                    self.message = Some(result);
+                }
+                Some("toml") => self.pending = Some(Pending::Open(path)),
+                _ => {
+                    self.message = Some(Err(format!(
+                        "{}: drop a scene (.toml) or a tine (.stl)",
+                        path.display()
+                    )))
+                }
+            }
+        }
+    }
+
     /// Takes a new snapshot from the run, and records it when recording.
     fn receive(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
         let Some(sim) = self.sim.as_mut() else {
@@ -638,6 +677,7 @@ impl eframe::App for BallastApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.pending = Some(Pending::Quit);
         }
+        self.dropped(&ctx);
         self.receive(ui, frame);
         egui::Panel::top("menu").show(ui, |ui| {
             self.menu(ui);

@@ -1,1 +1,209 @@
+//! UI tests of the app through egui_kittest on the software adapter: each
+//! drives the widgets (AccessKit actions, clicks, dropped files) and checks
+//! the scene, the run and what is shown.
 
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use ballast::scene::SceneSource;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+
+use super::document::Document;
+use super::BallastApp;
+
+/// Longest wait for the simulation thread.
+const PATIENCE: Duration = Duration::from_secs(120);
+
+/// The app on the embedded example `name`, its runs writing into `out`.
+fn app(name: &str, out: &Path) -> Harness<'static, BallastApp> {
+    let doc = Document::open(SceneSource::example(name).unwrap(), None).unwrap();
+    let out = out.to_path_buf();
+    Harness::builder()
+        .with_size([1400.0, 900.0])
+        .wgpu()
+        .build_eframe(move |cc| BallastApp::writing_to(cc, doc, out))
+}
+
+/// Steps the UI until `done` holds of the app (the run is on its own thread).
+fn wait_for(h: &mut Harness<'_, BallastApp>, what: &str, done: impl Fn(&BallastApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(start.elapsed() < PATIENCE, "timed out waiting for {what}");
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+fn frequency(app: &BallastApp) -> f64 {
+    app.doc.loaded.scene.tamping.as_ref().unwrap().frequency
+}
+
+#[test]
+fn a_tamping_input_changes_the_scene_and_a_refused_one_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("tamp_bed", dir.path());
+    h.run_steps(2);
+    assert_eq!(frequency(h.state()), 35.0);
+    assert!(!h.state().doc.dirty);
+    h.get_by_label("vibration frequency")
+        .set_value_accesskit(42.0);
+    h.run_steps(2);
+    assert_eq!(frequency(h.state()), 42.0);
+    assert!(h.state().doc.dirty && h.state().stale);
+    // the rerun button appears for the changed scene
+    h.get_by_label("Rerun with the changed scene");
+    h.get_by_label("vibration frequency")
+        .set_value_accesskit(-5.0);
+    h.run_steps(2);
+    assert_eq!(
+        frequency(h.state()),
+        42.0,
+        "a refused value changed the scene"
+    );
+    let problem = h
+        .state()
+        .inputs
+        .problem()
+        .expect("the refusal is shown")
+        .to_string();
+    assert!(problem.contains("frequency"), "{problem}");
+    h.get_by_label(&problem);
+}
+
+#[test]
+fn the_trajectory_plot_follows_frequency_and_amplitude() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("tamp_bed", dir.path());
+    h.run_steps(2);
+    // 35 Hz, 4 mm along the track
+    h.get_by_label_contains("period 28.57 ms · peak offset 4.00 mm");
+    h.get_by_label("vibration frequency")
+        .set_value_accesskit(50.0);
+    h.run_steps(2);
+    h.get_by_label_contains("period 20.00 ms · peak offset 4.00 mm");
+    h.get_by_label("vibration amplitude")
+        .set_value_accesskit(0.0025);
+    h.run_steps(2);
+    h.get_by_label_contains("period 20.00 ms · peak offset 2.50 mm");
+}
+
+#[test]
+fn the_tip_path_spans_one_period_and_the_amplitude() {
+    let doc = Document::open(SceneSource::example("tamp_bed").unwrap(), None).unwrap();
+    let built = doc.loaded.built_tamping().unwrap().unwrap();
+    let path = super::trajectory::tip_path(built.inputs());
+    assert!((path.period - 1.0 / 35.0).abs() < 1e-12);
+    let last = path.offsets[0].last().unwrap();
+    assert!((last[0] - 1e3 / 35.0).abs() < 1e-9, "ends after one period");
+    assert!(
+        (path.peak_offset - 0.004).abs() < 0.004 * 1e-3,
+        "{}",
+        path.peak_offset
+    );
+    assert_eq!(path.peak_angle, 0.0);
+}
+
+/// A file dropped on the window.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl eframe::egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_malformed_tine_stl_shows_the_error_and_keeps_the_tines() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.stl");
+    std::fs::write(
+        &bad,
+        b"solid tine\n  facet normal 0 0 1\n  outer loop\n  vertex 0 0\nendsolid\n",
+    )
+    .unwrap();
+    let mut h = app("tamp_bed", dir.path());
+    h.run_steps(2);
+    let before = h
+        .state()
+        .doc
+        .loaded
+        .scene
+        .tamping
+        .as_ref()
+        .unwrap()
+        .tines
+        .stl
+        .clone();
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(bad.clone())));
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(
+        app.doc.loaded.scene.tamping.as_ref().unwrap().tines.stl,
+        before
+    );
+    assert!(!app.doc.dirty);
+    let Some(Err(message)) = &app.message else {
+        panic!("no error shown: {:?}", app.message);
+    };
+    assert!(message.contains("broken.stl was not imported"), "{message}");
+    h.get_by_label(message);
+    // a good one is taken
+    let good = dir.path().join("good.stl");
+    std::fs::write(&good, ballast::tamping::tine::standard()[1].1.stl_bytes()).unwrap();
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(good.clone())));
+    h.run_steps(2);
+    let stl = &h
+        .state()
+        .doc
+        .loaded
+        .scene
+        .tamping
+        .as_ref()
+        .unwrap()
+        .tines
+        .stl;
+    assert!(stl.ends_with("good.stl"), "{stl}");
+}
+
+#[test]
+fn play_pause_and_step_advance_simulated_time_as_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("settle_box", dir.path());
+    wait_for(&mut h, "the initial state", |a| {
+        !a.snapshot.frame.spheres.is_empty()
+    });
+    assert_eq!(h.state().snapshot.step, 0);
+    h.get_by_label("Step").click();
+    wait_for(&mut h, "one step", |a| a.snapshot.step == 1);
+    let dt = h.state().snapshot.dt;
+    assert!((h.state().snapshot.time - dt).abs() < 1e-15);
+    h.get_by_label("Step N").click();
+    wait_for(&mut h, "100 more steps", |a| a.snapshot.step == 101);
+    assert!((h.state().snapshot.time - 101.0 * dt).abs() < 1e-12);
+    h.get_by_label("Play").click();
+    wait_for(&mut h, "playing", |a| a.snapshot.step > 1000);
+    h.get_by_label("Pause").click();
+    h.run_steps(1);
+    let paused_at = {
+        wait_for(&mut h, "the pause", |a| {
+            a.sim.as_ref().unwrap().pace().paused
+        });
+        std::thread::sleep(Duration::from_millis(300));
+        h.run_steps(3);
+        h.state().snapshot.step
+    };
+    std::thread::sleep(Duration::from_millis(500));
+    h.run_steps(3);
+    assert_eq!(h.state().snapshot.step, paused_at, "a paused run went on");
+    assert!(h.state().snapshot.time > 1000.0 * dt);
+}

@@ -106,8 +106,8 @@ impl TrajectoryEditor {
         let mut changed = false;
         let mut kind = current;
         ui.horizontal(|ui| {
-            ui.label(" 4  trajectory");
-            egui::ComboBox::from_id_salt("trajectory kind")
+            ui.label(" 4");
+            egui::ComboBox::from_label("trajectory")
                 .selected_text(KINDS[kind])
                 .show_ui(ui, |ui| {
                     for (i, k) in KINDS.iter().enumerate() {

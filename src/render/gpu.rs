@@ -31,10 +31,15 @@ pub enum GpuError {
 
 impl Gpu {
     /// The first adapter the environment allows (`WGPU_BACKEND`,
-    /// `WGPU_ADAPTER_NAME`), falling back to a software one.
+    /// `WGPU_ADAPTER_NAME`), Vulkan when it does not say (so frames are the
+    /// same on every machine with Mesa's lavapipe), falling back to a
+    /// software one.
     pub fn headless() -> Result<Gpu, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            descriptor.backends = wgpu::Backends::VULKAN;
+        }
+        let instance = wgpu::Instance::new(descriptor);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,

@@ -295,3 +295,6 @@ impl Renderer {
         queue.submit([encoder.finish()]);
     }
 }
+
+#[cfg(test)]
+mod tests;
