@@ -1,6 +1,7 @@
 //! Command handlers of the `ballast` binary that are more than a call.
 
 pub mod check;
+pub mod frames;
 pub mod render;
 pub mod run;
 pub mod study;

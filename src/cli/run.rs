@@ -12,6 +12,8 @@ use ballast::run::progress::{Bar, Lines};
 use ballast::run::{End, Outcome, Progress, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};
 
+use super::frames::FrameWriter;
+
 /// Exit status after Ctrl-C (128 + SIGINT, as shells report it).
 const INTERRUPTED: u8 = 130;
 
@@ -130,8 +132,24 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         loaded.source.name,
         options.out.display()
     );
-    let summary = ballast::run::run(&loaded, &options, &stop, progress.as_mut())
-        .map_err(|e| e.to_string())?;
+    let every = loaded.scene.output.frames_every;
+    let (summary, frames) = if every > 0 {
+        let style = loaded.frame_style().map_err(|e| e.to_string())?;
+        let folder = options.out.join("frames");
+        let mut writer = FrameWriter::new(progress.as_mut(), every, style, folder.clone())?;
+        let summary = ballast::run::run(&loaded, &options, &stop, &mut writer);
+        let frames = match writer.problem {
+            Some(p) => format!("warning: frames stopped after {}: {p}", writer.written),
+            None => format!("frames: {} in {}", writer.written, folder.display()),
+        };
+        (summary, Some(frames))
+    } else {
+        (ballast::run::run(&loaded, &options, &stop, progress.as_mut()), None)
+    };
+    let summary = summary.map_err(|e| e.to_string())?;
+    if let Some(line) = frames {
+        eprintln!("{line}");
+    }
     for t in &summary.templates {
         eprintln!("note: {t}");
     }

@@ -890,13 +890,7 @@ fn path(key: &KeyPath, spec: &MotionSpec) -> Checked<Path> {
 /// (a tamping scene without `[[measure]]` measures under the sleeper), once
 /// `[output]` is checked. A resumed run needs only this, not a new world.
 pub fn recording(scene: &Scene) -> Checked<Vec<MeasureSphere>> {
-    if scene.output.frames_every > 0 {
-        return Err(Invalid::new(
-            KeyPath::root("output").key("frames_every"),
-            scene.output.frames_every,
-            "PNG frames need the renderer, which is not built yet; allowed: 0 (vtk_every writes files for ParaView)",
-        ));
-    }
+    frame_style(&scene.output.frames)?;
     match &scene.tamping {
         Some(spec) if scene.measure.is_empty() => Ok(super::tamping::default_measures(spec)),
         _ => scene
@@ -947,4 +941,34 @@ fn engine_error(e: DemError, scene: &Scene) -> Invalid {
         DemError::PeriodTooShort { .. } => Invalid::at(KeyPath::root("domain").key("periodic"), e.to_string()),
         other => Invalid::at(KeyPath::default(), other.to_string()),
     }
+}
+
+/// `[output.frames]`, checked.
+pub fn frame_style(spec: &super::model::FramesSpec) -> Checked<crate::view::FrameStyle> {
+    let key = KeyPath::root("output").key("frames");
+    let view = spec
+        .view
+        .parse()
+        .map_err(|e: String| Invalid::new(key.key("view"), &spec.view, e))?;
+    let colour_by = spec
+        .colour_by
+        .parse()
+        .map_err(|e: String| Invalid::new(key.key("colour_by"), &spec.colour_by, e))?;
+    let [w, h] = spec.size;
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        return Err(Invalid::new(
+            key.key("size"),
+            format!("[{w}, {h}]"),
+            "allowed: [width, height], each 16 to 8192 pixels",
+        ));
+    }
+    if let Some(share) = spec.chains {
+        check::within(key.key("chains"), share, 0.0, 1.0, "")?;
+    }
+    Ok(crate::view::FrameStyle {
+        view,
+        size: (w, h),
+        colour_by,
+        chains: spec.chains,
+    })
 }

@@ -72,6 +72,11 @@ impl LoadedScene {
         build::recording(&self.scene).map_err(|e| self.locator.locate(e))
     }
 
+    /// How the run's headless frames look, `[output.frames]` checked.
+    pub fn frame_style(&self) -> Result<crate::view::FrameStyle, SceneError> {
+        build::frame_style(&self.scene.output.frames).map_err(|e| self.locator.locate(e))
+    }
+
     /// The tamping cycle of a scene without stages whose world (from a
     /// checkpoint) has `walls` walls, the cycle's last; `None` without `[tamping]`.
     pub fn tamping(&self, walls: usize) -> Result<Option<crate::tamping::Tamping>, SceneError> {

@@ -626,10 +626,39 @@ pub struct OutputSpec {
     pub trajectory_every: u64,
     /// Steps between checkpoints (0 = only at the end).
     pub checkpoint_every: u64,
-    /// Steps between PNG frames (0 = off).
+    /// Steps between PNG frames in `frames/` (0 = off).
     pub frames_every: u64,
+    /// How the frames look.
+    pub frames: FramesSpec,
     /// Steps between VTK files (0 = off).
     pub vtk_every: u64,
+}
+
+/// `[output.frames]`: the headless frames' view, size and content.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FramesSpec {
+    /// Named view: iso, section, side or top.
+    pub view: String,
+    /// Width and height, pixels.
+    pub size: [u32; 2],
+    /// Sphere colouring: material, velocity, displacement (since the run's
+    /// first frame), contacts or force.
+    pub colour_by: String,
+    /// Load paths carrying at least this share of the largest force, when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chains: Option<f64>,
+}
+
+impl Default for FramesSpec {
+    fn default() -> Self {
+        FramesSpec {
+            view: "iso".into(),
+            size: [1280, 720],
+            colour_by: "material".into(),
+            chains: None,
+        }
+    }
 }
 
 impl Default for OutputSpec {
@@ -640,6 +669,7 @@ impl Default for OutputSpec {
             trajectory_every: 0,
             checkpoint_every: 0,
             frames_every: 0,
+            frames: FramesSpec::default(),
             vtk_every: 0,
         }
     }

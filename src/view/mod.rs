@@ -9,6 +9,19 @@ pub mod colour;
 pub mod frame;
 
 pub use camera::{Camera, NamedView};
+
+/// How a run's headless frames look (`[output.frames]`, checked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameStyle {
+    /// The named view (fixed for the whole sequence).
+    pub view: NamedView,
+    /// Width and height, pixels.
+    pub size: (u32, u32),
+    /// Sphere colouring.
+    pub colour_by: ColourBy,
+    /// Load-path threshold share, when shown.
+    pub chains: Option<f64>,
+}
 pub use colour::ColourBy;
 pub use frame::{
     Cut, Frame, FrameError, FrameOptions, Legend, MeshVertex, SegmentInstance, SphereInstance,
