@@ -22,10 +22,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Opens the desktop app on a scene file (default: the embedded example
-    /// scene); what `ballast` with no command does where there is a display.
+    /// Opens the desktop app on a scene file or a checkpoint (default: the
+    /// embedded example scene); what `ballast` with no command does where
+    /// there is a display.
     App {
-        /// Scene file (TOML).
+        /// Scene file (TOML) or checkpoint.
         scene: Option<PathBuf>,
     },
     /// Runs a scene headless: outputs, checkpoints, progress, a summary.
@@ -105,6 +106,10 @@ enum Command {
         /// Times each effect on a small settled packing instead.
         #[arg(long)]
         effects: bool,
+        /// Times the renderer on the packing instead (1280×720 off-screen
+        /// frames after --settle-steps; try --settle-steps 20000).
+        #[arg(long, conflicts_with = "effects")]
+        render: bool,
     },
 }
 
@@ -148,7 +153,11 @@ fn main() -> ExitCode {
             threads,
             export_lammps,
             effects,
+            render,
         }) => {
+            if render {
+                return cli::render_bench::run(settle_steps, repeats);
+            }
             if effects {
                 return match ballast::bench::effect_costs(timed_steps, repeats, |line| {
                     eprintln!("{line}")
@@ -183,29 +192,14 @@ fn main() -> ExitCode {
                 ..Default::default()
             })
         }
-        Some(Command::App { scene }) => open_app(scene),
-        None if app::has_display() => open_app(None),
+        Some(Command::App { scene }) => app::run(scene),
+        None if app::has_display() => app::run(None),
         None => {
             eprintln!(
                 "ballast: no display, so no app; running the example scene '{}' headless into out/ (see --help)",
                 ballast::scene::examples::DEFAULT
             );
             cli::run::run(&cli::run::RunArgs::default_scene())
-        }
-    }
-}
-
-/// Opens the app on `scene`, or on the embedded default example.
-fn open_app(scene: Option<PathBuf>) -> ExitCode {
-    let source = match &scene {
-        Some(path) => ballast::scene::SceneSource::from_file(path),
-        None => ballast::scene::SceneSource::example(ballast::scene::examples::DEFAULT),
-    };
-    match source {
-        Ok(source) => app::run(source, scene),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
         }
     }
 }

@@ -119,19 +119,43 @@ fn render_refuses_bad_arguments_with_what_is_allowed() {
 fn a_run_with_frames_every_writes_a_frame_at_each_multiple() {
     let dir = tempfile::tempdir().unwrap();
     let out = ballast()
-        .args(["run", "--example", "drop", "--steps", "250", "--set", "output.frames_every=100"])
-        .args(["--set", "output.frames.size=[64, 48]", "--set", "output.frames.view=\"side\""])
+        .args([
+            "run",
+            "--example",
+            "drop",
+            "--steps",
+            "250",
+            "--set",
+            "output.frames_every=100",
+        ])
+        .args([
+            "--set",
+            "output.frames.size=[64, 48]",
+            "--set",
+            "output.frames.view=\"side\"",
+        ])
         .arg("--out")
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let mut frames: Vec<String> = std::fs::read_dir(dir.path().join("frames"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     frames.sort();
-    assert_eq!(frames, ["frame_0000000000.png", "frame_0000000100.png", "frame_0000000200.png"]);
+    assert_eq!(
+        frames,
+        [
+            "frame_0000000000.png",
+            "frame_0000000100.png",
+            "frame_0000000200.png"
+        ]
+    );
     let img = image::open(dir.path().join("frames").join(&frames[2])).unwrap();
     assert_eq!((img.width(), img.height()), (64, 48));
 }
@@ -145,7 +169,17 @@ fn a_bad_frame_style_is_refused_before_the_run() {
         ("output.frames.chains=1.5", "output.frames.chains"),
     ] {
         let out = ballast()
-            .args(["run", "--example", "drop", "--steps", "10", "--set", "output.frames_every=5", "--set", set])
+            .args([
+                "run",
+                "--example",
+                "drop",
+                "--steps",
+                "10",
+                "--set",
+                "output.frames_every=5",
+                "--set",
+                set,
+            ])
             .arg("--out")
             .arg(dir.path())
             .output()
@@ -153,6 +187,9 @@ fn a_bad_frame_style_is_refused_before_the_run() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{set} was accepted");
         assert!(err.contains(expected), "{set}: {err}");
-        assert!(!dir.path().join("history.csv").exists(), "{set}: the run started");
+        assert!(
+            !dir.path().join("history.csv").exists(),
+            "{set}: the run started"
+        );
     }
 }

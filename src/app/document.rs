@@ -17,6 +17,9 @@ pub struct Document {
     pub path: Option<PathBuf>,
     /// Whether there are changes not saved.
     pub dirty: bool,
+    /// The saved state runs continue from (a checkpoint opened or saved),
+    /// instead of the scene's initial state.
+    pub checkpoint: Option<PathBuf>,
 }
 
 impl Document {
@@ -29,7 +32,28 @@ impl Document {
             loaded,
             path,
             dirty: false,
+            checkpoint: None,
         })
+    }
+
+    /// Opens a checkpoint: the scene it was written from, runs continuing
+    /// from its state (relative paths in that scene resolve beside it).
+    pub fn open_checkpoint(path: &Path) -> Result<Self, String> {
+        let saved = ballast::io::checkpoint::read(path).map_err(|e| e.to_string())?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let source = SceneSource::from_text(&path.display().to_string(), &saved.scene, &dir);
+        let mut doc = Document::open(source, None)?;
+        doc.checkpoint = Some(path.to_path_buf());
+        Ok(doc)
+    }
+
+    /// Opens a scene file or a checkpoint, whichever `path` is.
+    pub fn open_any(path: &Path) -> Result<Self, String> {
+        if ballast::io::checkpoint::is_checkpoint(path) {
+            Document::open_checkpoint(path)
+        } else {
+            Document::open_file(path)
+        }
     }
 
     /// Opens a scene file.

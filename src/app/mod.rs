@@ -34,9 +34,16 @@ pub fn has_display() -> bool {
         .any(|v| std::env::var_os(v).is_some_and(|d| !d.is_empty()))
 }
 
-/// Opens the app on `source` (its file, when it has one).
-pub fn run(source: SceneSource, path: Option<PathBuf>) -> ExitCode {
-    let doc = match Document::open(source, path) {
+/// Opens the app on the scene or checkpoint at `path`, or on the embedded
+/// default example.
+pub fn run(path: Option<PathBuf>) -> ExitCode {
+    let doc = match &path {
+        Some(p) => Document::open_any(p),
+        None => SceneSource::example(ballast::scene::examples::DEFAULT)
+            .map_err(|e| e.to_string())
+            .and_then(|source| Document::open(source, None)),
+    };
+    let doc = match doc {
         Ok(d) => d,
         Err(e) => {
             eprintln!("error: {e}");
@@ -136,7 +143,13 @@ pub struct BallastApp {
     pending: Option<Pending>,
     /// The scene changed since the run started.
     stale: bool,
+    /// When the last UI frame began, and the intervals between the last ones.
+    frame_clock: Option<std::time::Instant>,
+    frame_intervals: std::collections::VecDeque<f64>,
 }
+
+/// UI frames the frame-time median is taken over.
+const FRAME_WINDOW: usize = 60;
 
 impl BallastApp {
     /// The app on `doc`, its run started and paused, writing into a new
@@ -167,6 +180,8 @@ impl BallastApp {
             recent: recent::load(),
             pending: None,
             stale: false,
+            frame_clock: None,
+            frame_intervals: Default::default(),
         };
         app.restart(None, &cc.egui_ctx);
         app
@@ -177,10 +192,15 @@ impl BallastApp {
         if let Some(mut old) = self.sim.take() {
             let _ = old.stop();
         }
+        let resume = if from.is_none() {
+            self.doc.checkpoint.clone()
+        } else {
+            None
+        };
         let options = RunOptions {
             out: self.out.clone(),
             end: ballast::run::End::SceneDuration,
-            resume: None,
+            resume,
             from,
             stage: None,
             overwrite: true,
@@ -211,7 +231,7 @@ impl BallastApp {
     }
 
     fn open(&mut self, path: &Path, ctx: &egui::Context) {
-        match Document::open_file(path) {
+        match Document::open_any(path) {
             Ok(doc) => {
                 recent::remember(&mut self.recent, path);
                 self.doc = doc;
@@ -245,12 +265,34 @@ impl BallastApp {
         }
     }
 
+    /// Stops the run (it saves its state), copies that state to `path`,
+    /// and continues from it, paused.
+    fn save_checkpoint(&mut self, path: &Path, ctx: &egui::Context) {
+        let Some(mut sim) = self.sim.take() else {
+            return;
+        };
+        let saved = self.out.join(ballast::run::CHECKPOINT);
+        let result = sim
+            .stop()
+            .and_then(|_| {
+                std::fs::copy(&saved, path).map_err(|e| {
+                    format!("cannot copy {} to {}: {e}", saved.display(), path.display())
+                })
+            })
+            .map(|_| format!("state saved to {}", path.display()));
+        if result.is_ok() {
+            self.doc.checkpoint = Some(path.to_path_buf());
+        }
+        self.message = Some(result);
+        self.restart(None, ctx);
+    }
+
     fn menu(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
-                if ui.button("Open scene…").clicked() {
+                if ui.button("Open scene or checkpoint…").clicked() {
                     if let Some(p) = rfd::FileDialog::new()
-                        .add_filter("scene", &["toml"])
+                        .add_filter("scene or checkpoint", &["toml", "ckpt"])
                         .pick_file()
                     {
                         self.pending = Some(Pending::Open(p));
@@ -271,6 +313,16 @@ impl BallastApp {
                 }
                 if ui.button("Save scene as…").clicked() {
                     self.save_as();
+                }
+                if ui.button("Save checkpoint…").clicked() {
+                    if let Some(p) = rfd::FileDialog::new()
+                        .add_filter("checkpoint", &["ckpt"])
+                        .set_file_name("state.ckpt")
+                        .save_file()
+                    {
+                        let ctx = ui.ctx().clone();
+                        self.save_checkpoint(&p, &ctx);
+                    }
                 }
                 if ui.button("Quit").clicked() {
                     self.pending = Some(Pending::Quit);
@@ -533,6 +585,11 @@ impl BallastApp {
                 .map(|(n, t)| format!("{n} {t:.2} s"))
                 .collect();
             ui.label(timers.join(" · "));
+            if self.frame_intervals.len() == FRAME_WINDOW {
+                let mut sorted: Vec<f64> = self.frame_intervals.iter().copied().collect();
+                sorted.sort_by(f64::total_cmp);
+                ui.label(format!("UI frame {:.1} ms", 1e3 * sorted[FRAME_WINDOW / 2]));
+            }
             match &self.message {
                 Some(Ok(m)) => {
                     ui.label(m);
@@ -566,10 +623,10 @@ impl BallastApp {
                     self.tines.message = Some(result.clone());
                     self.message = Some(result);
                 }
-                Some("toml") => self.pending = Some(Pending::Open(path)),
+                Some("toml" | "ckpt") => self.pending = Some(Pending::Open(path)),
                 _ => {
                     self.message = Some(Err(format!(
-                        "{}: drop a scene (.toml) or a tine (.stl)",
+                        "{}: drop a scene (.toml), a checkpoint (.ckpt) or a tine (.stl)",
                         path.display()
                     )))
                 }
@@ -676,6 +733,13 @@ impl eframe::App for BallastApp {
         if ctx.input(|i| i.viewport().close_requested()) && self.doc.dirty {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.pending = Some(Pending::Quit);
+        }
+        let now = std::time::Instant::now();
+        if let Some(before) = self.frame_clock.replace(now) {
+            if self.frame_intervals.len() == FRAME_WINDOW {
+                self.frame_intervals.pop_front();
+            }
+            self.frame_intervals.push_back((now - before).as_secs_f64());
         }
         self.dropped(&ctx);
         self.receive(ui, frame);

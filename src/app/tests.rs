@@ -207,3 +207,31 @@ fn play_pause_and_step_advance_simulated_time_as_asked() {
     assert_eq!(h.state().snapshot.step, paused_at, "a paused run went on");
     assert!(h.state().snapshot.time > 1000.0 * dt);
 }
+
+#[test]
+fn a_saved_checkpoint_reopens_at_its_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("settle_box", dir.path());
+    wait_for(&mut h, "the initial state", |a| {
+        !a.snapshot.frame.spheres.is_empty()
+    });
+    h.get_by_label("Step N").click();
+    wait_for(&mut h, "100 steps", |a| a.snapshot.step == 100);
+    let saved = dir.path().join("state.ckpt");
+    let ctx = h.ctx.clone();
+    h.state_mut().save_checkpoint(&saved, &ctx);
+    wait_for(&mut h, "the continued run", |a| {
+        a.snapshot.step == 100 && a.sim.as_ref().is_some_and(|s| !s.ended())
+    });
+    assert_eq!(h.state().doc.checkpoint.as_deref(), Some(saved.as_path()));
+    let doc = Document::open_any(&saved).unwrap();
+    let out = dir.path().join("reopened");
+    let mut h2 = Harness::builder()
+        .with_size([1400.0, 900.0])
+        .wgpu()
+        .build_eframe(move |cc| BallastApp::writing_to(cc, doc, out));
+    wait_for(&mut h2, "the reopened state", |a| {
+        !a.snapshot.frame.spheres.is_empty()
+    });
+    assert_eq!(h2.state().snapshot.step, 100);
+}

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod frames;
 pub mod render;
+pub mod render_bench;
 pub mod run;
 pub mod study;
 pub mod sweep;

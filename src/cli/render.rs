@@ -135,7 +135,7 @@ fn load_world(input: &str, sets: &[String]) -> Result<World, String> {
         SceneSource::example(name).map_err(|e| e.to_string())?
     } else {
         let path = Path::new(input);
-        if is_checkpoint(path) {
+        if checkpoint::is_checkpoint(path) {
             if !sets.is_empty() {
                 return Err("--set changes a scene; a checkpoint's world is drawn as saved".into());
             }
@@ -145,16 +145,6 @@ fn load_world(input: &str, sets: &[String]) -> Result<World, String> {
     };
     let loaded = LoadedScene::load(source, sets).map_err(|e| e.to_string())?;
     Ok(loaded.build().map_err(|e| e.to_string())?.world)
-}
-
-/// Whether `path` starts with the checkpoint header.
-fn is_checkpoint(path: &Path) -> bool {
-    use std::io::Read;
-    let mut magic = [0u8; 8];
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_exact(&mut magic))
-        .is_ok()
-        && magic == checkpoint::MAGIC
 }
 
 /// `1280x720` → (1280, 720), each side 16 to 8192 pixels.

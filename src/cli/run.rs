@@ -144,7 +144,10 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         };
         (summary, Some(frames))
     } else {
-        (ballast::run::run(&loaded, &options, &stop, progress.as_mut()), None)
+        (
+            ballast::run::run(&loaded, &options, &stop, progress.as_mut()),
+            None,
+        )
     };
     let summary = summary.map_err(|e| e.to_string())?;
     if let Some(line) = frames {

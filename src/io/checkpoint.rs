@@ -22,6 +22,17 @@ pub const MAGIC: [u8; 8] = *b"BALLAST\0";
 pub const VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
+/// Whether the file at `path` starts with the checkpoint header (so a
+/// command given a file can tell a checkpoint from a scene).
+pub fn is_checkpoint(path: &Path) -> bool {
+    use std::io::Read;
+    let mut magic = [0u8; 8];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut magic))
+        .is_ok()
+        && magic == MAGIC
+}
+
 /// What a checkpoint holds.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Checkpoint {

@@ -1,0 +1,78 @@
+//! `ballast bench --render`: the renderer's cost on the benchmark's 10 000
+//! spheres, off-screen at 1280×720 (draw, read back, legend), spheres alone
+//! and with every load path, median of the repeats.
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+use ballast::view::{Camera, Frame, FrameOptions, NamedView, CHAIN_PARTICLE_SCALE};
+
+use crate::render::offscreen::Offscreen;
+
+/// Frame size of the benchmark, pixels.
+const SIZE: (u32, u32) = (1280, 720);
+
+/// Settles the packing `settle_steps`, then times `repeats` frames of each kind.
+pub fn run(settle_steps: u64, repeats: usize) -> ExitCode {
+    match measure(settle_steps, repeats.max(1)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn measure(settle_steps: u64, repeats: usize) -> Result<(), String> {
+    let mut world = ballast::bench::dense_packing(1);
+    eprintln!(
+        "settling {} spheres for {settle_steps} steps…",
+        world.bodies.len()
+    );
+    world.run(settle_steps).map_err(|e| e.to_string())?;
+    let mut offscreen = Offscreen::new().map_err(|e| e.to_string())?;
+    println!(
+        "off-screen {}×{}, {} spheres, {} contacts, {} (median of {repeats}):",
+        SIZE.0,
+        SIZE.1,
+        world.bodies.len(),
+        world.contact_count(),
+        offscreen.adapter()
+    );
+    for (name, options) in [
+        (
+            "spheres",
+            FrameOptions {
+                particle_scale: 1.0,
+                ..Default::default()
+            },
+        ),
+        (
+            "spheres + all load paths",
+            FrameOptions {
+                chains: Some(0.0),
+                particle_scale: CHAIN_PARTICLE_SCALE,
+                ..Default::default()
+            },
+        ),
+    ] {
+        let start = Instant::now();
+        let frame = Frame::of_world(&world, &options).map_err(|e| e.to_string())?;
+        let build = start.elapsed().as_secs_f64();
+        let camera = Camera::framing(frame.bounds.0, frame.bounds.1, NamedView::Iso);
+        let mut times = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let start = Instant::now();
+            offscreen.draw(&frame, &camera, SIZE)?;
+            times.push(start.elapsed().as_secs_f64());
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "  {name:<26} {:7.1} ms a frame ({} segments; building the frame {:.1} ms)",
+            1e3 * times[times.len() / 2],
+            frame.segments.len(),
+            1e3 * build
+        );
+    }
+    Ok(())
+}
