@@ -146,6 +146,9 @@ pub struct BallastApp {
     /// When the last UI frame began, and the intervals between the last ones.
     frame_clock: Option<std::time::Instant>,
     frame_intervals: std::collections::VecDeque<f64>,
+    /// The tines and sleeper as the scene places them, drawn over the
+    /// viewport while previewing (rebuilt when the scene changes).
+    preview: Option<Vec<ballast::view::MeshVertex>>,
 }
 
 /// UI frames the frame-time median is taken over.
@@ -182,6 +185,7 @@ impl BallastApp {
             stale: false,
             frame_clock: None,
             frame_intervals: Default::default(),
+            preview: None,
         };
         app.restart(None, &cc.egui_ctx);
         app
@@ -619,7 +623,10 @@ impl BallastApp {
             match ext.as_deref() {
                 Some("stl") => {
                     let result = tines::import(&mut self.doc, &path);
-                    self.stale |= result.is_ok();
+                    if result.is_ok() {
+                        self.stale = true;
+                        self.preview = None;
+                    }
                     self.tines.message = Some(result.clone());
                     self.message = Some(result);
                 }
@@ -776,12 +783,26 @@ impl eframe::App for BallastApp {
                         .show(ui, |ui| changed |= self.materials_panel(ui));
                     if changed {
                         self.stale = true;
+                        self.preview = None;
                     }
                 });
             });
+        if self.tines.preview && self.preview.is_none() {
+            self.preview = Some(tines::preview(&self.doc));
+        }
+        let previewed;
+        let shown = match (&self.preview, self.tines.preview) {
+            (Some(extra), true) => {
+                let mut f = self.snapshot.frame.clone();
+                f.triangles.extend_from_slice(extra);
+                previewed = f;
+                &previewed
+            }
+            _ => &self.snapshot.frame,
+        };
         egui::CentralPanel::default().show(ui, |ui| {
             match (self.viewport.as_mut(), frame.wgpu_render_state()) {
-                (Some(vp), Some(rs)) => vp.show(ui, rs, &self.snapshot.frame),
+                (Some(vp), Some(rs)) => vp.show(ui, rs, shown),
                 _ => {
                     ui.label("No GPU render state: the viewport needs the wgpu renderer.");
                 }

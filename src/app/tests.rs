@@ -235,3 +235,28 @@ fn a_saved_checkpoint_reopens_at_its_step() {
     });
     assert_eq!(h2.state().snapshot.step, 100);
 }
+
+#[test]
+fn previewing_draws_the_scenes_tines_and_sleeper_over_the_viewport() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("tamp_bed", dir.path());
+    wait_for(&mut h, "the initial state", |a| !a.snapshot.frame.spheres.is_empty());
+    h.get_by_label("Tines").click_accesskit();
+    h.run_steps(2);
+    h.get_by_label("preview tines and sleeper in the viewport").click_accesskit();
+    h.run_steps(2);
+    let app = h.state();
+    let built = app.doc.loaded.built_tamping().unwrap().unwrap();
+    let expected: usize = std::iter::once(&built.sleeper)
+        .chain(&built.tines)
+        .map(|w| match &w.shape {
+            ballast::dem::WallShape::Mesh(m) => 3 * m.triangles.len(),
+            _ => 0,
+        })
+        .sum();
+    assert!(expected > 0);
+    assert_eq!(app.preview.as_ref().map(Vec::len), Some(expected));
+    if std::env::var_os("BALLAST_SAVE_APP_SHOT").is_some() {
+        h.render().unwrap().save("/tmp/app_preview.png").unwrap();
+    }
+}

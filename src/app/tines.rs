@@ -10,10 +10,15 @@ use eframe::egui;
 
 use super::document::Document;
 
+/// Colour of previewed tines and sleeper (sRGB): safety orange.
+const PREVIEW: [f32; 4] = [0.95, 0.45, 0.1, 1.0];
+
 /// The tine panel's state.
 pub struct TineEditor {
     /// The last message: Ok(what happened) or Err(why nothing did).
     pub message: Option<Result<String, String>>,
+    /// Whether the viewport shows the tines and sleeper where the scene puts them.
+    pub preview: bool,
     name: String,
     design: TineDesign,
     folder: PathBuf,
@@ -23,6 +28,7 @@ impl Default for TineEditor {
     fn default() -> Self {
         TineEditor {
             message: None,
+            preview: false,
             name: "my_tine".into(),
             design: ballast::tamping::tine::standard()[0].1,
             folder: PathBuf::from("tines"),
@@ -38,6 +44,18 @@ pub fn import(doc: &mut Document, path: &Path) -> Result<String, String> {
     doc.set("tamping.tines.stl", &format!("{text:?}"))
         .map_err(|e| format!("{} was not imported: {e}", path.display()))?;
     Ok(format!("tines now from {}", path.display()))
+}
+
+/// The tines and the sleeper of `doc` at their start poses, as triangles
+/// to draw over the viewport (none when the scene has no tamping).
+pub fn preview(doc: &Document) -> Vec<ballast::view::MeshVertex> {
+    let Ok(Some(built)) = doc.loaded.built_tamping() else {
+        return Vec::new();
+    };
+    std::iter::once(&built.sleeper)
+        .chain(&built.tines)
+        .flat_map(|w| ballast::view::mesh_triangles(w, PREVIEW))
+        .collect()
 }
 
 /// Writes the placed tines of `doc` (every tine at its start pose) as one
@@ -101,6 +119,10 @@ impl TineEditor {
             spec.tines.stl,
             spec.tines.pairs.len()
         ));
+        ui.checkbox(
+            &mut self.preview,
+            "preview tines and sleeper in the viewport",
+        );
         ui.horizontal(|ui| {
             if ui.button("Import STL…").clicked() {
                 if let Some(path) = rfd::FileDialog::new()

@@ -6,7 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Vec3};
 
 use super::colour::{self, ColourBy};
-use crate::dem::{WallShape, World};
+use crate::dem::{Wall, WallShape, World};
 use crate::measure::chains;
 use crate::measure::contacts::{body_of, body_slots, touching};
 
@@ -300,13 +300,7 @@ fn wall_triangles(world: &World, lo: DVec3, hi: DVec3) -> Vec<MeshVertex> {
     };
     for w in &world.walls {
         match &w.shape {
-            WallShape::Mesh(m) => {
-                for t in 0..m.triangles.len() {
-                    let [a, b, c] = m.corners(t);
-                    let n = (b - a).cross(c - a).normalize_or_zero();
-                    out.extend([a, b, c].map(|p| vertex(p, n, 0.0)));
-                }
-            }
+            WallShape::Mesh(_) => out.extend(mesh_triangles(w, WALL)),
             WallShape::Plane { .. } => {
                 let (point, normal) = w.plane().expect("a plane wall");
                 let centre = 0.5 * (lo + hi);
@@ -324,6 +318,30 @@ fn wall_triangles(world: &World, lo: DVec3, hi: DVec3) -> Vec<MeshVertex> {
                 out.extend([p00, p10, p11, p00, p11, p01]);
             }
         }
+    }
+    out
+}
+
+/// A mesh wall's triangles at its pose, in `colour` (none for a plane):
+/// also how the app previews tines and a sleeper not yet in the world.
+pub fn mesh_triangles(wall: &Wall, colour: [f32; 4]) -> Vec<MeshVertex> {
+    let WallShape::Mesh(m) = &wall.shape else {
+        return Vec::new();
+    };
+    let mut out = Vec::with_capacity(3 * m.triangles.len());
+    for t in 0..m.triangles.len() {
+        let [a, b, c] = m.corners(t);
+        let n = (b - a)
+            .cross(c - a)
+            .normalize_or_zero()
+            .as_vec3()
+            .to_array();
+        out.extend([a, b, c].map(|p| MeshVertex {
+            position: p.as_vec3().to_array(),
+            normal: n,
+            one_sided: 0.0,
+            colour,
+        }));
     }
     out
 }
