@@ -4,6 +4,7 @@
 
 mod document;
 mod inputs;
+mod physics;
 mod plots;
 mod recent;
 mod record;
@@ -495,74 +496,6 @@ impl BallastApp {
         }
     }
 
-    fn effects_panel(&mut self, ui: &mut egui::Ui) -> bool {
-        let e = self.doc.loaded.scene.effects.clone();
-        let mut changed = false;
-        for (label, key, mut on) in [
-            ("friction", "friction", e.friction),
-            (
-                "rolling resistance",
-                "rolling_resistance",
-                e.rolling_resistance,
-            ),
-            ("bonds", "bonds", e.bonds),
-            ("viscous damping", "viscous_damping", e.viscous_damping),
-        ] {
-            if ui.checkbox(&mut on, label).changed() {
-                match self.doc.set(&format!("effects.{key}"), &on.to_string()) {
-                    Ok(()) => changed = true,
-                    Err(m) => self.message = Some(Err(m)),
-                }
-            }
-        }
-        let mut local = e.local_damping;
-        if ui
-            .add(egui::Slider::new(&mut local, 0.0..=0.99).text("local damping"))
-            .changed()
-        {
-            match self.doc.set("effects.local_damping", &format!("{local:?}")) {
-                Ok(()) => changed = true,
-                Err(m) => self.message = Some(Err(m)),
-            }
-        }
-        changed
-    }
-
-    fn materials_panel(&mut self, ui: &mut egui::Ui) -> bool {
-        let mut changed = false;
-        let materials = self.doc.loaded.scene.materials.clone();
-        egui::Grid::new("materials")
-            .num_columns(4)
-            .striped(true)
-            .show(ui, |ui| {
-                ui.label("material");
-                ui.label("density, kg/m³");
-                ui.label("E, Pa");
-                ui.label("ν");
-                ui.end_row();
-                for (i, m) in materials.iter().enumerate() {
-                    ui.label(&m.name);
-                    for (key, mut v, speed) in [
-                        ("density", m.density, 10.0),
-                        ("youngs_modulus", m.youngs_modulus, 1e8),
-                        ("poisson", m.poisson, 0.005),
-                    ] {
-                        if ui.add(egui::DragValue::new(&mut v).speed(speed)).changed() {
-                            match self
-                                .doc
-                                .set(&format!("materials[{i}].{key}"), &format!("{v:?}"))
-                            {
-                                Ok(()) => changed = true,
-                                Err(e) => self.message = Some(Err(e)),
-                            }
-                        }
-                    }
-                    ui.end_row();
-                }
-            });
-        changed
-    }
-
     fn status_bar(&self, ui: &mut egui::Ui) {
         let s = &self.snapshot;
         ui.horizontal_wrapped(|ui| {
@@ -641,30 +574,39 @@ impl BallastApp {
         }
     }
 
-    /// Takes a new snapshot from the run, and records it when recording.
-    fn receive(&mut self, ui: &mut egui::Ui, frame: &eframe::Frame) {
+    /// Takes a new snapshot from the run; whether one came.
+    fn receive(&mut self) -> bool {
         let Some(sim) = self.sim.as_mut() else {
-            return;
+            return false;
         };
         if let Some(outcome) = sim.outcome() {
             self.message = Some(outcome);
         }
-        if let Some(s) = sim.take_snapshot() {
-            self.snapshot = s;
-            if let (Some(rec), Some(vp), Some(rs)) = (
-                self.recording.as_mut(),
-                self.viewport.as_mut(),
-                frame.wgpu_render_state(),
-            ) {
-                if self.snapshot.step.is_multiple_of(rec.every) {
-                    // draw the new frame now so the recorded one is what is shown
-                    vp.show(ui, rs, &self.snapshot.frame);
-                    if let Some(t) = vp.target() {
-                        if let Err(e) = rec.capture(rs, t, self.snapshot.step) {
-                            self.message = Some(Err(e));
-                        }
-                    }
-                }
+        match sim.take_snapshot() {
+            Some(s) => {
+                self.snapshot = s;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Records what the viewport has just drawn, when recording and the
+    /// snapshot is at a multiple of the interval.
+    fn record_shown(&mut self, frame: &eframe::Frame) {
+        let (Some(rec), Some(vp), Some(rs)) = (
+            self.recording.as_mut(),
+            self.viewport.as_ref(),
+            frame.wgpu_render_state(),
+        ) else {
+            return;
+        };
+        if !self.snapshot.step.is_multiple_of(rec.every) {
+            return;
+        }
+        if let Some(t) = vp.target() {
+            if let Err(e) = rec.capture(rs, t, self.snapshot.step) {
+                self.message = Some(Err(e));
             }
         }
     }
@@ -749,7 +691,7 @@ impl eframe::App for BallastApp {
             self.frame_intervals.push_back((now - before).as_secs_f64());
         }
         self.dropped(&ctx);
-        self.receive(ui, frame);
+        let fresh = self.receive();
         egui::Panel::top("menu").show(ui, |ui| {
             self.menu(ui);
             self.controls(ui);
@@ -777,10 +719,12 @@ impl eframe::App for BallastApp {
                         });
                     egui::CollapsingHeader::new("Tines")
                         .show(ui, |ui| changed |= self.tines.show(ui, &mut self.doc));
-                    egui::CollapsingHeader::new("Effects")
-                        .show(ui, |ui| changed |= self.effects_panel(ui));
-                    egui::CollapsingHeader::new("Materials")
-                        .show(ui, |ui| changed |= self.materials_panel(ui));
+                    egui::CollapsingHeader::new("Effects").show(ui, |ui| {
+                        changed |= physics::effects(ui, &mut self.doc, &mut self.message)
+                    });
+                    egui::CollapsingHeader::new("Materials").show(ui, |ui| {
+                        changed |= physics::materials(ui, &mut self.doc, &mut self.message)
+                    });
                     if changed {
                         self.stale = true;
                         self.preview = None;
@@ -808,6 +752,9 @@ impl eframe::App for BallastApp {
                 }
             }
         });
+        if fresh {
+            self.record_shown(frame);
+        }
         self.confirm(&ctx);
     }
 

@@ -240,10 +240,13 @@ fn a_saved_checkpoint_reopens_at_its_step() {
 fn previewing_draws_the_scenes_tines_and_sleeper_over_the_viewport() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = app("tamp_bed", dir.path());
-    wait_for(&mut h, "the initial state", |a| !a.snapshot.frame.spheres.is_empty());
+    wait_for(&mut h, "the initial state", |a| {
+        !a.snapshot.frame.spheres.is_empty()
+    });
     h.get_by_label("Tines").click_accesskit();
     h.run_steps(2);
-    h.get_by_label("preview tines and sleeper in the viewport").click_accesskit();
+    h.get_by_label("preview tines and sleeper in the viewport")
+        .click_accesskit();
     h.run_steps(2);
     let app = h.state();
     let built = app.doc.loaded.built_tamping().unwrap().unwrap();
@@ -259,4 +262,90 @@ fn previewing_draws_the_scenes_tines_and_sleeper_over_the_viewport() {
     if std::env::var_os("BALLAST_SAVE_APP_SHOT").is_some() {
         h.render().unwrap().save("/tmp/app_preview.png").unwrap();
     }
+}
+
+#[test]
+fn recording_writes_the_viewport_at_each_multiple_of_its_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("settle_box", dir.path());
+    wait_for(&mut h, "the initial state", |a| {
+        !a.snapshot.frame.spheres.is_empty()
+    });
+    h.state_mut().record_every = 40;
+    h.get_by_label("Record").click();
+    h.run_steps(1);
+    h.get_by_label("Play").click();
+    wait_for(&mut h, "three recorded frames", |a| {
+        a.recording.as_ref().is_some_and(|r| r.frames >= 3)
+    });
+    h.get_by_label("Record").click();
+    h.run_steps(3);
+    assert!(h.state().recording.is_none(), "recording did not stop");
+    let message = match &h.state().message {
+        Some(Ok(m)) => m.clone(),
+        other => panic!("no report of the recording: {other:?}"),
+    };
+    let frames = dir.path().join("frames");
+    assert!(message.contains(&frames.display().to_string()), "{message}");
+    let mut names: Vec<String> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 3, "{names:?}");
+    for (k, n) in names.iter().take(3).enumerate() {
+        // the first frame is the step recording began at, then every 40
+        let step: u64 = n["frame_".len()..n.len() - 4].parse().unwrap();
+        assert_eq!(step % 40, 0, "{n}");
+        if k > 0 {
+            let before: u64 = names[k - 1]["frame_".len()..names[k - 1].len() - 4]
+                .parse()
+                .unwrap();
+            assert_eq!(step - before, 40, "{names:?}");
+        }
+    }
+    // the viewport as it was shown (the status line may since have wrapped)
+    let img = image::open(frames.join(&names[0])).unwrap();
+    let (w, h) = h.state().viewport.as_ref().unwrap().target().unwrap().size;
+    assert_eq!(img.width(), w);
+    assert!(
+        img.height().abs_diff(h) < h / 10,
+        "{} against {h}",
+        img.height()
+    );
+}
+
+#[test]
+fn unsaved_changes_are_asked_about_before_another_scene_opens() {
+    let dir = tempfile::tempdir().unwrap();
+    let other = dir.path().join("other.toml");
+    std::fs::write(
+        &other,
+        ballast::scene::examples::scene_text("drop").unwrap(),
+    )
+    .unwrap();
+    let mut h = app("tamp_bed", dir.path());
+    h.run_steps(2);
+    h.get_by_label("vibration frequency")
+        .set_value_accesskit(40.0);
+    h.run_steps(2);
+    h.state_mut().pending = Some(super::Pending::Open(other.clone()));
+    h.run_steps(2);
+    h.get_by_label_contains("changes that are not saved");
+    h.get_by_label("Cancel").click();
+    h.run_steps(2);
+    assert_eq!(frequency(h.state()), 40.0, "cancel kept the edited scene");
+    assert!(h
+        .query_by_label_contains("changes that are not saved")
+        .is_none());
+    h.state_mut().pending = Some(super::Pending::Open(other.clone()));
+    h.run_steps(2);
+    h.get_by_label("Discard").click();
+    h.run_steps(2);
+    assert!(
+        h.state().doc.loaded.scene.tamping.is_none(),
+        "the other scene is open"
+    );
+    assert_eq!(h.state().doc.path.as_deref(), Some(other.as_path()));
 }
