@@ -256,6 +256,10 @@ fn bad_tamping_inputs_name_the_key_and_what_is_allowed() {
             "tamping.squeeze_limit=0.5",
             &["tamping.squeeze_limit", "below the opening distance"][..],
         ),
+        (
+            "tamping.tines.tilt=60",
+            &["tamping.tines.tilt = 60", "allowed: -45 to 45 degrees"][..],
+        ),
     ] {
         let (_dir, out) = out_dir("bad");
         let run = Command::new(env!("CARGO_BIN_EXE_ballast"))
@@ -269,5 +273,43 @@ fn bad_tamping_inputs_name_the_key_and_what_is_allowed() {
             assert!(stderr.contains(p), "{set}: '{p}' missing from {stderr}");
         }
         assert!(!out.join("checkpoint.ckpt").exists());
+    }
+}
+
+#[test]
+fn a_tilted_tine_leans_its_top_towards_the_sleeper_about_its_tip() {
+    use ballast::scene::{LoadedScene, SceneSource};
+    let tines = |tilt: f64| {
+        let source = SceneSource::from_file(Path::new(SCENE)).unwrap();
+        let loaded = LoadedScene::load(source, &[format!("tamping.tines.tilt={tilt}")]).unwrap();
+        loaded.built_tamping().unwrap().unwrap().tines
+    };
+    // mean vertex (a rotation about the tip moves it as it moves the tine)
+    // and the tip's height
+    let extent = |w: &ballast::dem::Wall| match &w.shape {
+        ballast::dem::WallShape::Mesh(m) => {
+            let n = m.vertices.len() as f64;
+            let mean = m.vertices.iter().copied().sum::<glam::DVec3>() / n;
+            let tip = m.vertices.iter().map(|v| v.z).fold(f64::MAX, f64::min);
+            (mean, tip)
+        }
+        _ => unreachable!("tines are meshes"),
+    };
+    let (upright, tilted) = (tines(0.0), tines(10.0));
+    // the front tine faces +x, the back one -x: both lean towards the sleeper
+    for (k, sign) in [(0, 1.0), (1, -1.0)] {
+        let (m0, tip0) = extent(&upright[k]);
+        let (m1, tip1) = extent(&tilted[k]);
+        let lean = sign * (m1.x - m0.x);
+        let expected = (m0.z - tip0) * 10f64.to_radians().sin();
+        assert!(
+            (lean - expected).abs() < 0.05 * expected,
+            "tine {k}: lean {lean}, expected {expected}"
+        );
+        assert!(m1.z < m0.z, "tine {k}: the tilted tine is not lower");
+        assert!(
+            (tip1 - tip0).abs() < 0.05 * (m0.z - tip0),
+            "tine {k}: the tip moved from {tip0} to {tip1}"
+        );
     }
 }

@@ -174,6 +174,14 @@ impl TineEditor {
                     "m per unit",
                 );
                 edit(ui, "opening", "opening", spec.tines.opening, 1e-3, "m");
+                edit(
+                    ui,
+                    "tilt",
+                    "tilt",
+                    spec.tines.tilt,
+                    0.5,
+                    "° (top towards the sleeper)",
+                );
             });
         ui.collapsing("Tine builder", |ui| {
             egui::Grid::new("tine builder")

@@ -174,6 +174,15 @@ pub struct TinesSpec {
     /// Height of the tips at the start, m (default 20 mm above the sleeper top).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip_start: Option<f64>,
+    /// Tilt of the STL about the axis along the sleeper through the tip,
+    /// degrees, the top leaning towards the sleeper when positive: shapes
+    /// the tine only; the squeeze and vibration keep the tine frame.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub tilt: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Input 3.
@@ -416,10 +425,13 @@ pub fn build(spec: &TampingSpec, names: &[String], source: &SceneSource) -> Chec
     ]
     .into_iter()
     .fold(0.0, f64::max);
+    let tilt = DQuat::from_rotation_y(
+        within(tk.key("tilt"), t.tilt, -45.0, 45.0, "degrees")?.to_radians(),
+    );
     for place in &tines {
         let bad = |e: String| Invalid::new(tk.key("stl"), format!("\"{}\"", t.stl), e);
         let (soup, size) = source
-            .read_stl(&t.stl, scale, place.frame, place.origin)
+            .read_stl(&t.stl, scale, place.frame * tilt, place.origin)
             .map_err(bad)?;
         let mesh = TriMesh::from_soup(&soup, 1e-9 * size).map_err(|e| bad(e.to_string()))?;
         let reach = mesh.reach_from(place.origin);
