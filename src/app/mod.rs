@@ -527,15 +527,7 @@ impl BallastApp {
                 sorted.sort_by(f64::total_cmp);
                 ui.label(format!("UI frame {:.1} ms", 1e3 * sorted[FRAME_WINDOW / 2]));
             }
-            match &self.message {
-                Some(Ok(m)) => {
-                    ui.label(m);
-                }
-                Some(Err(m)) => {
-                    ui.colored_label(ui.visuals().error_fg_color, m);
-                }
-                None => {}
-            }
+            show_message(ui, &self.message);
         });
     }
 
@@ -765,6 +757,19 @@ impl eframe::App for BallastApp {
         if let Some(mut sim) = self.sim.take() {
             let _ = sim.stop();
         }
+    }
+}
+
+/// What happened last: plain, or in the error colour for a problem.
+fn show_message(ui: &mut egui::Ui, message: &Option<Result<String, String>>) {
+    match message {
+        Some(Ok(m)) => {
+            ui.label(m);
+        }
+        Some(Err(m)) => {
+            ui.colored_label(ui.visuals().error_fg_color, m);
+        }
+        None => {}
     }
 }
 

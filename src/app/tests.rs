@@ -36,6 +36,18 @@ fn wait_for(h: &mut Harness<'_, BallastApp>, what: &str, done: impl Fn(&BallastA
     h.step();
 }
 
+fn tine_stl(app: &BallastApp) -> String {
+    app.doc
+        .loaded
+        .scene
+        .tamping
+        .as_ref()
+        .unwrap()
+        .tines
+        .stl
+        .clone()
+}
+
 fn frequency(app: &BallastApp) -> f64 {
     app.doc.loaded.scene.tamping.as_ref().unwrap().frequency
 }
@@ -129,26 +141,13 @@ fn a_malformed_tine_stl_shows_the_error_and_keeps_the_tines() {
     .unwrap();
     let mut h = app("tamp_bed", dir.path());
     h.run_steps(2);
-    let before = h
-        .state()
-        .doc
-        .loaded
-        .scene
-        .tamping
-        .as_ref()
-        .unwrap()
-        .tines
-        .stl
-        .clone();
+    let before = tine_stl(h.state());
     h.input_mut()
         .dropped_files
         .push(std::sync::Arc::new(Dropped(bad.clone())));
     h.run_steps(2);
     let app = h.state();
-    assert_eq!(
-        app.doc.loaded.scene.tamping.as_ref().unwrap().tines.stl,
-        before
-    );
+    assert_eq!(tine_stl(app), before);
     assert!(!app.doc.dirty);
     let Some(Err(message)) = &app.message else {
         panic!("no error shown: {:?}", app.message);
@@ -162,16 +161,7 @@ fn a_malformed_tine_stl_shows_the_error_and_keeps_the_tines() {
         .dropped_files
         .push(std::sync::Arc::new(Dropped(good.clone())));
     h.run_steps(2);
-    let stl = &h
-        .state()
-        .doc
-        .loaded
-        .scene
-        .tamping
-        .as_ref()
-        .unwrap()
-        .tines
-        .stl;
+    let stl = tine_stl(h.state());
     assert!(stl.ends_with("good.stl"), "{stl}");
 }
 

@@ -217,15 +217,7 @@ impl TineEditor {
                 changed |= matches!(self.message, Some(Ok(_)));
             }
         });
-        match &self.message {
-            Some(Ok(m)) => {
-                ui.label(m);
-            }
-            Some(Err(m)) => {
-                ui.colored_label(ui.visuals().error_fg_color, m);
-            }
-            None => {}
-        }
+        super::show_message(ui, &self.message);
         changed
     }
 }
