@@ -486,12 +486,8 @@ impl BallastApp {
         if let Some(p) = &self.snapshot.problem {
             ui.colored_label(ui.visuals().error_fg_color, p);
         }
-        if let Some(l) = self.snapshot.frame.sphere_legend.as_ref().or(self
-            .snapshot
-            .frame
-            .chain_legend
-            .as_ref())
-        {
+        let f = &self.snapshot.frame;
+        for l in [&f.sphere_legend, &f.chain_legend].into_iter().flatten() {
             legend(ui, l);
         }
     }

@@ -46,8 +46,9 @@ const ASSETS: &[(&str, &[u8])] = &[
     asset!("tines/slanted.stl"),
 ];
 
-/// The example the program runs when given no arguments.
-pub const DEFAULT: &str = "settle_box";
+/// The example the program runs when given no arguments: the reduced
+/// half-track tamping scene, in the app or headless.
+pub const DEFAULT: &str = "half_track_small";
 
 /// Names of the example scenes.
 pub fn names() -> impl Iterator<Item = &'static str> {
