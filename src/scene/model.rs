@@ -628,7 +628,9 @@ pub struct OutputSpec {
     pub checkpoint_every: u64,
     /// Steps between PNG frames in `frames/` (0 = off).
     pub frames_every: u64,
-    /// How the frames look.
+    /// How the frames look (left out of the written scene when default, so
+    /// scenes from before frames existed keep their hash).
+    #[serde(skip_serializing_if = "FramesSpec::is_default")]
     pub frames: FramesSpec,
     /// Steps between VTK files (0 = off).
     pub vtk_every: u64,
@@ -648,6 +650,12 @@ pub struct FramesSpec {
     /// Load paths carrying at least this share of the largest force, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chains: Option<f64>,
+}
+
+impl FramesSpec {
+    fn is_default(&self) -> bool {
+        *self == FramesSpec::default()
+    }
 }
 
 impl Default for FramesSpec {
