@@ -80,8 +80,9 @@ pub struct FrameOptions<'a> {
     pub colour_by: ColourBy,
     /// Load paths carrying at least this share of the largest force, when shown.
     pub chains: Option<f64>,
-    /// Radius drawn over true radius (1 normally; small with chains, so the
-    /// chains between centroids are not hidden inside the spheres).
+    /// Radius drawn over true radius (1 normally, and when left 0; small
+    /// with chains, so the chains between centroids are not hidden inside
+    /// the spheres).
     pub particle_scale: f32,
     /// The section plane.
     pub cut: Option<Cut>,
