@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use ballast::scene::tamping::BuiltTamping;
 use ballast::scene::{LoadedScene, SceneSource};
 
 /// An open scene and its unsaved changes.
@@ -20,13 +21,19 @@ pub struct Document {
     /// The saved state runs continue from (a checkpoint opened or saved),
     /// instead of the scene's initial state.
     pub checkpoint: Option<PathBuf>,
+    /// The scene's sleeper, tines and cycle as `[tamping]` builds them (none
+    /// without it), or why they cannot be built; kept from the check of
+    /// each change, so the editors never rebuild them per frame.
+    pub tamping: Result<Option<BuiltTamping>, String>,
 }
 
 impl Document {
     /// Opens `source`.
     pub fn open(source: SceneSource, path: Option<PathBuf>) -> Result<Self, String> {
         let loaded = LoadedScene::load(source.clone(), &[]).map_err(|e| e.to_string())?;
+        let tamping = loaded.built_tamping().map_err(|e| e.to_string());
         Ok(Document {
+            tamping,
             source,
             sets: Vec::new(),
             loaded,
@@ -80,9 +87,8 @@ impl Document {
         sets.push(assignment);
         let loaded = LoadedScene::load(self.source.clone(), &sets).map_err(|e| e.to_string())?;
         // the tamping table is checked when it is built, not when it is read
-        if loaded.scene.tamping.is_some() {
-            loaded.built_tamping().map_err(|e| e.to_string())?;
-        }
+        let tamping = loaded.built_tamping().map_err(|e| e.to_string())?;
+        self.tamping = Ok(tamping);
         self.sets = sets;
         self.loaded = loaded;
         self.dirty = true;

@@ -49,7 +49,7 @@ pub fn import(doc: &mut Document, path: &Path) -> Result<String, String> {
 /// The tines and the sleeper of `doc` at their start poses, as triangles
 /// to draw over the viewport (none when the scene has no tamping).
 pub fn preview(doc: &Document) -> Vec<ballast::view::MeshVertex> {
-    let Ok(Some(built)) = doc.loaded.built_tamping() else {
+    let Ok(Some(built)) = &doc.tamping else {
         return Vec::new();
     };
     std::iter::once(&built.sleeper)
@@ -62,9 +62,10 @@ pub fn preview(doc: &Document) -> Vec<ballast::view::MeshVertex> {
 /// binary STL in millimetres.
 pub fn export(doc: &Document, path: &Path) -> Result<String, String> {
     let built = doc
-        .loaded
-        .built_tamping()
-        .map_err(|e| e.to_string())?
+        .tamping
+        .as_ref()
+        .map_err(Clone::clone)?
+        .as_ref()
         .ok_or("the scene has no tines")?;
     let mut soup = Vec::new();
     for wall in &built.tines {

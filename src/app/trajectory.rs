@@ -150,7 +150,7 @@ impl TrajectoryEditor {
         if let Some(p) = &self.problem {
             ui.colored_label(ui.visuals().error_fg_color, p);
         }
-        match doc.loaded.built_tamping() {
+        match &doc.tamping {
             Ok(Some(built)) => {
                 let path = tip_path(built.inputs());
                 Plot::new("tip path")
@@ -172,7 +172,7 @@ impl TrajectoryEditor {
             }
             Ok(None) => {}
             Err(e) => {
-                ui.colored_label(ui.visuals().error_fg_color, e.to_string());
+                ui.colored_label(ui.visuals().error_fg_color, e);
             }
         }
         changed
