@@ -21,7 +21,7 @@ use std::process::ExitCode;
 
 use ballast::run::RunOptions;
 use ballast::scene::SceneSource;
-use ballast::view::{ColourBy, Cut, NamedView, CHAIN_PARTICLE_SCALE};
+use ballast::view::{default_particle_scale, ColourBy, Cut, NamedView};
 use eframe::egui;
 use glam::DVec3;
 
@@ -108,11 +108,7 @@ impl Display {
         ViewChoice {
             colour_by: self.colour_by,
             chains: self.chains.then_some(self.threshold),
-            particle_scale: if self.chains {
-                CHAIN_PARTICLE_SCALE
-            } else {
-                1.0
-            },
+            particle_scale: default_particle_scale(self.chains),
             cut: self.cut.then(|| Cut {
                 point: axis * self.cut_at,
                 normal: if self.cut_flip { -axis } else { axis },

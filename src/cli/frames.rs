@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use ballast::dem::World;
 use ballast::measure::history::Marks;
 use ballast::run::Progress;
-use ballast::view::{Camera, Frame, FrameOptions, FrameStyle, CHAIN_PARTICLE_SCALE};
+use ballast::view::{default_particle_scale, Camera, Frame, FrameOptions, FrameStyle};
 use glam::DVec3;
 
 use crate::render::offscreen::Offscreen;
@@ -65,11 +65,7 @@ impl<'a> FrameWriter<'a> {
         let options = FrameOptions {
             colour_by: self.style.colour_by,
             chains: self.style.chains,
-            particle_scale: if self.style.chains.is_some() {
-                CHAIN_PARTICLE_SCALE
-            } else {
-                1.0
-            },
+            particle_scale: default_particle_scale(self.style.chains.is_some()),
             cut: None,
             reference: Some(&self.reference),
         };

@@ -8,7 +8,9 @@ use std::time::Instant;
 use ballast::dem::World;
 use ballast::io::checkpoint;
 use ballast::scene::{LoadedScene, SceneSource};
-use ballast::view::{Camera, ColourBy, Cut, Frame, FrameOptions, NamedView, CHAIN_PARTICLE_SCALE};
+use ballast::view::{
+    default_particle_scale, Camera, ColourBy, Cut, Frame, FrameOptions, NamedView,
+};
 use glam::DVec3;
 
 use crate::render::offscreen::Offscreen;
@@ -87,11 +89,9 @@ fn render(args: &RenderArgs) -> Result<(), String> {
     let options = FrameOptions {
         colour_by: args.colour_by,
         chains: args.chains,
-        particle_scale: args.particle_scale.unwrap_or(if args.chains.is_some() {
-            CHAIN_PARTICLE_SCALE
-        } else {
-            1.0
-        }),
+        particle_scale: args
+            .particle_scale
+            .unwrap_or(default_particle_scale(args.chains.is_some())),
         cut: args.cut,
         reference: reference.as_deref(),
     };

@@ -73,6 +73,16 @@ impl Cut {
 /// between centroids are not hidden inside the spheres.
 pub const CHAIN_PARTICLE_SCALE: f32 = 0.3;
 
+/// The drawn radius over the true radius a view uses unless told
+/// otherwise: [`CHAIN_PARTICLE_SCALE`] while load paths are shown, else 1.
+pub fn default_particle_scale(chains_shown: bool) -> f32 {
+    if chains_shown {
+        CHAIN_PARTICLE_SCALE
+    } else {
+        1.0
+    }
+}
+
 /// What a frame shows and how.
 #[derive(Debug, Clone, Default)]
 pub struct FrameOptions<'a> {

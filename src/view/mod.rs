@@ -24,6 +24,6 @@ pub struct FrameStyle {
 }
 pub use colour::ColourBy;
 pub use frame::{
-    mesh_triangles, Cut, Frame, FrameError, FrameOptions, Legend, MeshVertex, SegmentInstance,
-    SphereInstance, CHAIN_PARTICLE_SCALE,
+    default_particle_scale, mesh_triangles, Cut, Frame, FrameError, FrameOptions, Legend,
+    MeshVertex, SegmentInstance, SphereInstance, CHAIN_PARTICLE_SCALE,
 };
