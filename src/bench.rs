@@ -33,6 +33,10 @@ pub struct BenchOptions {
     pub threads: Vec<usize>,
     /// Lattice jitter seed.
     pub seed: u64,
+    /// Checkpoint of the settled packing: read when it exists (and was settled
+    /// the same way), written after settling when it does not, so repeated
+    /// timings skip the settle.
+    pub settled: Option<std::path::PathBuf>,
 }
 
 impl Default for BenchOptions {
@@ -43,6 +47,7 @@ impl Default for BenchOptions {
             repeats: 3,
             threads: vec![1, 2],
             seed: 1,
+            settled: None,
         }
     }
 }
@@ -186,8 +191,8 @@ pub struct ThreadTiming {
 pub struct BenchReport {
     /// Bodies.
     pub particles: usize,
-    /// Settling wall time.
-    pub settle_time: Duration,
+    /// Settling wall time (`None` when the settled state was read from a checkpoint).
+    pub settle_time: Option<Duration>,
     /// Coordination number after settling.
     pub coordination: f64,
     /// Verlet pairs per particle after settling.
@@ -207,28 +212,64 @@ pub struct BenchReport {
     pub settled_rss: Option<u64>,
 }
 
-/// Runs the benchmark, reporting progress through `log`.
-pub fn run(
+/// Why the benchmark stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The engine refused a step.
+    #[error(transparent)]
+    Engine(#[from] crate::dem::DemError),
+    /// The settled checkpoint could not be read or written.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::io::checkpoint::CheckpointError),
+    /// The settled checkpoint holds another packing.
+    #[error("{path} holds '{found}', not '{expected}'; remove it or give another --settled path")]
+    OtherPacking {
+        /// File.
+        path: std::path::PathBuf,
+        /// What the file says it holds.
+        found: String,
+        /// What this run needs.
+        expected: String,
+    },
+}
+
+/// What a settled checkpoint records as its scene, so a file settled with
+/// another seed or step count is never timed by mistake.
+fn settled_label(opts: &BenchOptions) -> String {
+    format!(
+        "ballast bench dense packing, seed {}, settled {} steps",
+        opts.seed, opts.settle_steps
+    )
+}
+
+/// The settled packing: read from `opts.settled` when it exists, else settled
+/// here (and written there when a path is given).
+fn settled_packing(
     opts: &BenchOptions,
-    mut log: impl FnMut(&str),
-) -> Result<BenchReport, crate::dem::DemError> {
-    let baseline_rss = resident("VmRSS:");
+    pool: &rayon::ThreadPool,
+    log: &mut impl FnMut(&str),
+) -> Result<(World, Option<Duration>), BenchError> {
+    use crate::io::checkpoint;
+    let label = settled_label(opts);
+    if let Some(path) = opts.settled.as_ref().filter(|p| p.exists()) {
+        let saved = checkpoint::read(path)?;
+        if saved.scene != label {
+            return Err(BenchError::OtherPacking {
+                path: path.clone(),
+                found: saved.scene,
+                expected: label,
+            });
+        }
+        log(&format!("settled packing read from {}", path.display()));
+        return Ok((saved.world, None));
+    }
     let mut world = dense_packing(opts.seed);
-    let n = world.bodies.len();
-    let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
-    let pool = |t: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build()
-            .expect("thread pool")
-    };
     let start = Instant::now();
     let chunk = 10_000;
     let mut done = 0;
-    let settle_pool = pool(settle_threads);
     while done < opts.settle_steps {
         let k = chunk.min(opts.settle_steps - done);
-        settle_pool.install(|| world.run(k))?;
+        pool.install(|| world.run(k))?;
         done += k;
         log(&format!(
             "settling: step {done}/{} (t = {:.3} s), kinetic energy {:.3e} J, {:.0} s elapsed",
@@ -238,7 +279,33 @@ pub fn run(
             start.elapsed().as_secs_f64()
         ));
     }
-    let settle_time = start.elapsed();
+    if let Some(path) = &opts.settled {
+        let saved = checkpoint::Checkpoint {
+            program: env!("CARGO_PKG_VERSION").to_string(),
+            scene: label,
+            world,
+            cycle: None,
+            stage: None,
+        };
+        checkpoint::write(path, &saved)?;
+        log(&format!("settled packing written to {}", path.display()));
+        world = saved.world;
+    }
+    Ok((world, Some(start.elapsed())))
+}
+
+/// Runs the benchmark, reporting progress through `log`.
+pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport, BenchError> {
+    let baseline_rss = resident("VmRSS:");
+    let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
+    let pool = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .expect("thread pool")
+    };
+    let (world, settle_time) = settled_packing(opts, &pool(settle_threads), &mut log)?;
+    let n = world.bodies.len();
     let settled_rss = resident("VmRSS:");
     let coordination = coordination_number(&world);
     let pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
@@ -394,12 +461,19 @@ fn resident(key: &str) -> Option<u64> {
 
 impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        writeln!(
-            f,
-            "dense packing: {} spheres, settled in {:.1} s",
-            self.particles,
-            self.settle_time.as_secs_f64()
-        )?;
+        match self.settle_time {
+            Some(t) => writeln!(
+                f,
+                "dense packing: {} spheres, settled in {:.1} s",
+                self.particles,
+                t.as_secs_f64()
+            )?,
+            None => writeln!(
+                f,
+                "dense packing: {} spheres, settled state read from its checkpoint",
+                self.particles
+            )?,
+        }
         writeln!(
             f,
             "settled coordination number: {:.3} ({:.2} Verlet pairs per particle)",
@@ -459,5 +533,41 @@ impl std::fmt::Display for BenchReport {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quick(settle_steps: u64, settled: &std::path::Path) -> BenchOptions {
+        BenchOptions {
+            settle_steps,
+            timed_steps: 2,
+            repeats: 1,
+            threads: vec![1],
+            seed: 1,
+            settled: Some(settled.to_path_buf()),
+        }
+    }
+
+    #[test]
+    fn a_settled_checkpoint_is_written_then_read_and_never_mistaken() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("settled.ckpt");
+        let written = run(&quick(3, &path), |_| {}).unwrap();
+        assert!(written.settle_time.is_some() && path.exists());
+        let read = run(&quick(3, &path), |_| {}).unwrap();
+        assert_eq!(
+            read.settle_time, None,
+            "the second run must skip the settle"
+        );
+        assert_eq!(read.coordination, written.coordination);
+        assert_eq!(read.slab_fraction, written.slab_fraction);
+        let err = run(&quick(4, &path), |_| {}).unwrap_err().to_string();
+        assert!(
+            err.contains("settled 3 steps") && err.contains("settled 4 steps"),
+            "{err}"
+        );
     }
 }

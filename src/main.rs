@@ -110,6 +110,10 @@ enum Command {
         /// frames after --settle-steps; try --settle-steps 20000).
         #[arg(long, conflicts_with = "effects")]
         render: bool,
+        /// Checkpoint of the settled packing: read when it exists, written
+        /// after settling when it does not (repeated timings skip the settle).
+        #[arg(long)]
+        settled: Option<PathBuf>,
     },
 }
 
@@ -154,6 +158,7 @@ fn main() -> ExitCode {
             export_lammps,
             effects,
             render,
+            settled,
         }) => {
             if render {
                 return cli::render_bench::run(settle_steps, repeats);
@@ -189,6 +194,7 @@ fn main() -> ExitCode {
                 timed_steps,
                 repeats,
                 threads,
+                settled,
                 ..Default::default()
             })
         }

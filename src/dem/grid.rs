@@ -160,6 +160,8 @@ impl PairBuilder {
                     piece.extend(row.iter().map(|&j| [i as u32, j]));
                 }
             });
+        // the list is kept for the whole interval between rebuilds: size it exactly
+        out.reserve_exact(self.pieces[..chunks].iter().map(Vec::len).sum());
         for piece in &self.pieces[..chunks] {
             out.extend_from_slice(piece);
         }

@@ -13,7 +13,7 @@ use super::clump::rigid::{ClumpSpec, Clumps, FREE};
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
-use super::contact::store::{PairState, PairStore};
+use super::contact::store::{resize_tight, PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
@@ -388,9 +388,11 @@ impl World {
         let keep = self.active.histories();
         let n = self.pairs.pairs.len();
         self.pairs.state.resize(n, keep);
-        self.pairs
-            .rolling_out
-            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
+        resize_tight(
+            &mut self.pairs.rolling_out,
+            if keep.rolling { n } else { 0 },
+            DVec3::ZERO,
+        );
         Ok(())
     }
 
@@ -600,11 +602,9 @@ impl World {
                 + s.velocity.capacity()
                 + s.angular_velocity.capacity()
                 + s.force.capacity()
-                + s.torque.capacity()
-                + s.pairs.shear.capacity()
-                + s.pairs.rolling.capacity())
+                + s.torque.capacity())
                 * v3
-            + s.pairs.touching.capacity()
+            + s.pairs.heap_bytes()
             + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
             + s.pair_builder.heap_bytes()
             + s.pair_list.capacity() * 8
@@ -910,8 +910,12 @@ impl World {
                 o == FREE || o != owner[*j as usize]
             });
         }
-        self.pairs
-            .rebuild(&mut s.pair_list, self.bodies.len(), self.active.histories());
+        self.pairs.rebuild(
+            &mut s.pair_list,
+            self.bodies.len(),
+            self.active.histories(),
+            &mut s.pairs,
+        );
         self.wall_contacts.rebuild(
             &s.position,
             &self.bodies.radius,

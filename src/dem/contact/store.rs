@@ -44,15 +44,44 @@ pub struct Histories {
     pub bonds: bool,
 }
 
+/// `Vec::resize` with a sixteenth of headroom instead of the amortised
+/// doubling: per-pair buffers are resized at every neighbour rebuild as the
+/// pair count creeps up, and doubling would leave up to half of each one
+/// unused for good, while growing to the exact size would reallocate (and
+/// fragment the heap) at nearly every rebuild of a settling packing.
+pub fn resize_tight<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
+    if n > v.capacity() {
+        v.reserve_exact(n + n / 16 - v.len());
+    }
+    v.resize(n, value);
+}
+
 impl PairState {
     /// Sizes the buffers for `n` pairs.
     pub fn resize(&mut self, n: usize, keep: Histories) {
-        self.touching.resize(n, false);
-        self.shear
-            .resize(if keep.shear { n } else { 0 }, DVec3::ZERO);
-        self.rolling
-            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
-        self.bonded.resize(if keep.bonds { n } else { 0 }, false);
+        resize_tight(&mut self.touching, n, false);
+        resize_tight(&mut self.shear, if keep.shear { n } else { 0 }, DVec3::ZERO);
+        resize_tight(
+            &mut self.rolling,
+            if keep.rolling { n } else { 0 },
+            DVec3::ZERO,
+        );
+        resize_tight(&mut self.bonded, if keep.bonds { n } else { 0 }, false);
+    }
+
+    /// Empties the buffers, keeping their allocations.
+    fn clear(&mut self) {
+        self.touching.clear();
+        self.shear.clear();
+        self.rolling.clear();
+        self.bonded.clear();
+    }
+
+    /// Heap bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        self.touching.capacity()
+            + self.bonded.capacity()
+            + (self.shear.capacity() + self.rolling.capacity()) * std::mem::size_of::<DVec3>()
     }
 
     /// The buffers this state keeps.
@@ -76,9 +105,6 @@ pub struct PairStore {
     pub out: Vec<PairOutput>,
     /// This step's rolling torque on the first body per pair (empty without rolling).
     pub rolling_out: Vec<DVec3>,
-    /// Buffer the next rebuild carries the state into (not state).
-    #[serde(skip)]
-    spare: PairState,
     /// Pairs whose first body is b: `first_start[b]..first_start[b + 1]`.
     first_start: Vec<u32>,
     /// Pairs whose second body is b: `second[second_start[b]..second_start[b + 1]]`.
@@ -89,9 +115,17 @@ pub struct PairStore {
 impl PairStore {
     /// Replaces the pair list by `new_pairs`, carrying over the state of pairs
     /// present in both; `new_pairs` gets the old list back, so its buffer is
-    /// reused. Intact bonds stay listed however far their bodies have been
-    /// pulled apart.
-    pub fn rebuild(&mut self, new_pairs: &mut Vec<[u32; 2]>, n_bodies: usize, keep: Histories) {
+    /// reused. The carried state is written into `spare`, whose contents are
+    /// not state (the step's output buffer, rewritten by every pair stage),
+    /// and `spare` gets the old state's buffers back. Intact bonds stay listed
+    /// however far their bodies have been pulled apart.
+    pub fn rebuild(
+        &mut self,
+        new_pairs: &mut Vec<[u32; 2]>,
+        n_bodies: usize,
+        keep: Histories,
+        spare: &mut PairState,
+    ) {
         let old = &self.state;
         if keep.bonds {
             let bonded = self
@@ -104,11 +138,8 @@ impl PairStore {
             new_pairs.sort_unstable();
             new_pairs.dedup();
         }
-        let fresh = &mut self.spare;
-        fresh.touching.clear();
-        fresh.shear.clear();
-        fresh.rolling.clear();
-        fresh.bonded.clear();
+        let fresh = spare;
+        fresh.clear();
         fresh.resize(new_pairs.len(), keep);
         let mut k = 0;
         for (p, pair) in new_pairs.iter().enumerate() {
@@ -130,21 +161,24 @@ impl PairStore {
             }
         }
         // carried-over contacts get their outputs back at the next evaluation
-        std::mem::swap(&mut self.state, &mut self.spare);
+        std::mem::swap(&mut self.state, fresh);
         std::mem::swap(&mut self.pairs, new_pairs);
         let n = self.pairs.len();
         self.out.clear();
-        self.out.resize(n, PairOutput::default());
+        resize_tight(&mut self.out, n, PairOutput::default());
         self.rolling_out.clear();
-        self.rolling_out
-            .resize(if keep.rolling { n } else { 0 }, DVec3::ZERO);
+        resize_tight(
+            &mut self.rolling_out,
+            if keep.rolling { n } else { 0 },
+            DVec3::ZERO,
+        );
         self.index(n_bodies);
     }
 
     fn index(&mut self, n_bodies: usize) {
         for v in [&mut self.first_start, &mut self.second_start] {
             v.clear();
-            v.resize(n_bodies + 1, 0);
+            resize_tight(v, n_bodies + 1, 0);
         }
         for [i, j] in &self.pairs {
             self.first_start[*i as usize + 1] += 1;
@@ -155,7 +189,7 @@ impl PairStore {
             self.second_start[b + 1] += self.second_start[b];
         }
         self.second.clear();
-        self.second.resize(self.pairs.len(), 0);
+        resize_tight(&mut self.second, self.pairs.len(), 0);
         // fill the second-body lists in pair order, walking a cursor per body
         let mut cursor = self.second_start.clone();
         for (p, [_, j]) in self.pairs.iter().enumerate() {
@@ -204,15 +238,62 @@ impl PairStore {
     /// Heap bytes held (capacity).
     pub fn heap_bytes(&self) -> usize {
         self.pairs.capacity() * 8
-            + self.state.touching.capacity()
-            + self.state.bonded.capacity()
-            + self.spare.touching.capacity()
-            + self.spare.bonded.capacity()
-            + (self.spare.shear.capacity() + self.spare.rolling.capacity()) * 24
-            + (self.state.shear.capacity() + self.state.rolling.capacity()) * 24
+            + self.state.heap_bytes()
             + self.out.capacity() * std::mem::size_of::<PairOutput>()
             + self.rolling_out.capacity() * 24
             + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity())
                 * 4
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KEEP: Histories = Histories {
+        shear: true,
+        rolling: false,
+        bonds: false,
+    };
+
+    #[test]
+    fn rebuilds_keep_buffers_within_a_sixteenth_of_the_largest_list() {
+        let mut store = PairStore::default();
+        let mut scratch = PairState::default();
+        let mut largest = 0;
+        // lists that creep up one pair at a time, as a settling packing's do
+        for n in [10u32, 11, 12, 13, 40, 41, 20] {
+            largest = largest.max(n as usize);
+            let mut list: Vec<[u32; 2]> = (0..n).map(|j| [0, j + 1]).collect();
+            store.rebuild(&mut list, n as usize + 1, KEEP, &mut scratch);
+            // the pair stage sizes the step's buffer from the list
+            scratch.resize(store.pairs.len(), KEEP);
+            for cap in [
+                store.out.capacity(),
+                store.state.shear.capacity(),
+                store.state.touching.capacity(),
+                scratch.shear.capacity(),
+            ] {
+                assert!(
+                    cap <= largest + largest / 16,
+                    "capacity {cap} after {n} pairs"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_rebuild_carries_the_history_of_pairs_that_stay() {
+        let mut store = PairStore::default();
+        let mut scratch = PairState::default();
+        let mut list = vec![[0, 1], [0, 2], [1, 2]];
+        store.rebuild(&mut list, 3, KEEP, &mut scratch);
+        store.state.touching[1] = true;
+        store.state.shear[1] = DVec3::new(1.0, 2.0, 3.0);
+        let mut list = vec![[0, 2], [1, 2]];
+        store.rebuild(&mut list, 3, KEEP, &mut scratch);
+        assert_eq!(store.pairs, vec![[0, 2], [1, 2]]);
+        assert_eq!(store.state.touching, vec![true, false]);
+        assert_eq!(store.state.shear[0], DVec3::new(1.0, 2.0, 3.0));
     }
 }
