@@ -14,6 +14,7 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::dem::awake::with_pool_awake;
 use crate::dem::timers::StageTimers;
 use crate::dem::{
     Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
@@ -269,7 +270,7 @@ fn settled_packing(
     let mut done = 0;
     while done < opts.settle_steps {
         let k = chunk.min(opts.settle_steps - done);
-        pool.install(|| world.run(k))?;
+        pool.install(|| with_pool_awake(|| world.run(k)))?;
         done += k;
         log(&format!(
             "settling: step {done}/{} (t = {:.3} s), kinetic energy {:.3e} J, {:.0} s elapsed",
@@ -322,7 +323,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             let mut w = world.clone();
             w.timers = StageTimers::default();
             let t0 = Instant::now();
-            pool(threads).install(|| w.run(opts.timed_steps))?;
+            pool(threads).install(|| with_pool_awake(|| w.run(opts.timed_steps)))?;
             let elapsed = t0.elapsed().as_secs_f64();
             let rate = (n as f64 * opts.timed_steps as f64) / elapsed;
             log(&format!(

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
+use ballast::dem::awake::with_pool_awake;
 use ballast::run::progress::{Bar, Lines};
 use ballast::run::{End, Outcome, Progress, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};
@@ -137,7 +138,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         let style = loaded.frame_style().map_err(|e| e.to_string())?;
         let folder = options.out.join("frames");
         let mut writer = FrameWriter::new(progress.as_mut(), every, style, folder.clone())?;
-        let summary = ballast::run::run(&loaded, &options, &stop, &mut writer);
+        let summary = with_pool_awake(|| ballast::run::run(&loaded, &options, &stop, &mut writer));
         let frames = match writer.problem {
             Some(p) => format!("warning: frames stopped after {}: {p}", writer.written),
             None => format!("frames: {} in {}", writer.written, folder.display()),
@@ -145,7 +146,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         (summary, Some(frames))
     } else {
         (
-            ballast::run::run(&loaded, &options, &stop, progress.as_mut()),
+            with_pool_awake(|| ballast::run::run(&loaded, &options, &stop, progress.as_mut())),
             None,
         )
     };

@@ -160,7 +160,7 @@ impl PairBuilder {
                     piece.extend(row.iter().map(|&j| [i as u32, j]));
                 }
             });
-        // the list is kept for the whole interval between rebuilds: size it exactly
+        // the list lives until the next rebuild: no doubling slack
         out.reserve_exact(self.pieces[..chunks].iter().map(Vec::len).sum());
         for piece in &self.pieces[..chunks] {
             out.extend_from_slice(piece);

@@ -1,6 +1,7 @@
 //! The discrete element engine: bodies, walls, contact laws, neighbour search
 //! and time integration. No files, no GUI, no threads beyond rayon.
 
+pub mod awake;
 pub mod body;
 pub mod clump;
 pub mod contact;
