@@ -4,7 +4,7 @@
 //! rayon worker that found nothing to do for some tens of microseconds goes to
 //! sleep, and waking it again costs more than a short stage takes on a
 //! virtual machine's cores: on two threads the dense benchmark then ran
-//! barely faster than on one. MPI codes such as LIGGGHTS busy-poll instead;
+//! barely faster than on one, or slower. MPI codes such as LIGGGHTS busy-poll instead;
 //! [`with_pool_awake`] does the same for one caller that has the pool to
 //! itself. It changes who runs each piece of work, never what is computed,
 //! so results stay bitwise those of any thread count.
@@ -17,8 +17,9 @@ use std::sync::{Arc, Mutex};
 ///
 /// Meant for a caller that has the pool to itself (a headless run, the
 /// benchmark); the polling threads keep their cores busy for the whole of
-/// `work` (yielding them to any other thread that is ready to run). Callers are served one at a time: two at once on one pool could
-/// each leave a thread polling for the other, and deadlock.
+/// `work`, yielding them to any other thread that is ready to run. Callers
+/// are served one at a time: two at once on one pool could each leave a
+/// thread polling for the other, and deadlock.
 ///
 /// Called from outside any pool it polls on every thread of the global pool,
 /// one of which then runs the parallel work `work` injects (a [`World::run`]
@@ -43,9 +44,18 @@ pub fn with_pool_awake<R>(work: impl FnOnce() -> R) -> R {
             }
         }
     });
-    let out = work();
-    done.store(true, Ordering::Release);
-    out
+    // stops the pollers however `work` ends, a panic included
+    let _stop = StopOnDrop(done);
+    work()
+}
+
+/// Sets its flag when dropped.
+struct StopOnDrop(Arc<AtomicBool>);
+
+impl Drop for StopOnDrop {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
 }
 
 #[cfg(test)]
