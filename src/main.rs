@@ -112,7 +112,7 @@ enum Command {
         render: bool,
         /// Checkpoint of the settled packing: read when it exists, written
         /// after settling when it does not (repeated timings skip the settle).
-        #[arg(long)]
+        #[arg(long, conflicts_with_all = ["effects", "render", "export_lammps"])]
         settled: Option<PathBuf>,
     },
 }
