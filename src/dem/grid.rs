@@ -10,6 +10,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::buffers::reserve_tight;
 use super::domain::Domain;
 use super::error::DemError;
 
@@ -160,8 +161,7 @@ impl PairBuilder {
                     piece.extend(row.iter().map(|&j| [i as u32, j]));
                 }
             });
-        // the list lives until the next rebuild: no doubling slack
-        out.reserve_exact(self.pieces[..chunks].iter().map(Vec::len).sum());
+        reserve_tight(out, self.pieces[..chunks].iter().map(Vec::len).sum());
         for piece in &self.pieces[..chunks] {
             out.extend_from_slice(piece);
         }

@@ -3,6 +3,7 @@
 
 pub mod awake;
 pub mod body;
+pub mod buffers;
 pub mod clump;
 pub mod contact;
 pub mod domain;

@@ -9,11 +9,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::body::{Bodies, SphereSpec};
+use super::buffers::resize_tight;
 use super::clump::rigid::{ClumpSpec, Clumps, FREE};
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
-use super::contact::store::{resize_tight, PairState, PairStore};
+use super::contact::store::{PairState, PairStore};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};

@@ -10,6 +10,8 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use crate::dem::buffers::resize_tight;
+
 /// What one touching pair did to its two bodies this step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairOutput {
@@ -42,18 +44,6 @@ pub struct Histories {
     pub rolling: bool,
     /// Bond flags.
     pub bonds: bool,
-}
-
-/// `Vec::resize` with a sixteenth of headroom instead of the amortised
-/// doubling: per-pair buffers are resized at every neighbour rebuild as the
-/// pair count creeps up, and doubling would leave up to half of each one
-/// unused for good, while growing to the exact size would reallocate (and
-/// fragment the heap) at nearly every rebuild of a settling packing.
-pub fn resize_tight<T: Clone>(v: &mut Vec<T>, n: usize, value: T) {
-    if n > v.capacity() {
-        v.reserve_exact(n + n / 16 - v.len());
-    }
-    v.resize(n, value);
 }
 
 impl PairState {
