@@ -72,11 +72,11 @@ fn servo_wall_reaches_and_holds_its_target() {
 #[test]
 fn rigid_body_wall_settles_carrying_its_weight() {
     let mass = 5.0;
-    let mut w = bed(lid().with_motion(Motion::RigidBody(RigidWall {
+    let mut w = bed(lid().with_motion(Motion::RigidBody(RigidWall::translating(
         mass,
-        applied_force: DVec3::ZERO,
-        free_axes: DVec3::Z,
-    })));
+        DVec3::ZERO,
+        DVec3::Z,
+    ))));
     w.run((0.4 / w.dt()) as u64).unwrap();
     let carried = w.walls[1].force.z;
     let weight = mass * 9.81;

@@ -3,10 +3,10 @@
 //! A wall has a reference geometry and a pose: world point = pivot + offset +
 //! rotation·(reference − pivot). Its motion is one of: static, a prescribed path
 //! of time, a velocity set through the API (how `tamping` drives tines), a servo
-//! holding a target force, or a rigid body with mass moving under gravity,
-//! contacts and an applied force (the sleeper).
+//! holding a target force, or a rigid body with mass moving and turning under
+//! gravity, contacts and an applied force (the sleeper).
 
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::mesh::{closest_point_on_triangle, TriMesh};
@@ -255,22 +255,64 @@ pub struct Servo {
     pub max_speed: f64,
 }
 
-/// A wall that is a rigid body with mass (translation only).
+/// A wall that is a rigid body with mass: it translates along its free axes
+/// and, where `free_rotation` frees an axis, turns about its pivot, which is
+/// then its centre of mass (the moment of gravity and of the applied force
+/// about it is zero).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RigidWall {
     /// Mass, kg.
     pub mass: f64,
-    /// External force applied besides gravity and contacts, N.
+    /// External force applied at the centre of mass besides gravity and contacts, N.
     pub applied_force: DVec3,
     /// Which axes it may move along (1 = free, 0 = fixed).
     pub free_axes: DVec3,
+    /// Inertia tensor about the pivot in the reference pose, kg m² (read only
+    /// where a rotation is free).
+    pub inertia: DMat3,
+    /// Which world axes it may turn about (1 = free, 0 = fixed); zero for a
+    /// body that only translates.
+    pub free_rotation: DVec3,
 }
 
 impl RigidWall {
+    /// A body that only translates, along `free_axes`.
+    pub fn translating(mass: f64, applied_force: DVec3, free_axes: DVec3) -> Self {
+        RigidWall {
+            mass,
+            applied_force,
+            free_axes,
+            inertia: DMat3::ZERO,
+            free_rotation: DVec3::ZERO,
+        }
+    }
+
     /// Acceleration under the bodies' force `contact`, gravity and the applied
     /// force, on the free axes only.
     pub fn acceleration(&self, contact: DVec3, gravity: DVec3) -> DVec3 {
         (contact + self.applied_force + gravity * self.mass) / self.mass * self.free_axes
+    }
+
+    /// Whether any rotation is free.
+    pub fn rotates(&self) -> bool {
+        self.free_rotation != DVec3::ZERO
+    }
+
+    /// Angular acceleration under the bodies' `moment` about the centre of
+    /// mass, at angular velocity `omega` and orientation `rotation`, from
+    /// Euler's equations restricted to the free axes: with P the projection on
+    /// them, (P I P) α = P (M − ω × I ω), where I is the world inertia
+    /// R I₀ Rᵀ. The fixed axes take whatever reaction holds them, so a body
+    /// free about one axis only turns with the moment of inertia about that
+    /// axis, as a hinge does.
+    pub fn angular_acceleration(&self, moment: DVec3, omega: DVec3, rotation: DQuat) -> DVec3 {
+        let turn = DMat3::from_quat(rotation);
+        let inertia = turn * self.inertia * turn.transpose();
+        let free = DMat3::from_diagonal(self.free_rotation);
+        let fixed = DMat3::IDENTITY - free;
+        let reduced = free * inertia * free + fixed;
+        let torque = (moment - omega.cross(inertia * omega)) * self.free_rotation;
+        reduced.inverse() * torque * self.free_rotation
     }
 }
 

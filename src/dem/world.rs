@@ -24,7 +24,7 @@ use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, Critical};
-use super::wall::{Motion, Pose, Wall, WallMotionState};
+use super::wall::{Motion, Pose, RigidWall, Wall, WallMotionState};
 
 /// Smallest number of bodies a parallel pass hands to one task: below it,
 /// waking another thread costs more than the work.
@@ -1351,8 +1351,13 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
             w.pose.offset += w.velocity * dt;
         }
         Motion::RigidBody(body) => {
-            w.velocity += body.acceleration(w.force, gravity) * (0.5 * dt);
+            let body = *body;
+            kick_rigid_wall(w, &body, dt, gravity);
             w.pose.offset += w.velocity * dt;
+            if body.rotates() && w.angular_velocity != DVec3::ZERO {
+                let turn = DQuat::from_scaled_axis(w.angular_velocity * dt);
+                w.pose.rotation = (turn * w.pose.rotation).normalize();
+            }
         }
     }
     w.update_geometry();
@@ -1360,7 +1365,20 @@ fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
 
 /// Second half kick of rigid-body walls from the new contact force.
 fn move_wall_second_half(w: &mut Wall, dt: f64, gravity: DVec3) {
-    if let Motion::RigidBody(body) = &w.motion {
-        w.velocity += body.acceleration(w.force, gravity) * (0.5 * dt);
+    if let Motion::RigidBody(body) = w.motion {
+        kick_rigid_wall(w, &body, dt, gravity);
     }
+}
+
+/// Half kick of a rigid-body wall: its velocity under the force, and its
+/// angular velocity under the moment about its pivot on the free rotation
+/// axes (zero on the others, whatever motion it had before).
+fn kick_rigid_wall(w: &mut Wall, body: &RigidWall, dt: f64, gravity: DVec3) {
+    w.velocity += body.acceleration(w.force, gravity) * (0.5 * dt);
+    w.angular_velocity = if body.rotates() {
+        let alpha = body.angular_acceleration(w.moment, w.angular_velocity, w.pose.rotation);
+        (w.angular_velocity + alpha * (0.5 * dt)) * body.free_rotation
+    } else {
+        DVec3::ZERO
+    };
 }

@@ -16,6 +16,7 @@ use super::model::{
     Dt, InteractionSpec, MeasureSpec, ModelName, MotionSpec, Scene, StiffnessName, WallKind,
     WallSpec,
 };
+use super::rigid;
 use super::source::SceneSource;
 use crate::dem::clump::ClumpSpec;
 use crate::dem::Damping;
@@ -702,10 +703,26 @@ fn wall(
             (vec![WallShape::Mesh(mesh)], position)
         }
     };
-    let pivot = match spec.pivot {
-        Some(p) => finite(key.key("pivot"), p)?,
-        None => default_pivot,
-    };
+    let given_pivot = spec
+        .pivot
+        .map(|p| finite(key.key("pivot"), p))
+        .transpose()?;
+    let mut pivot = given_pivot.unwrap_or(default_pivot);
+    let mut motion = motion;
+    if let (Motion::RigidBody(body), Some(MotionSpec::RigidBody { inertia, .. })) =
+        (&motion, &spec.motion)
+    {
+        if body.rotates() {
+            let (body, centre) = rigid::turning(
+                (&key.key("motion"), &key.key("pivot")),
+                *body,
+                *inertia,
+                &shapes[0],
+                given_pivot,
+            )?;
+            (motion, pivot) = (Motion::RigidBody(body), centre);
+        }
+    }
     Ok(shapes
         .into_iter()
         .map(|s| {
@@ -714,6 +731,11 @@ fn wall(
                 .with_motion(motion.clone())
         })
         .collect())
+}
+
+/// Axis flags as a 0/1 mask.
+pub fn axes(free: [bool; 3]) -> DVec3 {
+    DVec3::from_array(free.map(|f| if f { 1.0 } else { 0.0 }))
 }
 
 fn kind_name(kind: WallKind) -> &'static str {
@@ -772,10 +794,15 @@ fn motion(key: &KeyPath, spec: &MotionSpec) -> Checked<Motion> {
             mass,
             applied_force,
             free_axes,
+            free_rotation,
+            inertia: _,
         } => Motion::RigidBody(RigidWall {
-            mass: positive(key.key("mass"), *mass, "kg")?,
-            applied_force: finite(key.key("applied_force"), *applied_force)?,
-            free_axes: DVec3::from_array(free_axes.map(|f| if f { 1.0 } else { 0.0 })),
+            free_rotation: axes(*free_rotation),
+            ..RigidWall::translating(
+                positive(key.key("mass"), *mass, "kg")?,
+                finite(key.key("applied_force"), *applied_force)?,
+                axes(*free_axes),
+            )
         }),
         prescribed => Motion::Prescribed {
             path: path(key, prescribed)?,

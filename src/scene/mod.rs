@@ -12,6 +12,7 @@ pub mod key;
 pub mod layout;
 pub mod model;
 pub mod overrides;
+pub mod rigid;
 pub mod source;
 pub mod stage;
 pub mod tamping;

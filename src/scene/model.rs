@@ -583,7 +583,20 @@ pub enum MotionSpec {
         /// Axes it may move along.
         #[serde(default = "all_axes")]
         free_axes: [bool; 3],
+        /// World axes it may turn about, through its centre of mass.
+        #[serde(default, skip_serializing_if = "is_none_free")]
+        free_rotation: [bool; 3],
+        /// Principal moments of inertia about the centre of mass along the
+        /// reference axes, kg m²; from a closed mesh of uniform density when
+        /// left out.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<[f64; 3]>,
     },
+}
+
+/// True when no axis is free (the default, left out when written back).
+pub fn is_none_free(axes: &[bool; 3]) -> bool {
+    axes == &[false; 3]
 }
 
 fn default_gain() -> f64 {

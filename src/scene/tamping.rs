@@ -9,9 +9,11 @@
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
+use super::build::axes;
 use super::check::{self, direction, finite, non_negative, positive, within, Checked};
 use super::error::Invalid;
 use super::key::KeyPath;
+use super::rigid;
 use super::source::SceneSource;
 use crate::dem::{Motion, RigidWall, TriMesh, Wall, WallShape};
 use crate::tamping::{
@@ -149,6 +151,10 @@ pub struct SleeperSpec {
     /// Axes it may move along when free.
     #[serde(default = "defaults::free_axes")]
     pub free_axes: [bool; 3],
+    /// World axes it may turn about when free, through its centre of mass
+    /// (the box's centre; a uniform box's inertia).
+    #[serde(default, skip_serializing_if = "super::model::is_none_free")]
+    pub free_rotation: [bool; 3],
     /// Stage it enters in, in a scene with stages (default: the first).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stage: Option<String>,
@@ -300,14 +306,17 @@ pub fn sleeper(spec: &TampingSpec, names: &[String]) -> Checked<(Wall, RigidWall
     let material = check::material(sk.key("material"), &s.material, names)?;
     let mesh = TriMesh::from_soup(&tine::cuboid(lo, hi), 1e-9)
         .map_err(|e| check::from_engine(sk.clone(), e))?;
-    let body = RigidWall {
-        mass,
-        applied_force: DVec3::ZERO,
-        free_axes: DVec3::from_array(s.free_axes.map(|f| if f { 1.0 } else { 0.0 })),
+    let mut body = RigidWall {
+        free_rotation: axes(s.free_rotation),
+        ..RigidWall::translating(mass, DVec3::ZERO, axes(s.free_axes))
     };
-    let bottom = DVec3::from_array(s.bottom_center);
-    let wall = Wall::new(WallShape::Mesh(mesh), material)
-        .with_pivot(bottom)
+    let shape = WallShape::Mesh(mesh);
+    let mut pivot = DVec3::from_array(s.bottom_center);
+    if body.rotates() {
+        (body, pivot) = rigid::turning((&sk, &sk), body, None, &shape, None)?;
+    }
+    let wall = Wall::new(shape, material)
+        .with_pivot(pivot)
         .with_motion(Motion::RigidBody(body));
     Ok((wall, body))
 }
