@@ -1,9 +1,13 @@
 //! Linear contact bonds break at their strength: two bonded spheres pulled
 //! (or sheared) apart carry the load up to the tensile (shear) strength and
-//! break within one step's load increment k·|v|·Δt of it, for good.
+//! break within one step's load increment k·|v|·Δt of it, for good; so does
+//! a sphere bonded to a plane or to a mesh wall.
 
 mod common;
-use ballast::dem::{BondStrength, EffectSwitches, Interaction, SphereSpec, TimeStep, WorldBuilder};
+use ballast::dem::{
+    BondStrength, EffectSwitches, Interaction, SphereSpec, TimeStep, TriMesh, Wall, WallShape,
+    World, WorldBuilder,
+};
 use common::*;
 use glam::DVec3;
 
@@ -11,10 +15,9 @@ const KN: f64 = 1e6;
 const KS: f64 = 5e5;
 const STRENGTH: f64 = 50.0;
 
-/// Runs two bonded spheres moving apart at `v` (body 1; body 0 at −v) and
-/// returns the largest load the bond carried, the step increment bound and
-/// whether it broke.
-fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
+/// A world with bonds on, one basalt material whose interaction (with
+/// itself and with walls of it) is linear and bonded.
+fn bonded_world() -> (WorldBuilder, usize) {
     let mut b = WorldBuilder::new(ballast::dem::WorldConfig {
         effects: EffectSwitches {
             bonds: true,
@@ -30,6 +33,38 @@ fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
         creation_gap: 1e-4,
     });
     b.interaction(m, m, law);
+    (b, m)
+}
+
+/// Steps `w` at a tenth of its automatic step until `bond` (the force on the
+/// body) is gone or 200 000 steps; returns the largest `load` it carried, the
+/// step increment bound k·`speed`·Δt and whether it broke.
+fn until_broken(
+    mut w: World,
+    speed: f64,
+    bond: impl Fn(&World) -> Option<DVec3>,
+    load: impl Fn(&World, DVec3) -> f64,
+) -> (f64, f64, bool) {
+    // a finer step than the automatic one keeps the load increment small
+    let fine = w.dt() / 10.0;
+    w.set_time_step(TimeStep::Fixed(fine)).unwrap();
+    let increment = KN.max(KS) * speed * w.dt();
+    let mut most: f64 = 0.0;
+    for _ in 0..200_000 {
+        w.step().unwrap();
+        let Some(force) = bond(&w) else {
+            return (most, increment, true);
+        };
+        most = most.max(load(&w, force));
+    }
+    (most, increment, false)
+}
+
+/// Runs two bonded spheres moving apart at `v` (body 1; body 0 at −v) and
+/// returns the largest load the bond carried, the step increment bound and
+/// whether it broke.
+fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
+    let (mut b, m) = bonded_world();
     let r = 0.01;
     b.sphere(SphereSpec {
         velocity: -v,
@@ -39,22 +74,93 @@ fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
         velocity: v,
         ..SphereSpec::at_rest(r, m, DVec3::new(r + 1e-9, 0.0, 0.0))
     });
-    let mut w = b.build().unwrap();
+    let w = b.build().unwrap();
     assert_eq!(w.bonds().count(), 1, "the close pair is bonded at build");
-    // a finer step than the automatic one keeps the load increment small
-    let fine = w.dt() / 10.0;
-    w.set_time_step(TimeStep::Fixed(fine)).unwrap();
-    let increment = KN.max(KS) * 2.0 * v.length() * w.dt();
-    let mut most: f64 = 0.0;
-    for _ in 0..200_000 {
-        w.step().unwrap();
-        let Some((_, _, force)) = w.bonds().next() else {
-            return (most, increment, true);
-        };
-        let n = (w.bodies.position[1] - w.bodies.position[0]).normalize();
-        most = most.max(load(force, n));
+    until_broken(
+        w,
+        2.0 * v.length(),
+        |w| w.bonds().next().map(|(_, _, f)| f),
+        |w, f| load(f, (w.bodies.position[1] - w.bodies.position[0]).normalize()),
+    )
+}
+
+/// Runs a sphere bonded to `wall` (the floor z = 0 seen from above) leaving
+/// it at `v`; returns as [`pull`], the load from the force on the body and
+/// the floor's upward normal.
+fn pull_from_wall(wall: Wall, v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
+    let (mut b, m) = bonded_world();
+    let r = 0.01;
+    b.sphere(SphereSpec {
+        velocity: v,
+        ..SphereSpec::at_rest(r, m, DVec3::new(0.013, -0.004, r + 1e-9))
+    });
+    b.wall(wall);
+    let w = b.build().unwrap();
+    assert_eq!(
+        w.wall_bonds().count(),
+        1,
+        "the sphere is bonded to the wall at build"
+    );
+    until_broken(
+        w,
+        v.length(),
+        |w| w.wall_bonds().next().map(|(_, _, f)| f),
+        |_, f| load(f, DVec3::Z),
+    )
+}
+
+/// The floor as a closed box mesh [-0.2, 0.2]² × [-0.1, 0].
+fn mesh_floor() -> Wall {
+    let soup = box_soup(DVec3::new(-0.2, -0.2, -0.1), DVec3::new(0.2, 0.2, 0.0));
+    Wall::new(
+        WallShape::Mesh(TriMesh::from_soup(&soup, 1e-12).unwrap()),
+        0,
+    )
+}
+
+/// A sphere bonded to a plane and to a mesh floor, pulled off (tension: the
+/// force on it points into the floor) or sheared along it, breaks as a
+/// bonded pair does: at the strength, within one step's increment.
+#[test]
+fn sphere_wall_bond_breaks_at_its_strengths() {
+    let tension = |f: DVec3, n: DVec3| -f.dot(n);
+    let shear = |f: DVec3, n: DVec3| (f - n * f.dot(n)).length();
+    for (name, wall) in [("plane", floor()), ("mesh", mesh_floor())] {
+        for (how, v, load) in [
+            (
+                "tension",
+                DVec3::Z,
+                &tension as &dyn Fn(DVec3, DVec3) -> f64,
+            ),
+            // faster: a sheared sphere also spins up, taking energy from the bond
+            ("shear", DVec3::X * 2.0, &shear),
+        ] {
+            let (most, increment, broke) = pull_from_wall(wall.clone(), v, load);
+            eprintln!(
+                "{name} {how}: largest {most} N, strength {STRENGTH} N, increment {increment} N"
+            );
+            assert!(broke, "{name} {how}: the bond must break");
+            assert!(
+                most <= STRENGTH,
+                "{name} {how}: carried {most} N above its strength"
+            );
+            assert!(
+                most >= STRENGTH - increment,
+                "{name} {how}: broke early at {most} N"
+            );
+        }
     }
-    (most, increment, false)
+}
+
+/// A slow pull carries tension without breaking the bond to a wall.
+#[test]
+fn weak_pull_leaves_a_wall_bond_intact() {
+    let (most, _, broke) = pull_from_wall(floor(), DVec3::Z * 0.1, |f, n| -f.dot(n));
+    assert!(
+        !broke,
+        "a slow pull must not break a 50 N bond (carried {most} N)"
+    );
+    assert!(most > 5.0, "the bond carried tension: {most} N");
 }
 
 #[test]

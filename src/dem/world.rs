@@ -565,6 +565,18 @@ impl World {
             .map(|(([i, j], o), _)| (*i as usize, *j as usize, o.force))
     }
 
+    /// Intact sphere–wall bonds: (body, wall, force on the body).
+    pub fn wall_bonds(&self) -> impl Iterator<Item = (usize, usize, DVec3)> + '_ {
+        let store = &self.wall_contacts;
+        store
+            .slots
+            .iter()
+            .zip(&store.history)
+            .zip(&store.out)
+            .filter(|((_, h), _)| h.bonded)
+            .map(|((s, _), o)| (s.body as usize, s.wall as usize, o.force))
+    }
+
     /// Number of pairs in the Verlet neighbour list.
     pub fn neighbour_pairs(&self) -> usize {
         self.pairs.pairs.len()
@@ -953,6 +965,15 @@ impl World {
                 state.touching[p] = true;
             }
         }
+        let table = PairTable {
+            entries: &self.table,
+            n_materials: n_mat,
+        };
+        // the wall stage's positions (wrapped into the domain at the rebuild)
+        let position = &self.scratch.position;
+        let (radius, material) = (&b.radius, &b.material);
+        self.wall_contacts
+            .create_bonds(position, radius, material, &self.walls, &table);
     }
 
     /// Contact forces of the initial state, histories frozen (as LAMMPS' setup does).
@@ -1258,7 +1279,11 @@ fn wall_stage(
         history_new,
         out,
     };
-    dispatch(ctx.laws, &ctx.active, stage);
+    if ctx.active.bonds {
+        dispatch_bonded(ctx.laws, &ctx.active, stage);
+    } else {
+        dispatch(ctx.laws, &ctx.active, stage);
+    }
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order.

@@ -206,7 +206,7 @@ pub trait Effects {
     const ROLLING: bool;
     /// Viscous dashpots.
     const DAMPING: bool;
-    /// Linear contact bonds (pairs only).
+    /// Linear contact bonds (between spheres, and between a sphere and a wall).
     const BONDS: bool;
 }
 
@@ -305,7 +305,7 @@ pub trait KernelVisitor {
 }
 
 /// Picks the compiled kernel once per step from the world's laws and effects,
-/// without bonds (the wall stage, and pair stages of scenes without bonds).
+/// without bonds (the contact stages of scenes without bonds).
 pub fn dispatch<V: KernelVisitor>(laws: LawSet, effects: &ActiveEffects, v: V) -> V::Output {
     by_law::<V, false>(laws, effects, v)
 }

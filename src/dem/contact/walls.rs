@@ -12,7 +12,10 @@ use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
+use super::bond::{bond_step, BondStep};
+use super::law::{
+    evaluate, BodyView, ContactForce, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable,
+};
 use crate::dem::mesh::{closest_point_on_triangle, Feature, TriMesh};
 use crate::dem::wall::{Wall, WallShape};
 
@@ -46,6 +49,9 @@ pub struct WallHistory {
     pub shear: [DVec3; MAX_MESH_CONTACTS],
     /// Their rolling torques, N·m.
     pub rolling: [DVec3; MAX_MESH_CONTACTS],
+    /// Whether the body is bonded to the wall (at its closest point; the
+    /// bond's shear displacement is `shear[0]`).
+    pub bonded: bool,
 }
 
 /// What one slot did this step.
@@ -121,13 +127,7 @@ impl WallStore {
                                     continue;
                                 }
                                 let start = tris.len() as u32;
-                                for t in 0..mesh.triangles.len() {
-                                    let [a, bb, cc] = mesh.corners(t);
-                                    let (q, _) = closest_point_on_triangle(x, a, bb, cc);
-                                    if (q - x).length_squared() < reach * reach {
-                                        tris.push(t as u32);
-                                    }
-                                }
+                                near_triangles(mesh, x, reach, &mut tris);
                                 if tris.len() as u32 > start {
                                     slots.push(WallSlot {
                                         body: b as u32,
@@ -156,6 +156,7 @@ impl WallStore {
             slots.extend(s);
             triangles.extend(t);
         }
+        self.keep_bonded(&mut slots, &mut triangles, position, walls, skin);
         let mut history = vec![WallHistory::default(); slots.len()];
         let mut k = 0;
         for (h, s) in history.iter_mut().zip(&slots) {
@@ -180,6 +181,84 @@ impl WallStore {
         self.history = history;
     }
 
+    /// Adds the bonded slots of the old list that the new one lacks (a
+    /// bond stretched beyond the skin), so a bond is never lost to a
+    /// rebuild; a mesh slot's candidates are then the triangles within the
+    /// skin of the closest one.
+    fn keep_bonded(
+        &self,
+        slots: &mut Vec<WallSlot>,
+        triangles: &mut Vec<u32>,
+        position: &[DVec3],
+        walls: &[Wall],
+        skin: f64,
+    ) {
+        let listed = |key: (u32, u32)| {
+            slots
+                .binary_search_by(|s| (s.body, s.wall).cmp(&key))
+                .is_ok()
+        };
+        let lost: Vec<WallSlot> = self
+            .slots
+            .iter()
+            .zip(&self.history)
+            .filter(|(s, h)| h.bonded && !listed((s.body, s.wall)))
+            .map(|(s, _)| *s)
+            .collect();
+        if lost.is_empty() {
+            return;
+        }
+        for old in lost {
+            let x = position[old.body as usize];
+            let (start, end) = match &walls[old.wall as usize].shape {
+                WallShape::Plane { .. } => (0, 0),
+                WallShape::Mesh(mesh) => {
+                    let closest = (0..mesh.triangles.len())
+                        .map(|t| {
+                            let [a, b, c] = mesh.corners(t);
+                            closest_point_on_triangle(x, a, b, c).0.distance(x)
+                        })
+                        .fold(f64::INFINITY, f64::min);
+                    let start = triangles.len() as u32;
+                    near_triangles(mesh, x, closest + skin, triangles);
+                    (start, triangles.len() as u32)
+                }
+            };
+            slots.push(WallSlot { start, end, ..old });
+        }
+        slots.sort_by_key(|s| (s.body, s.wall));
+    }
+
+    /// Bonds every listed body to a wall where their interaction has a bond
+    /// and the gap between the body and the wall's closest point is below
+    /// its creation gap (the list holds every body within the skin).
+    pub fn create_bonds(
+        &mut self,
+        position: &[DVec3],
+        radius: &[f64],
+        material: &[u16],
+        walls: &[Wall],
+        table: &PairTable,
+    ) {
+        for (slot, h) in self.slots.iter().zip(&mut self.history) {
+            let (b, wall) = (slot.body as usize, &walls[slot.wall as usize]);
+            let entry = material[b] as usize * table.n_materials + wall.material as usize;
+            let Some(bond) = table.entries[entry].as_ref().and_then(|p| p.bond) else {
+                continue;
+            };
+            let candidates = &self.triangles[slot.start as usize..slot.end as usize];
+            let touch = closest_touch(wall, candidates, position[b]);
+            if touch.lever - radius[b] < bond.creation_gap {
+                *h = WallHistory {
+                    count: 1,
+                    normal: [touch.normal; MAX_MESH_CONTACTS],
+                    bonded: true,
+                    ..WallHistory::default()
+                };
+            }
+        }
+    }
+
     /// Sum of wall forces and torques on body `b`.
     #[inline]
     pub fn gather(&self, b: usize) -> (DVec3, DVec3) {
@@ -198,6 +277,17 @@ impl WallStore {
             + self.history.capacity() * std::mem::size_of::<WallHistory>()
             + self.out.capacity() * std::mem::size_of::<WallOutput>()
             + self.body_start.capacity() * 4
+    }
+}
+
+/// Appends the triangles of `mesh` closer than `reach` to `x`.
+fn near_triangles(mesh: &TriMesh, x: DVec3, reach: f64, out: &mut Vec<u32>) {
+    for t in 0..mesh.triangles.len() {
+        let [a, b, c] = mesh.corners(t);
+        let (q, _) = closest_point_on_triangle(x, a, b, c);
+        if (q - x).length_squared() < reach * reach {
+            out.push(t as u32);
+        }
     }
 }
 
@@ -296,6 +386,50 @@ fn mesh_touches(
     (kept, count)
 }
 
+/// The point of the wall closest to the centre `x` of a body (a plane's
+/// foot, or the closest point of the candidate triangles of a mesh), as a
+/// touch whether or not the body reaches it.
+fn closest_touch(wall: &Wall, candidates: &[u32], x: DVec3) -> Touch {
+    match &wall.shape {
+        WallShape::Plane { .. } => {
+            let (p, n) = wall.plane().expect("plane");
+            let h = (x - p).dot(n);
+            Touch {
+                point: x - n * h,
+                normal: -n,
+                lever: h,
+                triangle: 0,
+                face: true,
+            }
+        }
+        WallShape::Mesh(mesh) => {
+            let (dist2, point, triangle) = candidates
+                .iter()
+                .map(|&t| {
+                    let [a, b, c] = mesh.corners(t as usize);
+                    let q = closest_point_on_triangle(x, a, b, c).0;
+                    (q.distance_squared(x), q, t)
+                })
+                .min_by(|p, q| p.0.total_cmp(&q.0).then(p.2.cmp(&q.2)))
+                .expect("a mesh slot lists at least one triangle");
+            let lever = dist2.sqrt();
+            let normal = if lever > 0.0 {
+                (point - x) / lever
+            } else {
+                let [a, b, c] = mesh.corners(triangle as usize);
+                -(b - a).cross(c - a).normalize()
+            };
+            Touch {
+                point,
+                normal,
+                lever,
+                triangle,
+                face: true,
+            }
+        }
+    }
+}
+
 /// Read-only inputs of the wall stage.
 pub struct WallInputs<'a> {
     /// The bodies.
@@ -340,34 +474,60 @@ impl KernelVisitor for WallStage<'_, '_> {
                 let (b, wall) = (slot.body as usize, &inp.walls[slot.wall as usize]);
                 let bodies = &inp.bodies;
                 let (x, r) = (bodies.position[b], bodies.radius[b]);
-                let (touches, count) = match &wall.shape {
-                    WallShape::Plane { .. } => {
-                        let (p, n) = wall.plane().expect("plane");
-                        let h = (x - p).dot(n);
-                        let t = Touch {
-                            point: x - n * h,
-                            normal: -n,
-                            lever: h,
-                            triangle: 0,
-                            face: true,
-                        };
-                        ([t; MAX_MESH_CONTACTS], usize::from(h < r))
-                    }
-                    WallShape::Mesh(mesh) => mesh_touches(
-                        mesh,
-                        &triangles[slot.start as usize..slot.end as usize],
-                        x,
-                        r,
-                    ),
-                };
+                let candidates = &triangles[slot.start as usize..slot.end as usize];
                 let params = inp.table.get(bodies.material[b], wall.material);
                 let prev = &old[s];
-                let mut used = [false; MAX_MESH_CONTACTS];
                 let mut next = WallHistory::default();
                 let mut o = WallOutput::default();
                 let mut weight = 0.0;
                 let (v, w) = (bodies.velocity[b], bodies.angular_velocity[b]);
                 let pivot = wall.pivot + wall.pose.offset;
+                let geometry = |t: &Touch| ContactGeom {
+                    normal: t.normal,
+                    overlap: r - t.lever,
+                    rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
+                    rel_omega: w - wall.angular_velocity,
+                    r_star: r,
+                    m_star: 1.0 / bodies.inv_mass[b],
+                };
+                let mut add = |o: &mut WallOutput, t: &Touch, f: &ContactForce| {
+                    o.force += f.force;
+                    o.torque += (t.normal * t.lever).cross(f.force) + f.rolling;
+                    o.wall_moment += (t.point - pivot).cross(-f.force) - f.rolling;
+                    o.stiffness += f.normal_stiffness;
+                    o.overlap = o.overlap.max(r - t.lever);
+                    o.contacts += 1;
+                    let magnitude = f.force.length();
+                    o.arm += t.normal * t.lever * magnitude;
+                    weight += magnitude;
+                };
+                if let Some(strength) = params.bond.as_ref().filter(|_| E::BONDS && prev.bonded) {
+                    let t = closest_touch(wall, candidates, x);
+                    let mut shear = prev.shear[0];
+                    if let BondStep::Intact(f) =
+                        bond_step::<E>(params, strength, &geometry(&t), &mut shear, inp.dt)
+                    {
+                        // while it holds, the bond is the body's one interaction with the wall
+                        next.count = 1;
+                        next.normal[0] = t.normal;
+                        next.shear[0] = shear;
+                        next.bonded = true;
+                        add(&mut o, &t, &f);
+                        o.arm = t.normal * t.lever;
+                        *hist = next;
+                        *out = o;
+                        return;
+                    }
+                    // broken for good: its shear passes to the contact that takes over
+                }
+                let (touches, count) = match &wall.shape {
+                    WallShape::Plane { .. } => {
+                        let t = closest_touch(wall, candidates, x);
+                        ([t; MAX_MESH_CONTACTS], usize::from(t.lever < r))
+                    }
+                    WallShape::Mesh(mesh) => mesh_touches(mesh, candidates, x, r),
+                };
+                let mut used = [false; MAX_MESH_CONTACTS];
                 for t in &touches[..count] {
                     let mut shear = DVec3::ZERO;
                     let mut rolling = DVec3::ZERO;
@@ -386,29 +546,14 @@ impl KernelVisitor for WallStage<'_, '_> {
                             rolling = prev.rolling[k];
                         }
                     }
-                    let geom = ContactGeom {
-                        normal: t.normal,
-                        overlap: r - t.lever,
-                        rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
-                        rel_omega: w - wall.angular_velocity,
-                        r_star: r,
-                        m_star: 1.0 / bodies.inv_mass[b],
-                    };
-                    let f = evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt);
+                    let f =
+                        evaluate::<L, E>(params, &geometry(t), &mut shear, &mut rolling, inp.dt);
                     let c = next.count as usize;
                     next.normal[c] = t.normal;
                     next.shear[c] = shear;
                     next.rolling[c] = rolling;
                     next.count += 1;
-                    o.force += f.force;
-                    o.torque += (t.normal * t.lever).cross(f.force) + f.rolling;
-                    o.wall_moment += (t.point - pivot).cross(-f.force) - f.rolling;
-                    o.stiffness += f.normal_stiffness;
-                    o.overlap = o.overlap.max(geom.overlap);
-                    o.contacts += 1;
-                    let magnitude = f.force.length();
-                    o.arm += t.normal * t.lever * magnitude;
-                    weight += magnitude;
+                    add(&mut o, t, &f);
                 }
                 if weight > 0.0 {
                     o.arm /= weight;
