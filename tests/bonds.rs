@@ -16,8 +16,9 @@ const KS: f64 = 5e5;
 const STRENGTH: f64 = 50.0;
 
 /// A world with bonds on, one basalt material whose interaction (with
-/// itself and with walls of it) is linear and bonded.
-fn bonded_world() -> (WorldBuilder, usize) {
+/// itself and with walls of it) is linear and bonded, both strengths
+/// `strength` N.
+fn bonded_world(strength: f64) -> (WorldBuilder, usize) {
     let mut b = WorldBuilder::new(ballast::dem::WorldConfig {
         effects: EffectSwitches {
             bonds: true,
@@ -28,8 +29,8 @@ fn bonded_world() -> (WorldBuilder, usize) {
     let m = b.material(basalt());
     let mut law = Interaction::linear(KN, KS, 0.5, 1.0);
     law.bond = Some(BondStrength {
-        tensile: STRENGTH,
-        shear: STRENGTH,
+        tensile: strength,
+        shear: strength,
         creation_gap: 1e-4,
     });
     b.interaction(m, m, law);
@@ -64,7 +65,7 @@ fn until_broken(
 /// returns the largest load the bond carried, the step increment bound and
 /// whether it broke.
 fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
-    let (mut b, m) = bonded_world();
+    let (mut b, m) = bonded_world(STRENGTH);
     let r = 0.01;
     b.sphere(SphereSpec {
         velocity: -v,
@@ -88,7 +89,7 @@ fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
 /// it at `v`; returns as [`pull`], the load from the force on the body and
 /// the floor's upward normal.
 fn pull_from_wall(wall: Wall, v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
-    let (mut b, m) = bonded_world();
+    let (mut b, m) = bonded_world(STRENGTH);
     let r = 0.01;
     b.sphere(SphereSpec {
         velocity: v,
@@ -192,4 +193,35 @@ fn weak_pull_leaves_the_bond_intact() {
         "15 N of peak tension must not break a 50 N bond (carried {most} N)"
     );
     assert!(most > 5.0, "the bond carried tension");
+}
+
+/// A bond too strong to break holds a sphere thrown off the floor at
+/// 100 m/s even when it stretches past the neighbour skin (the list
+/// rebuilds and keeps it): the sphere turns back within the spring's reach
+/// v √(m/k) (10 % margin for the discrete steps) and is still bonded.
+#[test]
+fn unbreakable_wall_bond_survives_stretching_past_the_skin() {
+    let (mut b, m) = bonded_world(1e12);
+    let (r, speed) = (0.01, 100.0);
+    b.sphere(SphereSpec {
+        velocity: DVec3::Z * speed,
+        ..SphereSpec::at_rest(r, m, DVec3::new(0.0, 0.0, r))
+    });
+    b.wall(floor());
+    let mut w = b.build().unwrap();
+    let reach = speed * (w.bodies.mass[0] / KN).sqrt();
+    let skin = ballast::dem::WorldConfig::default().skin;
+    assert!(
+        reach > 2.0 * skin,
+        "the test stretches past the skin ({reach} vs {skin})"
+    );
+    let mut highest: f64 = 0.0;
+    for _ in 0..2_000 {
+        w.step().unwrap();
+        highest = highest.max(w.bodies.position[0].z - r);
+    }
+    eprintln!("highest stretch {highest} m, spring reach {reach} m, skin {skin} m");
+    assert_eq!(w.wall_bonds().count(), 1, "still bonded");
+    assert!(highest > skin, "stretched past the skin");
+    assert!(highest < 1.1 * reach, "held: {highest} m against {reach} m");
 }
