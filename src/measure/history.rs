@@ -1,7 +1,8 @@
 //! Rows of `history.csv`: `step,time,kinetic_energy,contacts,max_overlap`, then
 //! one column group per measurement sphere, then, in a tamping scene, the
-//! cycle's phase, the sleeper's position and each tine's position and force,
-//! then each named wall's displacement and the force on it.
+//! cycle's phase, the sleeper's position (and rotation, when it may turn) and
+//! each tine's position and force, then each named wall's displacement and
+//! the force on it.
 
 use super::sphere::MeasureSphere;
 use glam::DVec3;
@@ -25,6 +26,9 @@ const SPHERE_COLUMNS: [&str; 8] = [
 /// Columns of one tine, after its `tine{i}_` prefix: where its origin (tip
 /// height, on the shaft axis) is, and the force the ballast puts on it.
 const TINE_COLUMNS: [&str; 7] = ["x", "y", "z", "fx", "fy", "fz", "f"];
+
+/// Rotation of a sleeper free to turn, as a rotation vector (axis × angle), rad.
+const SLEEPER_ROTATION_COLUMNS: [&str; 3] = ["sleeper_rx", "sleeper_ry", "sleeper_rz"];
 
 /// Columns of a named wall, after its `NAME_` prefix: how far it has moved
 /// since it was built, and the force the bodies put on it (all its engine
@@ -53,6 +57,8 @@ pub struct History {
     pub tines: Option<usize>,
     /// Named walls; their columns are empty until they are in the world.
     pub walls: Vec<NamedWall>,
+    /// Whether the sleeper may turn (its rotation columns).
+    pub sleeper_turns: bool,
 }
 
 /// What the world alone does not say about a row: where the run is and which
@@ -84,6 +90,9 @@ impl History {
         }
         if let Some(tines) = self.tines {
             c.extend(["phase", "sleeper_z"].map(String::from));
+            if self.sleeper_turns {
+                c.extend(SLEEPER_ROTATION_COLUMNS.map(String::from));
+            }
             for i in 0..tines {
                 c.extend(TINE_COLUMNS.iter().map(|name| format!("tine{i}_{name}")));
             }
@@ -131,6 +140,14 @@ impl History {
         if let Some(tines) = self.tines {
             put(marks.phase.map(|p| (p as u8).to_string()));
             put(marks.sleeper.map(|w| number(world.walls[w].pose.offset.z)));
+            if self.sleeper_turns {
+                let turn = marks
+                    .sleeper
+                    .map(|w| world.walls[w].pose.rotation.to_scaled_axis());
+                for a in 0..3 {
+                    put(turn.map(|t| number(t[a])));
+                }
+            }
             let walls: Vec<Option<usize>> = match &marks.tines {
                 Some(r) => r.clone().map(Some).collect(),
                 None => vec![None; tines],
@@ -159,5 +176,29 @@ impl History {
             }
         }
         row
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sleeper that may turn adds its rotation right after `sleeper_z`;
+    /// one that may not adds nothing (the columns of existing scenes stay).
+    #[test]
+    fn sleeper_rotation_columns_only_when_it_may_turn() {
+        let fixed = History {
+            tines: Some(2),
+            ..History::default()
+        };
+        let turning = History {
+            sleeper_turns: true,
+            ..fixed.clone()
+        };
+        let (a, b) = (fixed.columns(), turning.columns());
+        assert_eq!(b.len(), a.len() + 3);
+        let z = b.iter().position(|c| c == "sleeper_z").unwrap();
+        assert_eq!(b[z + 1..z + 4], ["sleeper_rx", "sleeper_ry", "sleeper_rz"]);
+        assert!(!a.iter().any(|c| c.starts_with("sleeper_r")));
     }
 }

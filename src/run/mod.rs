@@ -220,6 +220,11 @@ pub fn run(
             .as_ref()
             .map(|t| 2 * t.tines.pairs.len()),
         walls: named_walls,
+        sleeper_turns: loaded
+            .scene
+            .tamping
+            .as_ref()
+            .is_some_and(|t| t.sleeper.free_rotation.contains(&true)),
     };
     let mut outputs = Outputs::open(&options.out, spec, history, resume_step)?;
     // the state a run from a stage's end starts in is the last row of the run that wrote it
