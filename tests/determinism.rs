@@ -1,12 +1,14 @@
 //! Bitwise determinism: the same state after N steps for 1 and 2 rayon threads,
 //! and between an uninterrupted run and one snapshotted (serde) and restored
 //! halfway. The scene exercises friction, rolling resistance, damping, local
-//! damping, periodic axes, planes and a moving mesh.
+//! damping, periodic axes, a floor the bottom layer is bonded to, a moving
+//! mesh and a rigid-body box that moves and turns.
 
 mod common;
+use ballast::dem::clump::Solid;
 use ballast::dem::{
-    Domain, EffectSwitches, Interaction, Motion, Path, SphereSpec, TimeStep, TriMesh, Wall,
-    WallShape, World, WorldBuilder, WorldConfig,
+    BondStrength, Domain, EffectSwitches, Interaction, Material, Motion, Path, RigidWall,
+    SphereSpec, TimeStep, TriMesh, Wall, WallShape, World, WorldBuilder, WorldConfig,
 };
 use common::*;
 use glam::DVec3;
@@ -19,6 +21,7 @@ fn scene() -> World {
         effects: EffectSwitches {
             rolling_resistance: true,
             local_damping: 0.1,
+            bonds: true,
             ..EffectSwitches::default()
         },
         ..WorldConfig::default()
@@ -27,6 +30,18 @@ fn scene() -> World {
     let mut law = Interaction::hertz(0.6, 0.5);
     law.rolling_friction = 0.05;
     b.interaction(m, m, law);
+    let glue = b.material(Material {
+        name: "glue".into(),
+        ..basalt()
+    });
+    let mut bonded = Interaction::linear(2e6, 1e6, 0.5, 0.5);
+    bonded.bond = Some(BondStrength {
+        // the bonds made across a gap start stretched (k·gap, up to 4 kN)
+        tensile: 1e4,
+        shear: 1e4,
+        creation_gap: 0.0025,
+    });
+    b.interaction(m, glue, bonded);
     let mut k = 0u64;
     for i in 0..12 {
         for j in 0..8 {
@@ -49,7 +64,25 @@ fn scene() -> World {
             }
         }
     }
-    b.wall(floor());
+    b.wall(Wall::new(
+        WallShape::Plane {
+            point: DVec3::ZERO,
+            normal: DVec3::Z,
+        },
+        glue,
+    ));
+    // a box of 0.4 kg above the bed, free to move vertically and to rock
+    let lid = box_soup(DVec3::new(0.1, 0.05, 0.28), DVec3::new(0.2, 0.15, 0.31));
+    let props = Solid::from_soup(&lid, 1e-12).unwrap().mass_properties();
+    b.wall(
+        Wall::new(WallShape::Mesh(TriMesh::from_soup(&lid, 1e-12).unwrap()), m)
+            .with_pivot(props.centroid)
+            .with_motion(Motion::RigidBody(RigidWall {
+                inertia: props.inertia * (0.4 / props.volume),
+                free_rotation: DVec3::new(1.0, 1.0, 0.0),
+                ..RigidWall::translating(0.4, DVec3::ZERO, DVec3::Z)
+            })),
+    );
     // a vibrating blade pushed into the bed
     let blade = TriMesh::from_soup(
         &[
@@ -118,6 +151,15 @@ fn same_bits_for_one_and_two_threads() {
     assert!(
         one.timers.rebuilds > 1,
         "the neighbour list must have been rebuilt"
+    );
+    let bonds = (scene().wall_bonds().count(), one.wall_bonds().count());
+    eprintln!("sphere–floor bonds at build and at the end: {bonds:?}");
+    assert!(bonds.1 > 0, "the bottom layer is bonded: {bonds:?}");
+    let lid = &one.walls[1];
+    assert!(
+        lid.pose.offset.z.abs() > 0.01 && lid.pose.rotation.to_scaled_axis().length() > 0.01,
+        "the box moved and turned: {:?}",
+        lid.pose
     );
     assert_eq!(snapshot(&one), snapshot(&two));
 }
