@@ -197,7 +197,9 @@ fn scene_with(dir: &std::path::Path, wall: &str) -> Result<LoadedScene, String> 
         .map_err(|e| e.to_string())
 }
 
-fn built_body(scene: &LoadedScene) -> (RigidWall, DVec3) {
+/// The rigid body and pivot of the box mesh wall with `keys` (pivot, motion) added.
+fn mesh_body(dir: &std::path::Path, keys: &str) -> (RigidWall, DVec3) {
+    let scene = scene_with(dir, &format!("{MESH_BODY}{keys}")).unwrap();
     let built = scene.build().unwrap_or_else(|e| panic!("{e}"));
     let wall = &built.world.walls[0];
     match &wall.motion {
@@ -218,14 +220,10 @@ material = "steel"
 #[test]
 fn scene_rigid_body_turns_about_the_mesh_centre_of_mass() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = scene_with(
+    let (body, pivot) = mesh_body(
         dir.path(),
-        &format!(
-            "{MESH_BODY}motion = {{ kind = \"rigid_body\", mass = 6.0, free_rotation = [true, true, false] }}"
-        ),
-    )
-    .unwrap();
-    let (body, pivot) = built_body(&scene);
+        "motion = { kind = \"rigid_body\", mass = 6.0, free_rotation = [true, true, false] }",
+    );
     assert!(
         (pivot - DVec3::new(0.125, 0.0625, 0.03125)).length() < 1e-12,
         "{pivot}"
@@ -247,14 +245,10 @@ fn scene_rigid_body_turns_about_the_mesh_centre_of_mass() {
     );
     assert_eq!(body.free_rotation, DVec3::new(1.0, 1.0, 0.0));
 
-    let given = scene_with(
+    let (body, pivot) = mesh_body(
         dir.path(),
-        &format!(
-            "{MESH_BODY}pivot = [0.0, 0.0, 0.0]\nmotion = {{ kind = \"rigid_body\", mass = 6.0, free_rotation = [false, false, true], inertia = [0.1, 0.2, 0.25] }}"
-        ),
-    )
-    .unwrap();
-    let (body, pivot) = built_body(&given);
+        "pivot = [0.0, 0.0, 0.0]\nmotion = { kind = \"rigid_body\", mass = 6.0, free_rotation = [false, false, true], inertia = [0.1, 0.2, 0.25] }",
+    );
     assert_eq!(pivot, DVec3::ZERO);
     assert_eq!(
         body.inertia,

@@ -74,6 +74,16 @@ impl TriMesh {
         winding.abs() > 2.0 * std::f64::consts::PI
     }
 
+    /// Distance from `p` to the closest point of any triangle at the current pose, m.
+    pub fn distance(&self, p: DVec3) -> f64 {
+        (0..self.triangles.len())
+            .map(|t| {
+                let [a, b, c] = self.corners(t);
+                closest_point_on_triangle(p, a, b, c).0.distance(p)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Corner positions of triangle `t` at the current pose.
     #[inline]
     pub fn corners(&self, t: usize) -> [DVec3; 3] {

@@ -9,7 +9,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
-use super::mesh::{closest_point_on_triangle, TriMesh};
+use super::mesh::TriMesh;
 
 /// Reference geometry of a wall.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -448,12 +448,7 @@ impl Wall {
                 (p - point).dot(normal)
             }
             WallShape::Mesh(mesh) => {
-                let d = (0..mesh.triangles.len())
-                    .map(|t| {
-                        let [a, b, c] = mesh.corners(t);
-                        closest_point_on_triangle(p, a, b, c).0.distance(p)
-                    })
-                    .fold(f64::INFINITY, f64::min);
+                let d = mesh.distance(p);
                 if mesh.contains(p) {
                     -d
                 } else {

@@ -213,14 +213,8 @@ impl WallStore {
             let (start, end) = match &walls[old.wall as usize].shape {
                 WallShape::Plane { .. } => (0, 0),
                 WallShape::Mesh(mesh) => {
-                    let closest = (0..mesh.triangles.len())
-                        .map(|t| {
-                            let [a, b, c] = mesh.corners(t);
-                            closest_point_on_triangle(x, a, b, c).0.distance(x)
-                        })
-                        .fold(f64::INFINITY, f64::min);
                     let start = triangles.len() as u32;
-                    near_triangles(mesh, x, closest + skin, triangles);
+                    near_triangles(mesh, x, mesh.distance(x) + skin, triangles);
                     (start, triangles.len() as u32)
                 }
             };
