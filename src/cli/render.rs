@@ -9,7 +9,7 @@ use ballast::dem::World;
 use ballast::io::checkpoint;
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{
-    default_particle_scale, Camera, ColourBy, Cut, Frame, FrameOptions, NamedView,
+    self, default_particle_scale, Camera, ColourBy, Cut, Frame, FrameOptions, NamedView,
 };
 use glam::DVec3;
 
@@ -147,15 +147,18 @@ fn load_world(input: &str, sets: &[String]) -> Result<World, String> {
     Ok(loaded.build().map_err(|e| e.to_string())?.world)
 }
 
-/// `1280x720` → (1280, 720), each side 16 to 8192 pixels.
+/// `1280x720` → (1280, 720), each side within [`view::FRAME_SIDES`].
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("'{s}': allowed: WIDTHxHEIGHT, each 16 to 8192 pixels, e.g. 1280x720");
+    let bad = || {
+        let sides = view::frame_sides_text();
+        format!("'{s}': allowed: WIDTHxHEIGHT, {sides}, e.g. 1280x720")
+    };
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let (w, h): (u32, u32) = (
         w.trim().parse().map_err(|_| bad())?,
         h.trim().parse().map_err(|_| bad())?,
     );
-    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+    if !view::frame_size_allowed(w, h) {
         return Err(bad());
     }
     Ok((w, h))

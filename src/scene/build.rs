@@ -982,11 +982,14 @@ pub fn frame_style(spec: &super::model::FramesSpec) -> Checked<crate::view::Fram
         .parse()
         .map_err(|e: String| Invalid::new(key.key("colour_by"), &spec.colour_by, e))?;
     let [w, h] = spec.size;
-    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+    if !crate::view::frame_size_allowed(w, h) {
         return Err(Invalid::new(
             key.key("size"),
             format!("[{w}, {h}]"),
-            "allowed: [width, height], each 16 to 8192 pixels",
+            format!(
+                "allowed: [width, height], {}",
+                crate::view::frame_sides_text()
+            ),
         ));
     }
     if let Some(share) = spec.chains {

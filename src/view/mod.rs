@@ -10,6 +10,24 @@ pub mod frame;
 
 pub use camera::{Camera, NamedView};
 
+/// Sides a frame may have, pixels: below 16 nothing in it is legible, and
+/// 8192 is the largest texture side GPUs and lavapipe promise.
+pub const FRAME_SIDES: std::ops::RangeInclusive<u32> = 16..=8192;
+
+/// Whether a frame of `width` × `height` pixels may be rendered.
+pub fn frame_size_allowed(width: u32, height: u32) -> bool {
+    FRAME_SIDES.contains(&width) && FRAME_SIDES.contains(&height)
+}
+
+/// `FRAME_SIDES` in words, for messages.
+pub fn frame_sides_text() -> String {
+    format!(
+        "each {} to {} pixels",
+        FRAME_SIDES.start(),
+        FRAME_SIDES.end()
+    )
+}
+
 /// How a run's headless frames look (`[output.frames]`, checked).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameStyle {
