@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use crate::dem::World;
 use crate::io::checkpoint;
-use crate::io::csv::number;
+use crate::io::csv::{number, ReadTable};
 use crate::run::progress::Silent;
 use crate::run::{self, End, RunOptions, CHECKPOINT};
 use crate::scene::{LoadedScene, SceneSource};
@@ -259,25 +259,20 @@ fn gains(loaded: &LoadedScene, start: &World, end: &World) -> Result<(f64, f64),
 
 /// Peak and mean of the `tine{i}_f` columns of a history (rows with tines in).
 fn tine_forces(path: &Path) -> Result<(f64, f64), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let columns: Vec<usize> = (0..header.len())
-        .filter(|&c| header[c].starts_with("tine") && header[c].ends_with("_f"))
-        .collect();
+    let history = ReadTable::read(path)?;
+    let columns = history.columns_where(|c| c.starts_with("tine") && c.ends_with("_f"));
     let (mut peak, mut sum, mut n) = (0.0f64, 0.0, 0usize);
-    for line in lines {
-        let fields: Vec<&str> = line.split(',').collect();
-        for &c in &columns {
-            if let Some(f) = fields.get(c).and_then(|v| v.parse::<f64>().ok()) {
-                peak = peak.max(f);
-                sum += f;
-                n += 1;
-            }
+    for row in 0..history.len() {
+        for f in columns.iter().filter_map(|&c| history.number(row, c)) {
+            peak = peak.max(f);
+            sum += f;
+            n += 1;
         }
     }
-    let mean = if n == 0 { f64::NAN } else { sum / n as f64 };
-    Ok((if n == 0 { f64::NAN } else { peak }, mean))
+    if n == 0 {
+        return Ok((f64::NAN, f64::NAN));
+    }
+    Ok((peak, sum / n as f64))
 }
 
 /// Name of the summary table.
@@ -339,5 +334,19 @@ mod tests {
         assert_eq!(c[5], ["a=2", "b=z"]);
         assert!(Vary::parse("a=1,,2").is_err());
         assert!(Vary::parse("novalues").is_err());
+    }
+
+    #[test]
+    fn tine_forces_skip_rows_before_the_tines_are_in() {
+        let dir = std::env::temp_dir().join(format!("ballast-sweep-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("history.csv");
+        let text = "step,tine1_fz,tine1_f,tine2_f,sleeper_dz\n0,,,,0\n1,5,3,,0\n2,5,1,8,0\n";
+        std::fs::write(&path, text).unwrap();
+        let (peak, mean) = tine_forces(&path).unwrap();
+        assert_eq!((peak, mean), (8.0, 4.0));
+        std::fs::write(&path, "step,tine1_f\n0,\n").unwrap();
+        assert!(tine_forces(&path).unwrap().0.is_nan());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -8,9 +8,42 @@ pub mod run;
 pub mod study;
 pub mod sweep;
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use ballast::scene::examples;
+use ballast::scene::{examples, SceneSource};
+
+/// The scene a command runs: a TOML file or one of the embedded examples.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SceneArg {
+    /// Scene file (TOML).
+    #[arg(required_unless_present = "example", conflicts_with = "example")]
+    pub scene: Option<PathBuf>,
+    /// An embedded example scene instead (`ballast examples` lists them).
+    #[arg(long)]
+    pub example: Option<String>,
+}
+
+impl SceneArg {
+    /// The embedded example `name`.
+    pub fn example(name: &str) -> Self {
+        SceneArg {
+            scene: None,
+            example: Some(name.to_string()),
+        }
+    }
+
+    /// Reads the scene's text; a missing file or an unknown example is an
+    /// error naming it.
+    pub fn source(&self) -> Result<SceneSource, String> {
+        match (&self.scene, &self.example) {
+            (Some(path), _) => SceneSource::from_file(path),
+            (None, Some(name)) => SceneSource::example(name),
+            (None, None) => unreachable!("clap requires a scene or --example"),
+        }
+        .map_err(|e| e.to_string())
+    }
+}
 
 /// `ballast examples [NAME]`.
 pub fn examples(name: Option<&str>) -> ExitCode {

@@ -11,9 +11,10 @@ use std::time::Duration;
 use ballast::dem::awake::with_pool_awake;
 use ballast::run::progress::{Bar, Lines};
 use ballast::run::{End, Outcome, Progress, RunOptions};
-use ballast::scene::{LoadedScene, SceneSource};
+use ballast::scene::LoadedScene;
 
 use super::frames::FrameWriter;
+use super::SceneArg;
 
 /// Exit status after Ctrl-C (128 + SIGINT, as shells report it).
 const INTERRUPTED: u8 = 130;
@@ -21,12 +22,9 @@ const INTERRUPTED: u8 = 130;
 /// Arguments of `ballast run`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
-    /// Scene file (TOML).
-    #[arg(required_unless_present = "example", conflicts_with = "example")]
-    pub scene: Option<PathBuf>,
-    /// Runs an embedded example scene instead (`ballast examples` lists them).
-    #[arg(long)]
-    pub example: Option<String>,
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneArg,
     /// Output folder (default: the scene's output.dir).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -61,8 +59,7 @@ impl RunArgs {
     /// What `ballast` with no arguments runs.
     pub fn default_scene() -> Self {
         RunArgs {
-            scene: None,
-            example: Some(ballast::scene::examples::DEFAULT.to_string()),
+            scene: SceneArg::example(ballast::scene::examples::DEFAULT),
             out: None,
             sets: Vec::new(),
             steps: None,
@@ -95,12 +92,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
             .build_global()
             .map_err(|e| format!("--threads {n}: {e}"))?;
     }
-    let source = match (&args.scene, &args.example) {
-        (Some(path), _) => SceneSource::from_file(path),
-        (None, Some(name)) => SceneSource::example(name),
-        (None, None) => unreachable!("clap requires a scene or --example"),
-    }
-    .map_err(|e| e.to_string())?;
+    let source = args.scene.source()?;
     let loaded = LoadedScene::load(source, &args.sets).map_err(|e| e.to_string())?;
     let end = match (args.steps, args.time) {
         (Some(n), _) => End::Steps(n),

@@ -6,18 +6,16 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use ballast::scene::SceneSource;
 use ballast::sweep::{SweepOptions, Vary, SUMMARY};
+
+use super::SceneArg;
 
 /// Arguments of `ballast sweep`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
-    /// Scene file (TOML).
-    #[arg(required_unless_present = "example", conflicts_with = "example")]
-    pub scene: Option<PathBuf>,
-    /// Sweeps an embedded example scene instead.
-    #[arg(long)]
-    pub example: Option<String>,
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneArg,
     /// State to start every run from, e.g. out/04_load.ckpt (default: fresh runs).
     #[arg(long)]
     pub from: Option<PathBuf>,
@@ -47,12 +45,7 @@ pub fn run(args: &SweepArgs) -> ExitCode {
 }
 
 fn run_inner(args: &SweepArgs) -> Result<(), String> {
-    let source = match (&args.scene, &args.example) {
-        (Some(path), _) => SceneSource::from_file(path),
-        (None, Some(name)) => SceneSource::example(name),
-        (None, None) => unreachable!("clap requires a scene or --example"),
-    }
-    .map_err(|e| e.to_string())?;
+    let source = args.scene.source()?;
     let vary = args
         .vary
         .iter()

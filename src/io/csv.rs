@@ -1,6 +1,7 @@
 //! CSV tables written row by row (`history.csv`, `trajectory.csv`), with
 //! numbers that read back to the same bits, and a resume that keeps the rows
-//! up to the checkpoint and drops the ones written after it.
+//! up to the checkpoint and drops the ones written after it; and the same
+//! tables read back whole, for the summaries built from them.
 
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, BufWriter, Seek, SeekFrom, Write};
@@ -88,6 +89,63 @@ impl CsvTable {
     }
 }
 
+/// A CSV table read back whole, for the summaries that read a run's
+/// `history.csv` (sweep outcomes, the shape study's insertion curve).
+#[derive(Debug)]
+pub struct ReadTable {
+    path: PathBuf,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl ReadTable {
+    /// Reads `path`; an unreadable file is an error naming it.
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let split = |line: &str| line.split(',').map(str::to_string).collect::<Vec<_>>();
+        let header = split(lines.next().unwrap_or_default());
+        Ok(ReadTable {
+            path: path.to_path_buf(),
+            header,
+            rows: lines.map(split).collect(),
+        })
+    }
+
+    /// Index of column `name`; its absence is an error naming the file.
+    pub fn column(&self, name: &str) -> Result<usize, String> {
+        self.header
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| format!("{}: no column {name}", self.path.display()))
+    }
+
+    /// Indices of the columns whose names `keep` accepts.
+    pub fn columns_where(&self, keep: impl Fn(&str) -> bool) -> Vec<usize> {
+        (0..self.header.len())
+            .filter(|&c| keep(&self.header[c]))
+            .collect()
+    }
+
+    /// How many rows it has below the header.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether it has no rows below the header.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The value in `row`, `column`: `None` where it is empty (a tine not yet
+    /// in), missing or not a number.
+    pub fn number(&self, row: usize, column: usize) -> Option<f64> {
+        self.rows[row]
+            .get(column)
+            .and_then(|v| v.parse::<f64>().ok())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,6 +187,12 @@ mod tests {
         assert_eq!(text, "step,x\n0,0\n1,10\n2,20\n3,99\n");
         let other = vec!["step".to_string()];
         assert!(CsvTable::resume(&path, &other, 2).is_err());
+        let read = ReadTable::read(&path).unwrap();
+        let x = read.column("x").unwrap();
+        let xs: Vec<Option<f64>> = (0..read.len()).map(|r| read.number(r, x)).collect();
+        assert_eq!(xs, [Some(0.0), Some(10.0), Some(20.0), Some(99.0)]);
+        assert!(read.column("y").unwrap_err().contains("no column y"));
+        assert_eq!(read.columns_where(|c| c != "step"), [1]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -8,6 +8,7 @@ use glam::DVec3;
 use super::shapes::{GradationRun, Setup, CLEARANCE, FREQUENCY, STAGES};
 use crate::dem::World;
 use crate::io::checkpoint;
+use crate::io::csv::ReadTable;
 use crate::measure::contacts::census;
 use crate::measure::MeasureSphere;
 
@@ -125,25 +126,18 @@ impl GradationResult {
 /// The insertion curve from a history with `tine_dz` and `tine_fz` columns:
 /// depth below where the tip came in, less the clearance it came in with.
 fn insertion(history: &Path, dt: f64) -> Result<Vec<(f64, f64, f64)>, String> {
-    let text =
-        std::fs::read_to_string(history).map_err(|e| format!("{}: {e}", history.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let column = |name: &str| {
-        header
-            .iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| format!("{}: no column {name}", history.display()))
-    };
-    let (step, dz, fz) = (column("step")?, column("tine_dz")?, column("tine_fz")?);
-    let mut rows: Vec<(f64, f64, f64)> = Vec::new();
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
-        let value = |c: usize| f.get(c).and_then(|v| v.parse::<f64>().ok());
-        if let (Some(s), Some(d), Some(force)) = (value(step), value(dz), value(fz)) {
-            rows.push((s, -d, force));
-        }
-    }
+    let table = ReadTable::read(history)?;
+    let (step, dz, fz) = (
+        table.column("step")?,
+        table.column("tine_dz")?,
+        table.column("tine_fz")?,
+    );
+    let rows: Vec<(f64, f64, f64)> = (0..table.len())
+        .filter_map(|r| {
+            let value = |c: usize| table.number(r, c);
+            Some((value(step)?, -value(dz)?, value(fz)?))
+        })
+        .collect();
     let spacing = match rows.as_slice() {
         [a, b, ..] => (b.0 - a.0) * dt,
         _ => dt,
