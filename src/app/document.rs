@@ -86,7 +86,9 @@ impl Document {
             .collect();
         sets.push(assignment);
         let loaded = LoadedScene::load(self.source.clone(), &sets).map_err(|e| e.to_string())?;
-        // the tamping table is checked when it is built, not when it is read
+        // the physics and the tamping table are checked when they are built,
+        // not when they are read
+        loaded.check_physics().map_err(|e| e.to_string())?;
         let tamping = loaded.built_tamping().map_err(|e| e.to_string())?;
         self.tamping = Ok(tamping);
         self.sets = sets;

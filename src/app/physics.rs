@@ -54,8 +54,26 @@ pub fn effects(
     changed
 }
 
+/// A number field for scene value `key` (named by `label` where the grid's
+/// column header does not say what it is); whether an edit took.
+fn number(
+    ui: &mut egui::Ui,
+    doc: &mut Document,
+    message: &mut Option<Result<String, String>>,
+    key: &str,
+    (mut value, speed): (f64, f64),
+    label: Option<egui::Id>,
+) -> bool {
+    let field = ui.add(egui::DragValue::new(&mut value).speed(speed));
+    let field = match label {
+        Some(id) => field.labelled_by(id),
+        None => field,
+    };
+    field.changed() && apply(doc, message, key, &format!("{value:?}"))
+}
+
 /// The materials (density, Young's modulus, Poisson's ratio) and the
-/// interactions (friction, restitution, rolling friction).
+/// interactions (friction, restitution or damping ratios, rolling friction).
 pub fn materials(
     ui: &mut egui::Ui,
     doc: &mut Document,
@@ -74,19 +92,13 @@ pub fn materials(
             ui.end_row();
             for (i, m) in materials.iter().enumerate() {
                 ui.label(&m.name);
-                for (key, mut v, speed) in [
+                for (key, v, speed) in [
                     ("density", m.density, 10.0),
                     ("youngs_modulus", m.youngs_modulus, 1e8),
                     ("poisson", m.poisson, 0.005),
                 ] {
-                    if ui.add(egui::DragValue::new(&mut v).speed(speed)).changed() {
-                        changed |= apply(
-                            doc,
-                            message,
-                            &format!("materials[{i}].{key}"),
-                            &format!("{v:?}"),
-                        );
-                    }
+                    let key = format!("materials[{i}].{key}");
+                    changed |= number(ui, doc, message, &key, (v, speed), None);
                 }
                 ui.end_row();
             }
@@ -99,47 +111,34 @@ pub fn materials(
         .show(ui, |ui| {
             ui.label("between");
             ui.label("friction μ");
-            ui.label("restitution e");
+            ui.label("restitution e, or damping ratios β_n β_s");
             ui.label("rolling μr");
             ui.end_row();
             for (i, it) in interactions.iter().enumerate() {
+                let key = |name: &str| format!("interactions[{i}].{name}");
                 ui.label(format!("{} – {}", it.between[0], it.between[1]));
-                let mut mu = it.friction;
-                if ui.add(egui::DragValue::new(&mut mu).speed(0.01)).changed() {
-                    changed |= apply(
-                        doc,
-                        message,
-                        &format!("interactions[{i}].friction"),
-                        &format!("{mu:?}"),
-                    );
-                }
-                match it.restitution {
-                    Some(mut e) => {
-                        if ui.add(egui::DragValue::new(&mut e).speed(0.01)).changed() {
-                            changed |= apply(
-                                doc,
-                                message,
-                                &format!("interactions[{i}].restitution"),
-                                &format!("{e:?}"),
-                            );
+                let friction = (it.friction, 0.01);
+                changed |= number(ui, doc, message, &key("friction"), friction, None);
+                // a scene damps by restitution or by both damping ratios (never both)
+                if let Some(e) = it.restitution {
+                    changed |= number(ui, doc, message, &key("restitution"), (e, 0.01), None);
+                } else {
+                    ui.horizontal(|ui| {
+                        for (label, name, ratio) in [
+                            ("β_n", "damping_normal", it.damping_normal),
+                            ("β_s", "damping_shear", it.damping_shear),
+                        ] {
+                            let label = ui.label(label).id;
+                            if let Some(beta) = ratio {
+                                let key = key(name);
+                                changed |=
+                                    number(ui, doc, message, &key, (beta, 0.01), Some(label));
+                            }
                         }
-                    }
-                    None => {
-                        ui.label("(damping ratio)");
-                    }
+                    });
                 }
-                let mut mu_r = it.rolling_friction;
-                if ui
-                    .add(egui::DragValue::new(&mut mu_r).speed(0.005))
-                    .changed()
-                {
-                    changed |= apply(
-                        doc,
-                        message,
-                        &format!("interactions[{i}].rolling_friction"),
-                        &format!("{mu_r:?}"),
-                    );
-                }
+                let rolling = (it.rolling_friction, 0.005);
+                changed |= number(ui, doc, message, &key("rolling_friction"), rolling, None);
                 ui.end_row();
             }
         });

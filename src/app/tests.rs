@@ -17,7 +17,12 @@ const PATIENCE: Duration = Duration::from_secs(120);
 
 /// The app on the embedded example `name`, its runs writing into `out`.
 fn app(name: &str, out: &Path) -> Harness<'static, BallastApp> {
-    let doc = Document::open(SceneSource::example(name).unwrap(), None).unwrap();
+    app_on(SceneSource::example(name).unwrap(), out)
+}
+
+/// The app on scene `source`, its runs writing into `out`.
+fn app_on(source: SceneSource, out: &Path) -> Harness<'static, BallastApp> {
+    let doc = Document::open(source, None).unwrap();
     let out = out.to_path_buf();
     Harness::builder()
         .with_size([1400.0, 900.0])
@@ -338,4 +343,46 @@ fn unsaved_changes_are_asked_about_before_another_scene_opens() {
         "the other scene is open"
     );
     assert_eq!(h.state().doc.path.as_deref(), Some(other.as_path()));
+}
+
+#[test]
+fn a_scene_damped_by_ratios_edits_its_ratios() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = ballast::scene::examples::scene_text("drop")
+        .unwrap()
+        .replace(
+            "restitution = 0.5",
+            "damping_normal = 0.3\ndamping_shear = 0.2",
+        );
+    let mut h = app_on(
+        SceneSource::from_text("ratios", &text, dir.path()),
+        dir.path(),
+    );
+    h.run_steps(2);
+    h.get_by_label("Materials").click();
+    h.run_steps(2);
+    let ratios = |app: &BallastApp| {
+        let it = &app.doc.loaded.scene.interactions[1];
+        (it.damping_normal, it.damping_shear)
+    };
+    assert_eq!(ratios(h.state()), (Some(0.3), Some(0.2)));
+    h.get_all_by_label("β_s")
+        .nth(1)
+        .unwrap()
+        .set_value_accesskit(0.4);
+    h.run_steps(2);
+    assert_eq!(ratios(h.state()), (Some(0.3), Some(0.4)));
+    assert!(h.state().stale, "the run is marked for a rerun");
+    // a negative ratio is the scene's to refuse, and changes nothing
+    h.get_all_by_label("β_n")
+        .nth(1)
+        .unwrap()
+        .set_value_accesskit(-1.0);
+    h.run_steps(2);
+    assert_eq!(ratios(h.state()), (Some(0.3), Some(0.4)));
+    let refusal = match &h.state().message {
+        Some(Err(e)) => e.clone(),
+        other => panic!("no refusal shown: {other:?}"),
+    };
+    assert!(refusal.contains("damping_normal"), "{refusal}");
 }

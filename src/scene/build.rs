@@ -58,57 +58,12 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     let config = world_config(scene)?;
     let names = scene.material_names();
     let mut builder = WorldBuilder::new(config);
-    if scene.materials.is_empty() {
-        return Err(Invalid::at(
-            KeyPath::root("materials"),
-            "allowed: at least one [[materials]]",
-        ));
+    let physics = physics(scene)?;
+    warnings.extend(physics.warnings);
+    for m in physics.materials {
+        builder.material(m);
     }
-    for (i, m) in scene.materials.iter().enumerate() {
-        let key = KeyPath::root("materials").index(i);
-        if names[..i].contains(&m.name) {
-            return Err(Invalid::new(
-                key.key("name"),
-                format!("\"{}\"", m.name),
-                "material names must be unique",
-            ));
-        }
-        let material = Material {
-            name: m.name.clone(),
-            density: m.density,
-            youngs_modulus: m.youngs_modulus,
-            poisson: m.poisson,
-        };
-        material
-            .validate()
-            .map_err(|e| check::from_engine(key, e))?;
-        builder.material(material);
-    }
-    let mut seen: Vec<(usize, usize)> = Vec::new();
-    for (i, spec) in scene.interactions.iter().enumerate() {
-        let key = KeyPath::root("interactions").index(i);
-        let a = check::material(key.key("between").index(0), &spec.between[0], &names)?;
-        let b = check::material(key.key("between").index(1), &spec.between[1], &names)?;
-        if seen.contains(&(a.min(b), a.max(b))) {
-            return Err(Invalid::new(
-                key.key("between"),
-                format!("{:?}", spec.between),
-                "this pair already has an interaction",
-            ));
-        }
-        seen.push((a.min(b), a.max(b)));
-        let law = interaction(&key, spec)?;
-        let between = format!("'{}'–'{}'", names[a], names[b]);
-        law.validate(&between)
-            .map_err(|e| check::from_engine(key.clone(), e))?;
-        if law.rolling_friction > 0.0 && !scene.effects.rolling_resistance {
-            warnings.push(format!("{key}.rolling_friction is set but effects.rolling_resistance = false: it is not simulated"));
-        }
-        if law.bond.is_some() && !scene.effects.bonds {
-            warnings.push(format!(
-                "{key}.bond is set but effects.bonds = false: no bonds are made"
-            ));
-        }
+    for (a, b, law) in physics.interactions {
         builder.interaction(a, b, law);
     }
     let stages = super::stage::plan(scene)?;
@@ -340,6 +295,81 @@ impl Entering<'_> {
             .collect();
         Ok((spheres, clumps))
     }
+}
+
+/// A scene's materials and interactions, checked.
+pub struct Physics {
+    /// The materials, in scene order.
+    pub materials: Vec<Material>,
+    /// The interactions: material indices and law.
+    pub interactions: Vec<(usize, usize, Interaction)>,
+    /// Values given for effects the scene switches off.
+    pub warnings: Vec<String>,
+}
+
+/// Checks and converts `[[materials]]` and `[[interactions]]`: cheap, so an
+/// editor can refuse a bad value as it is typed, before any world is built.
+pub fn physics(scene: &Scene) -> Checked<Physics> {
+    let names = scene.material_names();
+    let (mut materials, mut interactions, mut warnings) = (Vec::new(), Vec::new(), Vec::new());
+    if scene.materials.is_empty() {
+        return Err(Invalid::at(
+            KeyPath::root("materials"),
+            "allowed: at least one [[materials]]",
+        ));
+    }
+    for (i, m) in scene.materials.iter().enumerate() {
+        let key = KeyPath::root("materials").index(i);
+        if names[..i].contains(&m.name) {
+            return Err(Invalid::new(
+                key.key("name"),
+                format!("\"{}\"", m.name),
+                "material names must be unique",
+            ));
+        }
+        let material = Material {
+            name: m.name.clone(),
+            density: m.density,
+            youngs_modulus: m.youngs_modulus,
+            poisson: m.poisson,
+        };
+        material
+            .validate()
+            .map_err(|e| check::from_engine(key, e))?;
+        materials.push(material);
+    }
+    let mut seen: Vec<(usize, usize)> = Vec::new();
+    for (i, spec) in scene.interactions.iter().enumerate() {
+        let key = KeyPath::root("interactions").index(i);
+        let a = check::material(key.key("between").index(0), &spec.between[0], &names)?;
+        let b = check::material(key.key("between").index(1), &spec.between[1], &names)?;
+        if seen.contains(&(a.min(b), a.max(b))) {
+            return Err(Invalid::new(
+                key.key("between"),
+                format!("{:?}", spec.between),
+                "this pair already has an interaction",
+            ));
+        }
+        seen.push((a.min(b), a.max(b)));
+        let law = interaction(&key, spec)?;
+        let between = format!("'{}'–'{}'", names[a], names[b]);
+        law.validate(&between)
+            .map_err(|e| check::from_engine(key.clone(), e))?;
+        if law.rolling_friction > 0.0 && !scene.effects.rolling_resistance {
+            warnings.push(format!("{key}.rolling_friction is set but effects.rolling_resistance = false: it is not simulated"));
+        }
+        if law.bond.is_some() && !scene.effects.bonds {
+            warnings.push(format!(
+                "{key}.bond is set but effects.bonds = false: no bonds are made"
+            ));
+        }
+        interactions.push((a, b, law));
+    }
+    Ok(Physics {
+        materials,
+        interactions,
+        warnings,
+    })
 }
 
 /// An explicit sphere body, checked.

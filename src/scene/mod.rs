@@ -67,6 +67,14 @@ impl LoadedScene {
         build::build(&self.scene, &self.source).map_err(|e| self.locator.locate(e))
     }
 
+    /// Checks the materials and interactions alone (no world is built), so an
+    /// editor refuses a bad value when it is given, not when the run starts.
+    pub fn check_physics(&self) -> Result<(), SceneError> {
+        build::physics(&self.scene)
+            .map(drop)
+            .map_err(|e| self.locator.locate(e))
+    }
+
     /// The measurement spheres a run records, `[output]` checked: what a run
     /// resumed from a checkpoint needs of the scene besides its world.
     pub fn recording(&self) -> Result<Vec<crate::measure::MeasureSphere>, SceneError> {
