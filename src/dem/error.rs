@@ -52,6 +52,30 @@ pub enum DemError {
         /// What went wrong, with the value.
         cause: String,
     },
+    /// A rigid-body wall too light for the stiffness of the contacts holding
+    /// it: at this time step its own oscillation would grow without bound.
+    #[error(
+        "step {step}: rigid-body wall {wall} ({mass} kg) is held by contacts of total stiffness \
+         {stiffness:e} N/m; at that stiffness it oscillates too fast for the time step \
+         ({dt:e} s; it needs below {limit:e} s). Give it more mass (and inertia), or a smaller \
+         simulation.dt; the world was left at its last good state (step {last_good})"
+    )]
+    WallTooLight {
+        /// Step that failed.
+        step: u64,
+        /// Last completed step (the state the world holds).
+        last_good: u64,
+        /// Wall index (engine order).
+        wall: usize,
+        /// Its mass, kg.
+        mass: f64,
+        /// Summed normal stiffness of its contacts, N/m.
+        stiffness: f64,
+        /// The time step, s.
+        dt: f64,
+        /// The largest stable step at that stiffness, s.
+        limit: f64,
+    },
     /// A periodic cell is too short for the interaction range.
     #[error("periodic axis {axis} has length {length} m, which must be at least twice the interaction range {range} m")]
     PeriodTooShort {

@@ -21,6 +21,13 @@ pub struct Critical {
     pub limit: String,
 }
 
+/// How much a pair's dashpots shrink the stable step of an oscillator,
+/// √(1+β²) − β for the larger of its damping ratios β.
+pub fn damping_factor(p: &PairParams) -> f64 {
+    let beta = p.beta_normal.max(p.beta_shear);
+    (1.0 + beta * beta).sqrt() - beta
+}
+
 /// Rayleigh time of a sphere: π R √(ρ/G) / (0.1631 ν + 0.8766).
 pub fn rayleigh_time(radius: f64, material: &Material) -> f64 {
     std::f64::consts::PI * radius * (material.density / material.shear_modulus()).sqrt()
@@ -111,9 +118,7 @@ pub fn critical_time_step(
                 // the stiffest case is a light body against a heavy one: m* → m/2 at most
                 LawKind::Linear => (0.5 * min_mass[a] / p.normal).sqrt(),
             };
-            // A dashpot shrinks the stable step of an oscillator by √(1+β²) − β.
-            let beta = p.beta_normal.max(p.beta_shear);
-            let dt = undamped * ((1.0 + beta * beta).sqrt() - beta);
+            let dt = undamped * damping_factor(p);
             if dt < best.dt {
                 let i = min_hertz[a].1;
                 let member = clumps.owner.get(i).is_some_and(|&o| o != FREE);

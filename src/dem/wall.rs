@@ -316,6 +316,14 @@ impl RigidWall {
     }
 }
 
+/// Squared distance of the farthest of `levers` (points relative to a
+/// centre) from the line through that centre along unit `axis`, m².
+fn farthest_from_axis(axis: DVec3, levers: impl Iterator<Item = DVec3>) -> f64 {
+    levers
+        .map(|r| (r - axis * r.dot(axis)).length_squared())
+        .fold(0.0, f64::max)
+}
+
 /// How a wall moves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Motion {
@@ -428,6 +436,28 @@ impl Wall {
                 .cross(x - (self.pivot + self.pose.offset))
     }
 
+    /// How much a unit force at `point` along unit `normal` accelerates that
+    /// point of the wall along it, 1/kg: zero for a wall whose motion is
+    /// imposed, and for a rigid body n·(P n)/M + u·(P I P)⁻¹ u with u the
+    /// free part of (point − centre of mass) × n. A contact's effective mass
+    /// is then 1/(1/m + this), so a light lid or sleeper is not treated as
+    /// immovable.
+    pub fn compliance_at(&self, point: DVec3, normal: DVec3) -> f64 {
+        let Motion::RigidBody(body) = &self.motion else {
+            return 0.0;
+        };
+        let translation = normal.dot(normal * body.free_axes) / body.mass;
+        if !body.rotates() {
+            return translation;
+        }
+        let lever = (point - (self.pivot + self.pose.offset)).cross(normal) * body.free_rotation;
+        let turn = DMat3::from_quat(self.pose.rotation);
+        let free = DMat3::from_diagonal(body.free_rotation);
+        let reduced =
+            free * (turn * body.inertia * turn.transpose()) * free + (DMat3::IDENTITY - free);
+        translation + lever.dot(reduced.inverse() * lever)
+    }
+
     /// Current plane (point, normal) for a plane wall.
     pub fn plane(&self) -> Option<(DVec3, DVec3)> {
         match &self.shape {
@@ -507,6 +537,50 @@ impl Wall {
                 *w = pivot + pose.offset + pose.rotation * (*v - pivot);
             }
         }
+    }
+
+    /// For a rigid-body wall (`body`), the most a unit force anywhere on its
+    /// surface accelerates the point it acts at, along any direction, 1/kg:
+    /// 1/M where it may translate, plus the share of rotation. About one free
+    /// axis k that share is exactly ρ_k² / I_kk, ρ_k the farthest surface point
+    /// from that axis through the centre of mass; about more, it is bounded by
+    /// Σ_j ρ_j² / λ_j over the principal axes j of the whole inertia, since
+    /// holding some axes fixed only ever adds effective mass (Bertrand). A
+    /// plane does not turn (a scene refuses it), so only its mass counts.
+    pub(crate) fn contact_compliance(&self, body: &RigidWall) -> f64 {
+        let translation = if body.free_axes == DVec3::ZERO {
+            0.0
+        } else {
+            1.0 / body.mass
+        };
+        let WallShape::Mesh(mesh) = &self.shape else {
+            return translation;
+        };
+        if !body.rotates() {
+            return translation;
+        }
+        let free: Vec<DVec3> = [DVec3::X, DVec3::Y, DVec3::Z]
+            .into_iter()
+            .filter(|a| a.dot(body.free_rotation) != 0.0)
+            .collect();
+        let rotation = match free.as_slice() {
+            [axis] => {
+                let turn = DMat3::from_quat(self.pose.rotation);
+                let inertia = turn * body.inertia * turn.transpose();
+                let levers = mesh.vertices.iter().map(|v| turn * (*v - self.pivot));
+                farthest_from_axis(*axis, levers) / axis.dot(inertia * *axis)
+            }
+            _ => {
+                let (moments, axes) = crate::dem::clump::eigen::symmetric_eigen(body.inertia);
+                (0..3)
+                    .map(|j| {
+                        let levers = mesh.vertices.iter().map(|v| *v - self.pivot);
+                        farthest_from_axis(axes.col(j), levers) / moments[j]
+                    })
+                    .sum()
+            }
+        };
+        translation + rotation
     }
 
     /// Fastest speed of any point of this wall under its motion (∞-free bound), m/s.

@@ -23,7 +23,7 @@ use super::grid::{PairBuilder, Periodicity};
 use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
-use super::timestep::{critical_time_step, Critical};
+use super::timestep::{critical_time_step, damping_factor, Critical};
 use super::wall::{Motion, Pose, RigidWall, Wall, WallMotionState};
 
 /// Smallest number of bodies a parallel pass hands to one task: below it,
@@ -828,6 +828,8 @@ impl World {
         if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
             return Err(self.blow_up(step, i, "contact force or torque is not finite"));
         }
+        self.check_rigid_walls(step, dt)?;
+        let s = &mut self.scratch;
         let kick_inputs = KickInputs {
             inv_mass: &self.bodies.inv_mass,
             inv_inertia: &self.bodies.inv_inertia,
@@ -857,6 +859,43 @@ impl World {
         let s = &self.scratch;
         if let Some(i) = first_non_finite(&[&s.position, &s.velocity, &s.angular_velocity]) {
             return Err(self.blow_up(step, i, "position or velocity is not finite"));
+        }
+        Ok(())
+    }
+
+    /// Refuses the step when a rigid-body wall is too light for the contacts
+    /// now holding it. As a mass M on springs of total stiffness K it
+    /// oscillates at ω ≤ √(K c), c its [`Wall::contact_compliance`] (1/M for a
+    /// wall that only translates); central differences stay stable only while
+    /// ω dt < 2 (less with dashpots), and past that its motion would grow
+    /// step by step until it is not finite. The bodies' own estimate cannot
+    /// foresee this: how many contacts a wall gathers is known only as it runs.
+    fn check_rigid_walls(&self, step: u64, dt: f64) -> Result<(), DemError> {
+        let n_mat = self.materials.len();
+        for (index, w) in self.walls.iter().enumerate() {
+            let Motion::RigidBody(body) = &w.motion else {
+                continue;
+            };
+            if w.stiffness <= 0.0 {
+                continue;
+            }
+            let m = w.material as usize;
+            let damping = (0..n_mat)
+                .filter_map(|b| self.table[m * n_mat + b].as_ref())
+                .map(damping_factor)
+                .fold(1.0, f64::min);
+            let limit = 2.0 * damping / (w.stiffness * w.contact_compliance(body)).sqrt();
+            if dt > limit {
+                return Err(DemError::WallTooLight {
+                    step,
+                    last_good: self.steps,
+                    wall: index,
+                    mass: body.mass,
+                    stiffness: w.stiffness,
+                    dt,
+                    limit,
+                });
+            }
         }
         Ok(())
     }

@@ -482,7 +482,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                     rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
                     rel_omega: w - wall.angular_velocity,
                     r_star: r,
-                    m_star: 1.0 / bodies.inv_mass[b],
+                    m_star: 1.0 / (bodies.inv_mass[b] + wall.compliance_at(t.point, t.normal)),
                 };
                 let mut add = |o: &mut WallOutput, t: &Touch, f: &ContactForce| {
                     o.force += f.force;
