@@ -332,3 +332,23 @@ fn tamping_sleeper_may_turn_about_its_centre() {
     assert!(rel(free.inertia.y_axis.y, spec.mass / 12.0 * (w * w + d * d)) < 1e-9);
     assert_eq!(free.free_rotation, DVec3::X);
 }
+
+/// A contact's effective mass sees the wall's own: on a bar hinged about y,
+/// a push along z at lever r moves that point as a mass I_yy / r² would
+/// (1e-12), a push along the hinge not at all, and a bar that may also slide
+/// along z adds 1/M.
+#[test]
+fn a_hinged_bar_yields_at_a_point_as_its_inertia_over_the_lever_squared() {
+    let half = DVec3::new(0.3, 0.05, 0.025);
+    let mass = 2.0;
+    let inertia = mass / 12.0 * (4.0 * half.x * half.x + 4.0 * half.z * half.z);
+    let point = DVec3::new(0.2, 0.0, half.z);
+    let hinged = bar(half, mass, DVec3::ZERO, DVec3::Y, DQuat::IDENTITY);
+    let c = hinged.compliance_at(point, DVec3::Z);
+    assert!((c * inertia / 0.04 - 1.0).abs() < 1e-12, "{c}");
+    assert!(hinged.compliance_at(point, DVec3::Y).abs() < 1e-15);
+    let sliding = bar(half, mass, DVec3::Z, DVec3::Y, DQuat::IDENTITY);
+    let c = sliding.compliance_at(point, DVec3::Z);
+    assert!((c - (1.0 / mass + 0.04 / inertia)).abs() < 1e-12 * c, "{c}");
+    assert_eq!(floor().compliance_at(point, DVec3::Z), 0.0);
+}

@@ -559,16 +559,15 @@ impl Wall {
         if !body.rotates() {
             return translation;
         }
-        let free: Vec<DVec3> = [DVec3::X, DVec3::Y, DVec3::Z]
+        let mut free = [DVec3::X, DVec3::Y, DVec3::Z]
             .into_iter()
-            .filter(|a| a.dot(body.free_rotation) != 0.0)
-            .collect();
-        let rotation = match free.as_slice() {
-            [axis] => {
+            .filter(|a| a.dot(body.free_rotation) != 0.0);
+        let rotation = match (free.next(), free.next()) {
+            (Some(axis), None) => {
                 let turn = DMat3::from_quat(self.pose.rotation);
                 let inertia = turn * body.inertia * turn.transpose();
                 let levers = mesh.vertices.iter().map(|v| turn * (*v - self.pivot));
-                farthest_from_axis(*axis, levers) / axis.dot(inertia * *axis)
+                farthest_from_axis(axis, levers) / axis.dot(inertia * axis)
             }
             _ => {
                 let (moments, axes) = crate::dem::clump::eigen::symmetric_eigen(body.inertia);
