@@ -56,8 +56,8 @@ pub enum DemError {
     /// it: at this time step its own oscillation would grow without bound.
     #[error(
         "step {step}: rigid-body wall {wall} ({mass} kg) is held by contacts of total stiffness \
-         {stiffness:e} N/m; at that stiffness it oscillates too fast for the time step \
-         ({dt:e} s; it needs below {limit:e} s). Give it more mass (and inertia), or a smaller \
+         {stiffness:.3e} N/m; at that stiffness it oscillates too fast for the time step \
+         ({dt:.3e} s; it needs below {limit:.3e} s). Give it more mass (and inertia), or a smaller \
          simulation.dt; the world was left at its last good state (step {last_good})"
     )]
     WallTooLight {
@@ -65,7 +65,8 @@ pub enum DemError {
         step: u64,
         /// Last completed step (the state the world holds).
         last_good: u64,
-        /// Wall index (engine order).
+        /// Wall index (engine order: a scene's walls in order, a box as one
+        /// plane per closed side, then the tamping sleeper and tines).
         wall: usize,
         /// Its mass, kg.
         mass: f64,
