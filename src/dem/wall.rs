@@ -306,13 +306,23 @@ impl RigidWall {
     /// free about one axis only turns with the moment of inertia about that
     /// axis, as a hinge does.
     pub fn angular_acceleration(&self, moment: DVec3, omega: DVec3, rotation: DQuat) -> DVec3 {
-        let turn = DMat3::from_quat(rotation);
-        let inertia = turn * self.inertia * turn.transpose();
-        let free = DMat3::from_diagonal(self.free_rotation);
-        let fixed = DMat3::IDENTITY - free;
-        let reduced = free * inertia * free + fixed;
+        let inertia = self.world_inertia(rotation);
         let torque = (moment - omega.cross(inertia * omega)) * self.free_rotation;
-        reduced.inverse() * torque * self.free_rotation
+        self.reduced_inertia(inertia).inverse() * torque * self.free_rotation
+    }
+
+    /// The inertia about the pivot at orientation `rotation`, R I₀ Rᵀ.
+    fn world_inertia(&self, rotation: DQuat) -> DMat3 {
+        let turn = DMat3::from_quat(rotation);
+        turn * self.inertia * turn.transpose()
+    }
+
+    /// P I P on the free rotation axes and the identity on the fixed ones,
+    /// for world inertia `inertia`: the invertible matrix whose inverse maps
+    /// a moment on the free axes to the angular acceleration it causes.
+    fn reduced_inertia(&self, inertia: DMat3) -> DMat3 {
+        let free = DMat3::from_diagonal(self.free_rotation);
+        free * inertia * free + (DMat3::IDENTITY - free)
     }
 }
 
@@ -451,10 +461,7 @@ impl Wall {
             return translation;
         }
         let lever = (point - (self.pivot + self.pose.offset)).cross(normal) * body.free_rotation;
-        let turn = DMat3::from_quat(self.pose.rotation);
-        let free = DMat3::from_diagonal(body.free_rotation);
-        let reduced =
-            free * (turn * body.inertia * turn.transpose()) * free + (DMat3::IDENTITY - free);
+        let reduced = body.reduced_inertia(body.world_inertia(self.pose.rotation));
         translation + lever.dot(reduced.inverse() * lever)
     }
 
@@ -565,7 +572,7 @@ impl Wall {
         let rotation = match (free.next(), free.next()) {
             (Some(axis), None) => {
                 let turn = DMat3::from_quat(self.pose.rotation);
-                let inertia = turn * body.inertia * turn.transpose();
+                let inertia = body.world_inertia(self.pose.rotation);
                 let levers = mesh.vertices.iter().map(|v| turn * (*v - self.pivot));
                 farthest_from_axis(axis, levers) / axis.dot(inertia * axis)
             }
