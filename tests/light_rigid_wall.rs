@@ -118,21 +118,21 @@ fn a_heavy_lid_runs_at_the_automatic_step() {
     w.run(20_000).expect("a heavy lid is stable");
 }
 
-/// At a quarter of that step the 50 kg lid comes to rest where Hertz theory
-/// puts it, two overlaps down (the lid and floor contacts of each sphere,
-/// each carrying LOAD / 25), within 1 %. The step is cut because at rest each
-/// contact's dashpot, fed the end-of-step overlap rate its own force
-/// predicts, still holds back F β ω dt / (1 + β ω dt) of it: 2.7 % at the
-/// automatic step with e = 0.1, a quarter of that here.
+/// At that step the 50 kg lid comes to rest where Hertz theory puts it, two
+/// overlaps down (the lid and floor contacts of each sphere, each carrying
+/// LOAD / 25), within 1e-6. This is what a dashpot that predicts its
+/// end-of-step rate from its own force alone misses: at rest it still holds
+/// back F β ω dt / (1 + β ω dt) of the force, and the lid sank 1.8 % too deep
+/// at this step with e = 0.1.
 #[test]
 fn a_heavy_lid_settles_where_hertz_says() {
-    let auto = pressed_layer(50.0, TimeStep::Auto).dt();
-    let mut w = pressed_layer(50.0, TimeStep::Fixed(0.25 * auto));
-    w.run(80_000).expect("a heavy lid is stable");
+    let mut w = pressed_layer(50.0, TimeStep::Auto);
+    w.run(40_000).expect("a heavy lid is stable");
     let sink = -w.walls[1].pose.offset.z;
     let expected = 2.0 * hertz_overlap(LOAD / 25.0);
+    println!("lid sank {sink:e} m, Hertz says {expected:e} m");
     assert!(
-        (sink / expected - 1.0).abs() < 0.01,
+        (sink / expected - 1.0).abs() < 1e-6,
         "lid sank {sink:e} m, Hertz says {expected:e} m"
     );
 }

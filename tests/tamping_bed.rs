@@ -16,13 +16,17 @@ fn a_reduced_cycle_runs_every_phase_and_changes_the_compaction_under_the_sleeper
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("tamp");
     let run = Command::new(env!("CARGO_BIN_EXE_ballast"))
-        // rows every 50 steps: about 140 per vibration period
+        // rows every 10 steps: about 700 per vibration period. The push of a
+        // vibrating tine comes in blows a few tens of steps long, so rows 50
+        // steps apart alias them: on one bed whose per-step period mean was
+        // 147 N, those rows gave anywhere from 113 to 167 N depending on which
+        // step they started at (10 steps apart: 145 to 149 N).
         .args([
             "run",
             "--example",
             "tamp_bed",
             "--set",
-            "output.history_every=50",
+            "output.history_every=10",
             "--out",
         ])
         .arg(&out)

@@ -59,6 +59,7 @@ impl ActiveEffects {
             shear: self.friction || self.bonds,
             rolling: self.rolling,
             bonds: self.bonds,
+            damping: self.damping,
         }
     }
 

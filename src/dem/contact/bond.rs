@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::law::{rotate_into_plane, ContactForce, ContactGeom, Effects};
+use super::law::{rate_memory, rotate_into_plane, ContactForce, ContactGeom, Effects};
 use crate::dem::material::{BondStrength, PairParams};
 
 /// Outcome of one step of a bond.
@@ -49,5 +49,7 @@ pub fn bond_step<E: Effects>(
         rolling: DVec3::ZERO,
         normal_force: f_n,
         normal_stiffness: k_n,
+        // the contact that takes over when the bond breaks starts from it
+        rate_memory: rate_memory(g, f_n, dt),
     })
 }

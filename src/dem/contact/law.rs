@@ -127,6 +127,20 @@ pub struct ContactForce {
     pub normal_force: f64,
     /// Tangent normal stiffness, N/m (servo gain).
     pub normal_stiffness: f64,
+    /// What the contact keeps for the next step's dashpot ([`rate_memory`]).
+    pub rate_memory: f64,
+}
+
+/// What a contact keeps of this step so that the next one can tell how much
+/// forces other than its own changed its overlap rate: h F − δ̇/2, with
+/// h = dt / (2 m*), F the normal force it applied and δ̇ the overlap rate of
+/// this step. Next step, δ̇′/2 plus this is h times the overlap acceleration
+/// (in force units: m* δ̈) that the other forces on the two bodies gave it,
+/// since the change of the rate over a step is dt times the whole
+/// acceleration and this contact's own share of it is −F / m*.
+#[inline(always)]
+pub fn rate_memory(g: &ContactGeom, normal_force: f64, dt: f64) -> f64 {
+    0.5 * dt / g.m_star * normal_force + 0.5 * g.rel_vel.dot(g.normal)
 }
 
 /// Rotates a stored tangential vector into the current tangent plane, keeping its length.
@@ -150,9 +164,15 @@ pub fn rotate_into_plane(v: DVec3, normal: DVec3) -> DVec3 {
 /// In velocity Verlet the force at an instant stands for the step window centred
 /// on it, so the force here is that window's impulse divided by dt:
 /// - the dashpot impulse is ∫ c(δ) dδ between the overlaps half a step before
-///   and after (with the overlap rate at the end of the step predicted
-///   implicitly from this contact's own force: half a step of lag biases e by
-///   several percent);
+///   and after, with the overlap rate at the end of the step predicted (half a
+///   step of lag biases e by several percent): implicitly from this
+///   contact's own force, plus, for a contact that touched last step, the
+///   acceleration the other forces on its bodies gave it then (`memory`, see
+///   [`rate_memory`]). Without that second part a contact at rest under a
+///   load its neighbours balance would still be predicted to open, and its
+///   dashpot would hold back F β ω dt / (1 + β ω dt) of the force: 2.7 % at
+///   the automatic step with e = 0.1. A binary impact has no other forces,
+///   so its restitution is as before;
 /// - the windows of successive steps tile the contact; the first reaches back
 ///   to where the overlap was zero and the last ends there, and on those two
 ///   the elastic impulse is ∫ F dδ / δ̇ too, so a contact that starts or ends
@@ -166,6 +186,7 @@ fn normal_force<L: NormalLaw, E: Effects>(
     g: &ContactGeom,
     k: &Stiffness,
     c: f64,
+    memory: Option<f64>,
     dt: f64,
 ) -> f64 {
     let rate_mid = -g.rel_vel.dot(g.normal);
@@ -173,7 +194,8 @@ fn normal_force<L: NormalLaw, E: Effects>(
         return k.elastic_force + c * rate_mid;
     }
     let h = 0.5 * dt / g.m_star;
-    let rate_end = (rate_mid - h * k.elastic_force) / (1.0 + c * h);
+    let others = memory.map_or(0.0, |m| 0.5 * rate_mid + m);
+    let rate_end = (rate_mid + others - h * k.elastic_force) / (1.0 + c * h);
     let half = 0.5 * rate_end * dt;
     // δ − δ̇_mid·dt is exactly the overlap at the start of the step
     let starts = g.overlap - rate_mid * dt <= 0.0 && rate_end > 0.0;
@@ -210,13 +232,16 @@ pub trait Effects {
     const BONDS: bool;
 }
 
-/// Evaluates one touching contact, updating its shear and rolling histories.
+/// Evaluates one touching contact, updating its shear and rolling histories;
+/// `memory` is the [`ContactForce::rate_memory`] it returned last step, `None`
+/// for a contact that did not touch then.
 #[inline(always)]
 pub fn evaluate<L: NormalLaw, E: Effects>(
     p: &PairParams,
     g: &ContactGeom,
     shear: &mut DVec3,
     rolling: &mut DVec3,
+    memory: Option<f64>,
     dt: f64,
 ) -> ContactForce {
     let k = L::stiffness(p, g.overlap, g.r_star);
@@ -226,7 +251,7 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
     } else {
         0.0
     };
-    let f_n = normal_force::<L, E>(p, g, &k, p.normal_dashpot * root, dt).max(0.0);
+    let f_n = normal_force::<L, E>(p, g, &k, p.normal_dashpot * root, memory, dt).max(0.0);
     let mut force = g.normal * -f_n;
     if E::FRICTION {
         let v_t = g.rel_vel - g.normal * g.rel_vel.dot(g.normal);
@@ -272,6 +297,11 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
         rolling: rolling_moment,
         normal_force: f_n,
         normal_stiffness: k.normal,
+        rate_memory: if E::DAMPING {
+            rate_memory(g, f_n, dt)
+        } else {
+            0.0
+        },
     }
 }
 

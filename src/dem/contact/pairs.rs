@@ -61,6 +61,7 @@ struct Touch {
     output: PairOutput,
     shear: DVec3,
     rolling: DVec3,
+    rate_memory: f64,
     bonded: bool,
 }
 
@@ -110,6 +111,7 @@ fn pair<L: NormalLaw, E: Effects>(
     } else {
         DVec3::ZERO
     };
+    let memory = (E::DAMPING && was).then(|| old.rate_memory[p]);
     let mut still_bonded = bonded;
     let held = match params.bond.as_ref().filter(|_| bonded) {
         Some(strength) => match bond_step::<E>(params, strength, &geom, &mut shear, inp.dt) {
@@ -125,7 +127,7 @@ fn pair<L: NormalLaw, E: Effects>(
         Some(f) => f,
         // a bond that broke while stretched leaves no contact
         None if geom.overlap <= 0.0 => return None,
-        None => evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, inp.dt),
+        None => evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, memory, inp.dt),
     };
     Some(Touch {
         output: PairOutput {
@@ -134,6 +136,7 @@ fn pair<L: NormalLaw, E: Effects>(
         },
         shear,
         rolling: force.rolling,
+        rate_memory: force.rate_memory,
         bonded: still_bonded,
     })
 }
@@ -150,6 +153,7 @@ impl KernelVisitor for PairStage<'_, '_> {
         let shear_chunks = chunks_of(&mut h.new.shear, keeps_shear, n_chunks);
         let rolling_chunks = chunks_of(&mut h.new.rolling, E::ROLLING, n_chunks);
         let bond_chunks = chunks_of(&mut h.new.bonded, E::BONDS, n_chunks);
+        let memory_chunks = chunks_of(&mut h.new.rate_memory, E::DAMPING, n_chunks);
         let torque_chunks = chunks_of(h.rolling_out, E::ROLLING, n_chunks);
         h.out
             .par_chunks_mut(CHUNK)
@@ -158,9 +162,10 @@ impl KernelVisitor for PairStage<'_, '_> {
             .zip(rolling_chunks.into_par_iter())
             .zip(bond_chunks.into_par_iter())
             .zip(torque_chunks.into_par_iter())
+            .zip(memory_chunks.into_par_iter())
             .enumerate()
             .for_each(
-                |(c, (((((out, touching), shear), rolling), bonded), torque))| {
+                |(c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
                     let base = c * CHUNK;
                     let here = &pairs[base..base + out.len()];
                     let was = &old.touching[base..base + out.len()];
@@ -180,8 +185,25 @@ impl KernelVisitor for PairStage<'_, '_> {
                                 if E::BONDS {
                                     bonded[k] = t.bonded;
                                 }
+                                if E::DAMPING {
+                                    memory[k] = t.rate_memory;
+                                }
                             }
                             None => {
+                                // this buffer holds histories only where its flag is set
+                                // (it last held the step before the previous one), so a
+                                // snapshot carries no leftovers of pairs that let go
+                                if touching[k] {
+                                    if keeps_shear {
+                                        shear[k] = DVec3::ZERO;
+                                    }
+                                    if E::ROLLING {
+                                        rolling[k] = DVec3::ZERO;
+                                    }
+                                    if E::DAMPING {
+                                        memory[k] = 0.0;
+                                    }
+                                }
                                 touching[k] = false;
                                 if E::BONDS {
                                     bonded[k] = false;

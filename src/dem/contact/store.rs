@@ -3,9 +3,10 @@
 //! forces in a fixed order (no atomics, no order-dependent sums).
 //!
 //! A flag per pair says whether it touched; histories are only meaningful
-//! where it is set, and outputs are kept zero where it is not (cleared when a
-//! pair lets go), so a pair that does not touch costs one byte written per
-//! step and the gather sums without looking at flags.
+//! where it is set, and histories and outputs are kept zero where it is not
+//! (cleared when a pair lets go), so a pair that does not touch costs one byte
+//! written per step, the gather sums without looking at flags, and a snapshot
+//! holds nothing but state.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,9 @@ pub struct PairState {
     pub rolling: Vec<DVec3>,
     /// Whether each pair holds an intact contact bond (empty without bonds).
     pub bonded: Vec<bool>,
+    /// What each touching pair keeps for its dashpot's rate prediction
+    /// (`law::rate_memory`; empty without damping), m/s.
+    pub rate_memory: Vec<f64>,
 }
 
 /// Which optional per-pair buffers a world keeps.
@@ -44,6 +48,8 @@ pub struct Histories {
     pub rolling: bool,
     /// Bond flags.
     pub bonds: bool,
+    /// Dashpot rate memory.
+    pub damping: bool,
 }
 
 impl PairState {
@@ -57,6 +63,7 @@ impl PairState {
             DVec3::ZERO,
         );
         resize_tight(&mut self.bonded, if keep.bonds { n } else { 0 }, false);
+        resize_tight(&mut self.rate_memory, if keep.damping { n } else { 0 }, 0.0);
     }
 
     /// Empties the buffers, keeping their allocations.
@@ -65,6 +72,7 @@ impl PairState {
         self.shear.clear();
         self.rolling.clear();
         self.bonded.clear();
+        self.rate_memory.clear();
     }
 
     /// Heap bytes held (capacity).
@@ -72,6 +80,7 @@ impl PairState {
         self.touching.capacity()
             + self.bonded.capacity()
             + (self.shear.capacity() + self.rolling.capacity()) * std::mem::size_of::<DVec3>()
+            + self.rate_memory.capacity() * std::mem::size_of::<f64>()
     }
 
     /// The buffers this state keeps.
@@ -80,6 +89,7 @@ impl PairState {
             shear: !self.shear.is_empty(),
             rolling: !self.rolling.is_empty(),
             bonds: !self.bonded.is_empty(),
+            damping: !self.rate_memory.is_empty(),
         }
     }
 }
@@ -146,6 +156,9 @@ impl PairStore {
                     *s = *o;
                 }
                 if let (Some(s), Some(o)) = (fresh.bonded.get_mut(p), old.bonded.get(k)) {
+                    *s = *o;
+                }
+                if let (Some(s), Some(o)) = (fresh.rate_memory.get_mut(p), old.rate_memory.get(k)) {
                     *s = *o;
                 }
             }
@@ -244,6 +257,7 @@ mod tests {
         shear: true,
         rolling: false,
         bonds: false,
+        damping: false,
     };
 
     #[test]

@@ -49,6 +49,8 @@ pub struct WallHistory {
     pub shear: [DVec3; MAX_MESH_CONTACTS],
     /// Their rolling torques, N·m.
     pub rolling: [DVec3; MAX_MESH_CONTACTS],
+    /// What each keeps for its dashpot's rate prediction (`law::rate_memory`), m/s.
+    pub rate_memory: [f64; MAX_MESH_CONTACTS],
     /// Whether the body is bonded to the wall (at its closest point; the
     /// bond's shear displacement is `shear[0]`).
     pub bonded: bool,
@@ -505,6 +507,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                         next.count = 1;
                         next.normal[0] = t.normal;
                         next.shear[0] = shear;
+                        next.rate_memory[0] = f.rate_memory;
                         next.bonded = true;
                         add(&mut o, &t, &f);
                         o.arm = t.normal * t.lever;
@@ -525,7 +528,8 @@ impl KernelVisitor for WallStage<'_, '_> {
                 for t in &touches[..count] {
                     let mut shear = DVec3::ZERO;
                     let mut rolling = DVec3::ZERO;
-                    if E::FRICTION || E::ROLLING {
+                    let mut memory = None;
+                    if E::FRICTION || E::ROLLING || E::DAMPING {
                         let matched = (0..prev.count as usize)
                             .filter(|&k| !used[k])
                             .max_by(|&a, &c| {
@@ -538,14 +542,22 @@ impl KernelVisitor for WallStage<'_, '_> {
                             used[k] = true;
                             shear = prev.shear[k];
                             rolling = prev.rolling[k];
+                            memory = E::DAMPING.then(|| prev.rate_memory[k]);
                         }
                     }
-                    let f =
-                        evaluate::<L, E>(params, &geometry(t), &mut shear, &mut rolling, inp.dt);
+                    let f = evaluate::<L, E>(
+                        params,
+                        &geometry(t),
+                        &mut shear,
+                        &mut rolling,
+                        memory,
+                        inp.dt,
+                    );
                     let c = next.count as usize;
                     next.normal[c] = t.normal;
                     next.shear[c] = shear;
                     next.rolling[c] = rolling;
+                    next.rate_memory[c] = f.rate_memory;
                     next.count += 1;
                     add(&mut o, t, &f);
                 }
