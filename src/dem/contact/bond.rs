@@ -5,7 +5,9 @@
 
 use glam::DVec3;
 
-use super::law::{rate_memory, rotate_into_plane, ContactForce, ContactGeom, Effects};
+use super::law::{
+    half_kick_per_newton, rate_memory, rotate_into_plane, ContactForce, ContactGeom, Effects,
+};
 use crate::dem::material::{BondStrength, PairParams};
 
 /// Outcome of one step of a bond.
@@ -50,6 +52,6 @@ pub fn bond_step<E: Effects>(
         normal_force: f_n,
         normal_stiffness: k_n,
         // the contact that takes over when the bond breaks starts from it
-        rate_memory: rate_memory(g, f_n, dt),
+        rate_memory: rate_memory(half_kick_per_newton(g, dt), f_n, -v_n),
     })
 }

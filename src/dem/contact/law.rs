@@ -133,14 +133,20 @@ pub struct ContactForce {
 
 /// What a contact keeps of this step so that the next one can tell how much
 /// forces other than its own changed its overlap rate: h F − δ̇/2, with
-/// h = dt / (2 m*), F the normal force it applied and δ̇ the overlap rate of
-/// this step. Next step, δ̇′/2 plus this is h times the overlap acceleration
-/// (in force units: m* δ̈) that the other forces on the two bodies gave it,
-/// since the change of the rate over a step is dt times the whole
-/// acceleration and this contact's own share of it is −F / m*.
+/// `h` = dt / (2 m*), F the normal force it applied and δ̇ the overlap rate
+/// of this step. Next step, δ̇′/2 plus this is h times the overlap
+/// acceleration (in force units: m* δ̈) that the other forces on the two
+/// bodies gave it, since the change of the rate over a step is dt times the
+/// whole acceleration and this contact's own share of it is −F / m*.
 #[inline(always)]
-pub fn rate_memory(g: &ContactGeom, normal_force: f64, dt: f64) -> f64 {
-    0.5 * dt / g.m_star * normal_force + 0.5 * g.rel_vel.dot(g.normal)
+pub fn rate_memory(h: f64, normal_force: f64, rate: f64) -> f64 {
+    h * normal_force - 0.5 * rate
+}
+
+/// dt / (2 m*): the rate change per newton of a half kick.
+#[inline(always)]
+pub fn half_kick_per_newton(g: &ContactGeom, dt: f64) -> f64 {
+    0.5 * dt / g.m_star
 }
 
 /// Rotates a stored tangential vector into the current tangent plane, keeping its length.
@@ -157,6 +163,17 @@ pub fn rotate_into_plane(v: DVec3, normal: DVec3) -> DVec3 {
     } else {
         projected * (len2 / p2).sqrt()
     }
+}
+
+/// What the dashpot's end-of-step overlap rate is predicted from.
+#[derive(Clone, Copy)]
+struct RateInputs {
+    /// Overlap rate over the step, m/s.
+    mid: f64,
+    /// dt / (2 m*), m/(s·N).
+    h: f64,
+    /// The contact's [`rate_memory`] of last step (`None` if it did not touch).
+    memory: Option<f64>,
 }
 
 /// Normal force magnitude before the clamp (elastic + dashpot, positive = repulsive).
@@ -186,14 +203,17 @@ fn normal_force<L: NormalLaw, E: Effects>(
     g: &ContactGeom,
     k: &Stiffness,
     c: f64,
-    memory: Option<f64>,
+    rates: RateInputs,
     dt: f64,
 ) -> f64 {
-    let rate_mid = -g.rel_vel.dot(g.normal);
+    let RateInputs {
+        mid: rate_mid,
+        h,
+        memory,
+    } = rates;
     if dt <= 0.0 {
         return k.elastic_force + c * rate_mid;
     }
-    let h = 0.5 * dt / g.m_star;
     let others = memory.map_or(0.0, |m| 0.5 * rate_mid + m);
     let rate_end = (rate_mid + others - h * k.elastic_force) / (1.0 + c * h);
     let half = 0.5 * rate_end * dt;
@@ -251,7 +271,16 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
     } else {
         0.0
     };
-    let f_n = normal_force::<L, E>(p, g, &k, p.normal_dashpot * root, memory, dt).max(0.0);
+    // overlap rate over the step, and dt / (2 m*)
+    let rate = -g.rel_vel.dot(g.normal);
+    let h = half_kick_per_newton(g, dt);
+    let c = p.normal_dashpot * root;
+    let rates = RateInputs {
+        mid: rate,
+        h,
+        memory,
+    };
+    let f_n = normal_force::<L, E>(p, g, &k, c, rates, dt).max(0.0);
     let mut force = g.normal * -f_n;
     if E::FRICTION {
         let v_t = g.rel_vel - g.normal * g.rel_vel.dot(g.normal);
@@ -298,7 +327,7 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
         normal_force: f_n,
         normal_stiffness: k.normal,
         rate_memory: if E::DAMPING {
-            rate_memory(g, f_n, dt)
+            rate_memory(h, f_n, rate)
         } else {
             0.0
         },
