@@ -76,14 +76,28 @@ fn pair<L: NormalLaw, E: Effects>(
 ) -> Option<Touch> {
     let b = &inp.bodies;
     let d = inp.period.min_image(b.position[j] - b.position[i]);
-    let (ri, rj) = (b.radius[i], b.radius[j]);
-    let reach = ri + rj;
-    let dist2 = d.length_squared();
+    let reach = b.radius[i] + b.radius[j];
     let bonded = E::BONDS && old.bonded[p];
-    if dist2 >= reach * reach && !bonded {
+    if d.length_squared() >= reach * reach && !bonded {
         return None;
     }
-    let dist = dist2.sqrt();
+    contact::<L, E>(inp, old, (p, i, j), d, bonded)
+}
+
+/// Evaluates pair (i, j) at slot `p`, touching or bonded, from its minimum-image
+/// separation `d`; `None` when a bond broke while stretched.
+#[inline(always)]
+fn contact<L: NormalLaw, E: Effects>(
+    inp: &PairInputs,
+    old: &PairState,
+    (p, i, j): (usize, usize, usize),
+    d: DVec3,
+    bonded: bool,
+) -> Option<Touch> {
+    let b = &inp.bodies;
+    let (ri, rj) = (b.radius[i], b.radius[j]);
+    let reach = ri + rj;
+    let dist = d.length_squared().sqrt();
     let normal = d * (1.0 / dist);
     let inv_reach = 1.0 / reach;
     let lever_i = dist * ri * inv_reach;
@@ -141,6 +155,125 @@ fn pair<L: NormalLaw, E: Effects>(
     })
 }
 
+/// One chunk's share of the step's per-pair buffers (optional ones empty when unused).
+struct ChunkBuffers<'c> {
+    out: &'c mut [PairOutput],
+    touching: &'c mut [bool],
+    shear: &'c mut [DVec3],
+    rolling: &'c mut [DVec3],
+    bonded: &'c mut [bool],
+    torque: &'c mut [DVec3],
+    memory: &'c mut [f64],
+}
+
+impl ChunkBuffers<'_> {
+    /// Stores what pair `k` of the chunk produced.
+    #[inline(always)]
+    fn store<E: Effects>(&mut self, k: usize, t: Touch) {
+        self.touching[k] = true;
+        self.out[k] = t.output;
+        if E::FRICTION || E::BONDS {
+            self.shear[k] = t.shear;
+        }
+        if E::ROLLING {
+            self.rolling[k] = t.rolling;
+            self.torque[k] = t.rolling;
+        }
+        if E::BONDS {
+            self.bonded[k] = t.bonded;
+        }
+        if E::DAMPING {
+            self.memory[k] = t.rate_memory;
+        }
+    }
+
+    /// Marks pair `k` of the chunk as not touching; `was` says whether it touched last step.
+    #[inline(always)]
+    fn release<E: Effects>(&mut self, k: usize, was: bool) {
+        // this buffer holds histories only where its flag is set (it last held
+        // the step before the previous one), so a snapshot carries no
+        // leftovers of pairs that let go
+        if self.touching[k] {
+            if E::FRICTION || E::BONDS {
+                self.shear[k] = DVec3::ZERO;
+            }
+            if E::ROLLING {
+                self.rolling[k] = DVec3::ZERO;
+            }
+            if E::DAMPING {
+                self.memory[k] = 0.0;
+            }
+        }
+        self.touching[k] = false;
+        if E::BONDS {
+            self.bonded[k] = false;
+        }
+        // outputs of pairs that do not touch are zero, so the gather needs no
+        // flags; only a pair that just let go needs clearing
+        if was {
+            self.out[k] = PairOutput::default();
+            if E::ROLLING {
+                self.torque[k] = DVec3::ZERO;
+            }
+        }
+    }
+}
+
+/// The pairs of one chunk, `base` the slot of its first.
+#[inline(always)]
+fn chunk<L: NormalLaw, E: Effects>(
+    inp: &PairInputs,
+    old: &PairState,
+    pairs: &[[u32; 2]],
+    base: usize,
+    mut buf: ChunkBuffers,
+) {
+    let n = buf.out.len();
+    let here = &pairs[base..base + n];
+    let was = &old.touching[base..base + n];
+    if E::BONDS {
+        // a bond can hold apart pairs: each pair on its own
+        for k in 0..n {
+            let [i, j] = here[k];
+            match pair::<L, E>(inp, old, base + k, i as usize, j as usize) {
+                Some(t) => buf.store::<E>(k, t),
+                None => buf.release::<E>(k, was[k]),
+            }
+        }
+        return;
+    }
+    // Sort out the pairs that touch first, without a branch on it (it goes
+    // either way at random, and a mispredicted branch per pair cost more than
+    // the sort), then evaluate those.
+    let mut hits = [0u16; CHUNK];
+    let mut seps = [DVec3::ZERO; CHUNK];
+    let mut misses = [0u16; CHUNK];
+    let (mut n_hits, mut n_misses) = (0, 0);
+    let b = &inp.bodies;
+    for (k, &[i, j]) in here.iter().enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        let d = inp.period.min_image(b.position[j] - b.position[i]);
+        let reach = b.radius[i] + b.radius[j];
+        let touches = d.length_squared() < reach * reach;
+        hits[n_hits] = k as u16;
+        seps[n_hits] = d;
+        misses[n_misses] = k as u16;
+        n_hits += usize::from(touches);
+        n_misses += usize::from(!touches);
+    }
+    for &k in &misses[..n_misses] {
+        buf.release::<E>(k as usize, was[k as usize]);
+    }
+    for (&k, &d) in hits[..n_hits].iter().zip(&seps[..n_hits]) {
+        let k = k as usize;
+        let [i, j] = here[k];
+        match contact::<L, E>(inp, old, (base + k, i as usize, j as usize), d, false) {
+            Some(t) => buf.store::<E>(k, t),
+            None => buf.release::<E>(k, was[k]),
+        }
+    }
+}
+
 impl KernelVisitor for PairStage<'_, '_> {
     type Output = ();
 
@@ -166,59 +299,16 @@ impl KernelVisitor for PairStage<'_, '_> {
             .enumerate()
             .for_each(
                 |(c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
-                    let base = c * CHUNK;
-                    let here = &pairs[base..base + out.len()];
-                    let was = &old.touching[base..base + out.len()];
-                    for k in 0..out.len() {
-                        let [i, j] = here[k];
-                        match pair::<L, E>(inp, old, base + k, i as usize, j as usize) {
-                            Some(t) => {
-                                touching[k] = true;
-                                out[k] = t.output;
-                                if keeps_shear {
-                                    shear[k] = t.shear;
-                                }
-                                if E::ROLLING {
-                                    rolling[k] = t.rolling;
-                                    torque[k] = t.rolling;
-                                }
-                                if E::BONDS {
-                                    bonded[k] = t.bonded;
-                                }
-                                if E::DAMPING {
-                                    memory[k] = t.rate_memory;
-                                }
-                            }
-                            None => {
-                                // this buffer holds histories only where its flag is set
-                                // (it last held the step before the previous one), so a
-                                // snapshot carries no leftovers of pairs that let go
-                                if touching[k] {
-                                    if keeps_shear {
-                                        shear[k] = DVec3::ZERO;
-                                    }
-                                    if E::ROLLING {
-                                        rolling[k] = DVec3::ZERO;
-                                    }
-                                    if E::DAMPING {
-                                        memory[k] = 0.0;
-                                    }
-                                }
-                                touching[k] = false;
-                                if E::BONDS {
-                                    bonded[k] = false;
-                                }
-                                // outputs of pairs that do not touch are zero, so the gather
-                                // needs no flags; only a pair that just let go needs clearing
-                                if was[k] {
-                                    out[k] = PairOutput::default();
-                                    if E::ROLLING {
-                                        torque[k] = DVec3::ZERO;
-                                    }
-                                }
-                            }
-                        }
-                    }
+                    let buf = ChunkBuffers {
+                        out,
+                        touching,
+                        shear,
+                        rolling,
+                        bonded,
+                        torque,
+                        memory,
+                    };
+                    chunk::<L, E>(inp, old, pairs, c * CHUNK, buf);
                 },
             );
     }
