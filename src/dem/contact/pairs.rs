@@ -65,7 +65,17 @@ struct Touch {
     bonded: bool,
 }
 
-/// Evaluates pair (i, j) at slot `p`; `None` when it neither touches nor holds a bond.
+/// Minimum-image separation of bodies i and j, from i to j, and whether they overlap.
+#[inline(always)]
+fn separation(inp: &PairInputs, i: usize, j: usize) -> (DVec3, bool) {
+    let b = &inp.bodies;
+    let d = inp.period.min_image(b.position[j] - b.position[i]);
+    let reach = b.radius[i] + b.radius[j];
+    (d, d.length_squared() < reach * reach)
+}
+
+/// Evaluates pair (i, j) at slot `p` on its own (the path of scenes with
+/// bonds); `None` when it neither touches nor holds a bond.
 #[inline(always)]
 fn pair<L: NormalLaw, E: Effects>(
     inp: &PairInputs,
@@ -74,11 +84,9 @@ fn pair<L: NormalLaw, E: Effects>(
     i: usize,
     j: usize,
 ) -> Option<Touch> {
-    let b = &inp.bodies;
-    let d = inp.period.min_image(b.position[j] - b.position[i]);
-    let reach = b.radius[i] + b.radius[j];
+    let (d, touches) = separation(inp, i, j);
     let bonded = E::BONDS && old.bonded[p];
-    if d.length_squared() >= reach * reach && !bonded {
+    if !touches && !bonded {
         return None;
     }
     contact::<L, E>(inp, old, (p, i, j), d, bonded)
@@ -249,12 +257,8 @@ fn chunk<L: NormalLaw, E: Effects>(
     let mut seps = [DVec3::ZERO; CHUNK];
     let mut misses = [0u16; CHUNK];
     let (mut n_hits, mut n_misses) = (0, 0);
-    let b = &inp.bodies;
     for (k, &[i, j]) in here.iter().enumerate() {
-        let (i, j) = (i as usize, j as usize);
-        let d = inp.period.min_image(b.position[j] - b.position[i]);
-        let reach = b.radius[i] + b.radius[j];
-        let touches = d.length_squared() < reach * reach;
+        let (d, touches) = separation(inp, i as usize, j as usize);
         hits[n_hits] = k as u16;
         seps[n_hits] = d;
         misses[n_misses] = k as u16;
