@@ -124,6 +124,7 @@ fn clump_step_follows_its_contact_mass_and_stays_stable() {
         orientation: glam::DQuat::from_rotation_y(0.5),
         velocity: glam::DVec3::ZERO,
         angular_velocity: glam::DVec3::ZERO,
+        surface: None,
     });
     b.wall(common::floor());
     let mut w = b.build().unwrap();

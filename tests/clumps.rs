@@ -27,6 +27,7 @@ fn rod(position: DVec3, velocity: DVec3, angular_velocity: DVec3, inertia: DVec3
         orientation: DQuat::from_euler(glam::EulerRot::XYZ, 0.3, 0.5, -0.2),
         velocity,
         angular_velocity,
+        surface: None,
     }
 }
 
@@ -150,6 +151,7 @@ fn a_clump_at_rest_on_a_plane_stays_at_rest() {
         orientation: DQuat::IDENTITY,
         velocity: DVec3::ZERO,
         angular_velocity: DVec3::ZERO,
+        surface: None,
     });
     b.wall(floor());
     let mut w = b.build().unwrap();
@@ -191,6 +193,7 @@ fn rebound(clump: bool, mesh: bool, e: f64) -> f64 {
             orientation: DQuat::IDENTITY,
             velocity: v,
             angular_velocity: DVec3::ZERO,
+            surface: None,
         });
     } else {
         b.sphere(SphereSpec {

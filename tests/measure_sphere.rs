@@ -84,6 +84,7 @@ fn dumbbell(at: DVec3, r: f64, volume: f64, material: usize) -> ballast::dem::cl
         orientation: glam::DQuat::IDENTITY,
         velocity: DVec3::ZERO,
         angular_velocity: DVec3::ZERO,
+        surface: None,
     }
 }
 

@@ -86,7 +86,7 @@ fn a_rendered_scene_has_its_size_and_its_spheres_where_they_project() {
 fn render_refuses_bad_arguments_with_what_is_allowed() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("frame.png");
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
         (
             &["render", "example:settle_box", "--size", "big"],
             "WIDTHxHEIGHT",
@@ -96,6 +96,10 @@ fn render_refuses_bad_arguments_with_what_is_allowed() {
             "iso, section, side, top",
         ),
         (&["render", "example:settle_box", "--chains", "2"], "[0, 1]"),
+        (
+            &["render", "example:stones_drop", "--clumps", "rocks"],
+            "stones, members",
+        ),
         (
             &["render", "no/such/scene.toml"],
             "cannot read the scene file",
@@ -167,6 +171,7 @@ fn a_bad_frame_style_is_refused_before_the_run() {
         ("output.frames.view=\"front\"", "iso, section, side, top"),
         ("output.frames.size=[8, 8]", "16 to 8192"),
         ("output.frames.chains=1.5", "output.frames.chains"),
+        ("output.frames.clumps=\"rocks\"", "stones, members"),
     ] {
         let out = ballast()
             .args([

@@ -21,7 +21,7 @@ use std::process::ExitCode;
 
 use ballast::run::RunOptions;
 use ballast::scene::SceneSource;
-use ballast::view::{default_particle_scale, ColourBy, Cut, NamedView};
+use ballast::view::{default_particle_scale, ClumpLook, ColourBy, Cut, NamedView};
 use eframe::egui;
 use glam::DVec3;
 
@@ -80,6 +80,7 @@ enum Pending {
 /// The display settings of the viewport panel.
 struct Display {
     colour_by: ColourBy,
+    clumps: ClumpLook,
     chains: bool,
     threshold: f64,
     cut: bool,
@@ -92,6 +93,7 @@ impl Default for Display {
     fn default() -> Self {
         Display {
             colour_by: ColourBy::Material,
+            clumps: ClumpLook::Stones,
             chains: false,
             threshold: 0.1,
             cut: false,
@@ -109,6 +111,7 @@ impl Display {
             colour_by: self.colour_by,
             chains: self.chains.then_some(self.threshold),
             particle_scale: default_particle_scale(self.chains),
+            clumps: self.clumps,
             cut: self.cut.then(|| Cut {
                 point: axis * self.cut_at,
                 normal: if self.cut_flip { -axis } else { axis },
@@ -456,6 +459,12 @@ impl BallastApp {
                     ui.selectable_value(&mut d.colour_by, c, c.name());
                 }
             });
+        ui.horizontal(|ui| {
+            ui.label("clumps as");
+            for c in ClumpLook::ALL {
+                ui.radio_value(&mut d.clumps, c, c.name());
+            }
+        });
         ui.checkbox(&mut d.chains, "force chains");
         ui.add_enabled(
             d.chains,

@@ -13,7 +13,7 @@ use ballast::measure::history::Marks;
 use ballast::measure::MeasureSphere;
 use ballast::run::{Progress, RunOptions};
 use ballast::scene::LoadedScene;
-use ballast::view::{ColourBy, Cut, Frame, FrameOptions};
+use ballast::view::{ClumpLook, ColourBy, Cut, Frame, FrameOptions};
 use glam::DVec3;
 
 /// Frames published per second at most while playing.
@@ -60,6 +60,8 @@ pub struct ViewChoice {
     pub particle_scale: f32,
     /// Section plane.
     pub cut: Option<Cut>,
+    /// Clumps as stones or as members.
+    pub clumps: ClumpLook,
 }
 
 impl Default for ViewChoice {
@@ -69,6 +71,7 @@ impl Default for ViewChoice {
             chains: None,
             particle_scale: 1.0,
             cut: None,
+            clumps: ClumpLook::Stones,
         }
     }
 }
@@ -347,6 +350,7 @@ impl Viewer {
             particle_scale: self.view.particle_scale,
             cut: self.view.cut,
             reference: Some(&self.reference),
+            clumps: self.view.clumps,
         };
         let (frame, problem) = match Frame::of_world(world, &options) {
             Ok(f) => (f, None),

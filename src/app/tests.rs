@@ -204,6 +204,28 @@ fn play_pause_and_step_advance_simulated_time_as_asked() {
 }
 
 #[test]
+fn the_clumps_switch_shows_stones_or_their_member_spheres() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("stones_drop", dir.path());
+    wait_for(&mut h, "the initial state", |a| {
+        !a.snapshot.frame.stones.instances.is_empty()
+    });
+    let free = h.state().snapshot.frame.spheres.len();
+    assert_eq!(h.state().snapshot.frame.stones.instances.len(), 4);
+    // the paused run draws its state again, as members
+    h.get_by_label("members").click_accesskit();
+    wait_for(&mut h, "a frame of members", |a| {
+        a.snapshot.frame.stones.instances.is_empty()
+    });
+    assert!(h.state().snapshot.frame.spheres.len() > free + 4);
+    h.get_by_label("stones").click_accesskit();
+    wait_for(&mut h, "a frame of stones again", |a| {
+        a.snapshot.frame.stones.instances.len() == 4
+    });
+    assert_eq!(h.state().snapshot.frame.spheres.len(), free);
+}
+
+#[test]
 fn a_saved_checkpoint_reopens_at_its_step() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = app("settle_box", dir.path());

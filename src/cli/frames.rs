@@ -68,6 +68,7 @@ impl<'a> FrameWriter<'a> {
             particle_scale: default_particle_scale(self.style.chains.is_some()),
             cut: None,
             reference: Some(&self.reference),
+            clumps: self.style.clumps,
         };
         let frame = Frame::of_world(world, &options).map_err(|e| e.to_string())?;
         let view = self.style.view;

@@ -9,7 +9,7 @@ use ballast::dem::World;
 use ballast::io::checkpoint;
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{
-    self, default_particle_scale, Camera, ColourBy, Cut, Frame, FrameOptions, NamedView,
+    self, default_particle_scale, Camera, ClumpLook, ColourBy, Cut, Frame, FrameOptions, NamedView,
 };
 use glam::DVec3;
 
@@ -43,9 +43,14 @@ pub struct RenderArgs {
     /// Checkpoint of the reference state for --colour-by displacement.
     #[arg(long)]
     pub reference: Option<PathBuf>,
-    /// Drawn radius over true radius (default 1, or 0.3 with --chains).
+    /// Drawn radius over true radius (default 1, or 0.3 with --chains);
+    /// stones shrink by the same factor about their centre of mass.
     #[arg(long)]
     pub particle_scale: Option<f32>,
+    /// Clumps as stones (their STL's surface) or as members (the spheres
+    /// that model them).
+    #[arg(long, default_value = "stones")]
+    pub clumps: ClumpLook,
     /// Changes one scene value, KEY.PATH=VALUE (repeatable), for a scene input.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
@@ -94,6 +99,7 @@ fn render(args: &RenderArgs) -> Result<(), String> {
             .unwrap_or(default_particle_scale(args.chains.is_some())),
         cut: args.cut,
         reference: reference.as_deref(),
+        clumps: args.clumps,
     };
     let frame = Frame::of_world(&world, &options).map_err(|e| e.to_string())?;
     let camera = Camera::framing(frame.bounds.0, frame.bounds.1, args.view);
@@ -109,10 +115,12 @@ fn render(args: &RenderArgs) -> Result<(), String> {
     write_png(&image, &args.out)?;
     times.sort_by(f64::total_cmp);
     eprintln!(
-        "ballast: {} → {} ({w}×{h}, {} spheres, {} wall triangles, {} load paths; {}; {:.1} ms a frame, median of {})",
+        "ballast: {} → {} ({w}×{h}, {} spheres, {} stones ({} triangles), {} wall triangles, {} load paths; {}; {:.1} ms a frame, median of {})",
         args.input,
         args.out.display(),
         frame.spheres.len(),
+        frame.stones.instances.len(),
+        frame.stones.triangles_drawn(),
         frame.triangles.len() / 3,
         frame.segments.len(),
         offscreen.adapter(),

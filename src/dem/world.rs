@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::body::{Bodies, SphereSpec};
 use super::buffers::resize_tight;
 use super::clump::rigid::{ClumpSpec, Clumps, FREE};
+use super::clump::surface::ClumpSurfaces;
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
@@ -144,12 +145,13 @@ impl WorldBuilder {
         }
         let mut bodies = Bodies::default();
         let mut clumps = Clumps::default();
+        let mut surfaces = ClumpSurfaces::default();
         append_bodies(
             &self.spheres,
             &self.clumps,
             &self.materials,
             &mut bodies,
-            &mut clumps,
+            (&mut clumps, &mut surfaces),
         )?;
         check_walls(&self.walls, 0, &self.materials)?;
         check_interactions(&bodies, &self.walls, &self.materials, &table)?;
@@ -212,6 +214,7 @@ impl WorldBuilder {
             laws,
             bodies,
             clumps,
+            surfaces,
             walls: self.walls,
             dt,
             critical,
@@ -319,6 +322,9 @@ pub struct World {
     pub bodies: Bodies,
     /// Rigid clumps (their members are spheres in `bodies`).
     pub clumps: Clumps,
+    /// The surfaces clumps are drawn with (apart from `clumps`, which each
+    /// step copies).
+    pub surfaces: ClumpSurfaces,
     /// Walls.
     pub walls: Vec<Wall>,
     dt: f64,
@@ -475,7 +481,7 @@ impl World {
             &add.clumps,
             &self.materials,
             &mut self.bodies,
-            &mut self.clumps,
+            (&mut self.clumps, &mut self.surfaces),
         )?;
         let first = self.walls.len();
         check_walls(&add.walls, first, &self.materials)?;
@@ -1086,15 +1092,15 @@ fn bad_material(what: &str, i: usize, n_mat: usize) -> DemError {
     }
 }
 
-/// Checks and appends free spheres, then clumps, after the bodies already in
-/// `bodies` and `clumps`: a world grows only at its end, so every index
+/// Checks and appends free spheres, then clumps (and their surfaces), after
+/// the bodies already in `bodies` and `clumps`: a world grows only at its end, so every index
 /// (contacts, histories, outputs) of what was there stays valid.
 fn append_bodies(
     spheres: &[SphereSpec],
     specs: &[ClumpSpec],
     materials: &[Material],
     bodies: &mut Bodies,
-    clumps: &mut Clumps,
+    (clumps, surfaces): (&mut Clumps, &mut ClumpSurfaces),
 ) -> Result<(), DemError> {
     let n_mat = materials.len();
     let first_body = bodies.len();
@@ -1133,6 +1139,7 @@ fn append_bodies(
     c.owner.resize(bodies.len(), FREE);
     c.offset.resize(bodies.len(), DVec3::ZERO);
     let first_clump = c.len();
+    let mut surfaces_seen = Vec::new();
     for (n, spec) in specs.iter().enumerate() {
         let k = first_clump + n;
         let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
@@ -1156,6 +1163,11 @@ fn append_bodies(
         }
         if spec.members.is_empty() {
             return Err(bad("members", 0.0, "at least one sphere"));
+        }
+        if let Some(surface) = &spec.surface {
+            if !(surface.scale > 0.0 && surface.scale.is_finite()) {
+                return Err(bad("surface scale", surface.scale, "> 0"));
+            }
         }
         let q = spec.orientation.normalize();
         if !(q.is_finite()
@@ -1198,6 +1210,7 @@ fn append_bodies(
         c.torque.push(DVec3::ZERO);
         c.mass.push(spec.mass);
         c.inertia.push(spec.inertia);
+        surfaces.push(spec.surface.as_ref(), &mut surfaces_seen);
     }
     Ok(())
 }

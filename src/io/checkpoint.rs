@@ -19,7 +19,7 @@ use crate::dem::World;
 /// First bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"BALLAST\0";
 /// Format version this program writes and reads.
-pub const VERSION: u32 = 5;
+pub const VERSION: u32 = 6;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// Whether the file at `path` starts with the checkpoint header (so a

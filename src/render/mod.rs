@@ -1,14 +1,17 @@
 //! The renderer: draws a [`Frame`] seen by a [`Camera`] into any colour +
 //! depth target, the app's viewport texture or an off-screen one. Spheres
-//! are instanced ray-cast impostors (exact silhouettes and depth), walls
-//! flat-shaded triangles, load paths camera-facing ribbons.
+//! are instanced ray-cast impostors (exact silhouettes and depth), stones
+//! instanced flat-shaded meshes (one per surface, one instance per clump),
+//! walls flat-shaded triangles, load paths camera-facing ribbons.
 
 pub mod gpu;
 pub mod legend;
 pub mod offscreen;
 pub mod target;
 
-use ballast::view::{Camera, Frame, MeshVertex, SegmentInstance, SphereInstance};
+use ballast::view::{
+    Camera, Frame, MeshVertex, SegmentInstance, SphereInstance, StoneInstance, StoneVertex,
+};
 use bytemuck::{Pod, Zeroable};
 use eframe::wgpu;
 
@@ -79,11 +82,16 @@ impl GrowingBuffer {
 /// The pipelines and the buffers of the frame last prepared.
 pub struct Renderer {
     spheres: wgpu::RenderPipeline,
+    stones: wgpu::RenderPipeline,
     meshes: wgpu::RenderPipeline,
     segments: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     sphere_buffer: GrowingBuffer,
+    stone_vertex_buffer: GrowingBuffer,
+    stone_instance_buffer: GrowingBuffer,
+    /// Per stone surface: its vertices and its instances in the buffers.
+    stone_batches: Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>,
     mesh_buffer: GrowingBuffer,
     segment_buffer: GrowingBuffer,
 }
@@ -130,7 +138,7 @@ impl Renderer {
         let build = |name: &str,
                      vs: &str,
                      fs: &str,
-                     buffer: wgpu::VertexBufferLayout<'_>,
+                     buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
                      topology: wgpu::PrimitiveTopology| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(name),
@@ -139,7 +147,7 @@ impl Renderer {
                     module: &shader,
                     entry_point: Some(vs),
                     compilation_options: Default::default(),
-                    buffers: &[Some(buffer)],
+                    buffers,
                 },
                 primitive: wgpu::PrimitiveState {
                     topology,
@@ -171,42 +179,68 @@ impl Renderer {
             "spheres",
             "sphere_vs",
             "sphere_fs",
-            wgpu::VertexBufferLayout {
+            &[Some(wgpu::VertexBufferLayout {
                 array_stride: std::mem::size_of::<SphereInstance>() as u64,
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x4],
-            },
+            })],
             wgpu::PrimitiveTopology::TriangleStrip,
+        );
+        let stones = build(
+            "stones",
+            "stone_vs",
+            "mesh_fs",
+            &[
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<StoneVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                }),
+                Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<StoneInstance>() as u64,
+                    step_mode: wgpu::VertexStepMode::Instance,
+                    attributes: &wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x3, 4 => Float32, 5 => Float32x4],
+                }),
+            ],
+            wgpu::PrimitiveTopology::TriangleList,
         );
         let meshes = build(
             "walls",
             "mesh_vs",
             "mesh_fs",
-            wgpu::VertexBufferLayout {
+            &[Some(wgpu::VertexBufferLayout {
                 array_stride: std::mem::size_of::<MeshVertex>() as u64,
                 step_mode: wgpu::VertexStepMode::Vertex,
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32x4],
-            },
+            })],
             wgpu::PrimitiveTopology::TriangleList,
         );
         let segments = build(
             "load paths",
             "segment_vs",
             "segment_fs",
-            wgpu::VertexBufferLayout {
+            &[Some(wgpu::VertexBufferLayout {
                 array_stride: std::mem::size_of::<SegmentInstance>() as u64,
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32, 4 => Float32x4],
-            },
+            })],
             wgpu::PrimitiveTopology::TriangleStrip,
         );
         Renderer {
             spheres,
+            stones,
             meshes,
             segments,
             globals,
             bind_group,
             sphere_buffer: GrowingBuffer::new(device, "spheres", wgpu::BufferUsages::VERTEX),
+            stone_vertex_buffer: GrowingBuffer::new(
+                device,
+                "stone surfaces",
+                wgpu::BufferUsages::VERTEX,
+            ),
+            stone_instance_buffer: GrowingBuffer::new(device, "stones", wgpu::BufferUsages::VERTEX),
+            stone_batches: Vec::new(),
             mesh_buffer: GrowingBuffer::new(device, "walls", wgpu::BufferUsages::VERTEX),
             segment_buffer: GrowingBuffer::new(device, "load paths", wgpu::BufferUsages::VERTEX),
         }
@@ -230,6 +264,12 @@ impl Renderer {
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         self.sphere_buffer.upload(device, queue, &frame.spheres);
+        let stones = &frame.stones;
+        self.stone_vertex_buffer
+            .upload(device, queue, &stones.vertices);
+        self.stone_instance_buffer
+            .upload(device, queue, &stones.instances);
+        self.stone_batches.clone_from(&stones.batches);
         self.mesh_buffer.upload(device, queue, &frame.triangles);
         self.segment_buffer.upload(device, queue, &frame.segments);
     }
@@ -242,6 +282,14 @@ impl Renderer {
             pass.set_pipeline(&self.meshes);
             pass.set_vertex_buffer(0, self.mesh_buffer.buffer.slice(..));
             pass.draw(0..self.mesh_buffer.count, 0..1);
+        }
+        if !self.stone_batches.is_empty() {
+            pass.set_pipeline(&self.stones);
+            pass.set_vertex_buffer(0, self.stone_vertex_buffer.buffer.slice(..));
+            pass.set_vertex_buffer(1, self.stone_instance_buffer.buffer.slice(..));
+            for (vertices, instances) in &self.stone_batches {
+                pass.draw(vertices.clone(), instances.clone());
+            }
         }
         if self.sphere_buffer.count > 0 {
             pass.set_pipeline(&self.spheres);

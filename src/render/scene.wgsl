@@ -1,5 +1,5 @@
-// Ballast's viewport: spheres as ray-cast impostors with true depth, walls as
-// flat-shaded triangles, load paths as camera-facing ribbons. Colours arrive
+// Ballast's viewport: spheres as ray-cast impostors with true depth, stones as
+// instanced flat-shaded meshes, walls as flat-shaded triangles, load paths as camera-facing ribbons. Colours arrive
 // as sRGB, are lit in linear light and written sRGB-encoded into an
 // Rgba8Unorm target (the same texture serves egui and PNG export).
 
@@ -131,6 +131,38 @@ fn mesh_fs(v: MeshOut) -> @location(0) vec4<f32> {
         n = -n;
     }
     return vec4<f32>(shade(v.colour.rgb, n, view_dir), 1.0);
+}
+
+// ---- stones ----------------------------------------------------------------
+
+struct StoneIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) rotation: vec4<f32>,
+    @location(3) centre: vec3<f32>,
+    @location(4) scale: f32,
+    @location(5) colour: vec4<f32>,
+};
+
+// `v` turned by the unit quaternion `q` (x, y, z, w).
+fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
+    let t = 2.0 * cross(q.xyz, v);
+    return v + q.w * t + cross(q.xyz, t);
+}
+
+// A surface vertex in its clump's frame placed at the clump's pose. The
+// surface is closed and outward-facing, so faces turned away are hidden
+// behind others and skipped (one-sided).
+@vertex
+fn stone_vs(s: StoneIn) -> MeshOut {
+    let world = s.centre + rotate(s.rotation, s.position * s.scale);
+    var out: MeshOut;
+    out.clip = g.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = rotate(s.rotation, s.normal);
+    out.one_sided = 1.0;
+    out.colour = s.colour;
+    return out;
 }
 
 // ---- load paths ------------------------------------------------------------

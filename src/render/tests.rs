@@ -1,5 +1,6 @@
 //! Snapshots of the renderer on the software adapter: a tiny deterministic
-//! scene, plain, with force chains and with a section plane, each compared
+//! scene, plain, with force chains and with a section plane, and four
+//! stones drawn as their surfaces (coloured by speed), each compared
 //! with its stored image in `tests/snapshots/` (egui_kittest's comparison:
 //! per-pixel colour distance threshold, a few pixels allowed to differ for
 //! rasteriser rounding). `UPDATE_SNAPSHOTS=1` rewrites them.
@@ -96,4 +97,20 @@ fn viewport_with_a_section_plane_coloured_by_contacts() {
         ..Default::default()
     };
     check(&w, &options, NamedView::Section, "viewport_cut");
+}
+
+#[test]
+fn viewport_of_stones_drawn_as_their_surfaces() {
+    let loaded = ballast::scene::LoadedScene::load(
+        ballast::scene::SceneSource::example("stones_drop").unwrap(),
+        &[],
+    )
+    .unwrap();
+    let w = loaded.build().unwrap().world;
+    let options = FrameOptions {
+        colour_by: ColourBy::Velocity,
+        particle_scale: 1.0,
+        ..Default::default()
+    };
+    check(&w, &options, NamedView::Iso, "viewport_stones");
 }

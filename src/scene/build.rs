@@ -1025,10 +1025,15 @@ pub fn frame_style(spec: &super::model::FramesSpec) -> Checked<crate::view::Fram
     if let Some(share) = spec.chains {
         check::within(key.key("chains"), share, 0.0, 1.0, "")?;
     }
+    let clumps = spec
+        .clumps
+        .parse()
+        .map_err(|e: String| Invalid::new(key.key("clumps"), &spec.clumps, e))?;
     Ok(crate::view::FrameStyle {
         view,
         size: (w, h),
         colour_by,
         chains: spec.chains,
+        clumps,
     })
 }

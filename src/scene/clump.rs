@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 use std::rc::Rc;
+use std::sync::Arc;
 
 use glam::{DQuat, DVec3};
 use rand::Rng;
@@ -14,7 +15,8 @@ use super::key::KeyPath;
 use super::model::BodySpec;
 use super::source::SceneSource;
 use crate::dem::clump::{
-    bubble_pack, union_mass_properties, ClumpSpec, MassProperties, PackError, PackSpec, Solid,
+    bubble_pack, union_mass_properties, ClumpSpec, MassProperties, PackError, PackSpec,
+    ScaledSurface, Solid, Surface,
 };
 use crate::stones::measure;
 
@@ -37,6 +39,8 @@ pub struct ClumpTemplate {
     inertia: DVec3,
     /// Principal frame → the frame the template was given in.
     axes: DQuat,
+    /// The solid's surface in the principal frame (none for a union of spheres).
+    surface: Option<Arc<Surface>>,
     /// Largest distance of a member's surface from the centre of mass, m.
     pub bounding_radius: f64,
     /// What the template is and how well its mass properties are known.
@@ -45,8 +49,13 @@ pub struct ClumpTemplate {
 
 impl ClumpTemplate {
     /// `centred` members (given axes, relative to the centroid) of a solid
-    /// with `mass` properties.
-    fn new(centred: &[(DVec3, f64)], mass: &MassProperties, description: String) -> Self {
+    /// with `mass` properties and, when it has one, that `surface`.
+    fn new(
+        centred: &[(DVec3, f64)],
+        mass: &MassProperties,
+        surface: Option<Arc<Surface>>,
+        description: String,
+    ) -> Self {
         let to_principal = mass.axes.inverse();
         let members: Vec<(DVec3, f64)> = centred
             .iter()
@@ -61,6 +70,7 @@ impl ClumpTemplate {
             volume: mass.volume,
             inertia: mass.principal,
             axes: mass.axes,
+            surface,
             description,
         }
     }
@@ -99,7 +109,12 @@ impl ClumpTemplate {
             .iter()
             .map(|(c, r)| (*c - m.properties.centroid, *r))
             .collect();
-        Ok(ClumpTemplate::new(&centred, &m.properties, description))
+        Ok(ClumpTemplate::new(
+            &centred,
+            &m.properties,
+            None,
+            description,
+        ))
     }
 
     /// Volume of the solid, m³.
@@ -122,6 +137,10 @@ impl ClumpTemplate {
             orientation: at.orientation * self.axes,
             velocity: at.velocity,
             angular_velocity: at.angular_velocity,
+            surface: self.surface.as_ref().map(|s| ScaledSurface {
+                surface: Arc::clone(s),
+                scale: factor,
+            }),
         }
     }
 }
@@ -171,7 +190,12 @@ impl StoneTemplate {
             1e3 * r.surface_error_max
         );
         Ok(StoneTemplate {
-            template: ClumpTemplate::new(&packing.spheres, &mass, description),
+            template: ClumpTemplate::new(
+                &packing.spheres,
+                &mass,
+                Some(Arc::new(Surface::of_solid(&solid, &mass))),
+                description,
+            ),
             sieve_size: measure(&solid).sieve_size,
         })
     }

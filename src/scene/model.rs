@@ -663,6 +663,8 @@ pub struct FramesSpec {
     /// Load paths carrying at least this share of the largest force, when given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chains: Option<f64>,
+    /// Clumps as stones (their STL's surface) or as their member spheres.
+    pub clumps: String,
 }
 
 impl FramesSpec {
@@ -678,6 +680,7 @@ impl Default for FramesSpec {
             size: [1280, 720],
             colour_by: "material".into(),
             chains: None,
+            clumps: "stones".into(),
         }
     }
 }

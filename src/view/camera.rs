@@ -1,9 +1,6 @@
 //! An orbit camera about a target in a z-up world, and the fixed named
 //! views that make frames reproducible. wgpu's clip space (depth 0..1).
 
-use std::fmt;
-use std::str::FromStr;
-
 use glam::{Mat4, Vec3};
 
 /// Elevation is kept short of the poles, where "up" stops being defined.
@@ -58,24 +55,7 @@ impl NamedView {
     }
 }
 
-impl fmt::Display for NamedView {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for NamedView {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        NamedView::ALL
-            .into_iter()
-            .find(|v| v.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<_> = NamedView::ALL.iter().map(|v| v.name()).collect();
-                format!("no view '{s}'; the views are {}", names.join(", "))
-            })
-    }
-}
+named_choices!(NamedView, "view");
 
 /// A camera orbiting `target` at `distance`, azimuth `yaw` about z and
 /// elevation `pitch`, both radians.

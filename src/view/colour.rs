@@ -1,9 +1,6 @@
 //! Colour maps: a perceptually ordered ramp for measured quantities and a
 //! fixed palette for materials.
 
-use std::fmt;
-use std::str::FromStr;
-
 /// The quantity a sphere is coloured by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ColourBy {
@@ -53,24 +50,7 @@ impl ColourBy {
     }
 }
 
-impl fmt::Display for ColourBy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for ColourBy {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        ColourBy::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<_> = ColourBy::ALL.iter().map(|c| c.name()).collect();
-                format!("no colouring '{s}'; the choices are {}", names.join(", "))
-            })
-    }
-}
+named_choices!(ColourBy, "colouring");
 
 /// Stops of the ramp (viridis at eighths, from its published hex values), sRGB.
 const RAMP: [[f32; 3]; 9] = [

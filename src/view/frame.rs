@@ -6,6 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Vec3};
 
 use super::colour::{self, ColourBy};
+use super::stones::{ClumpLook, Stones};
 use crate::dem::{Wall, WallShape, World};
 use crate::measure::chains;
 use crate::measure::contacts::{body_of, body_slots, touching};
@@ -64,7 +65,7 @@ pub struct Cut {
 
 impl Cut {
     /// Whether `p` is hidden.
-    fn hides(&self, p: DVec3) -> bool {
+    pub fn hides(&self, p: DVec3) -> bool {
         (p - self.point).dot(self.normal) > 0.0
     }
 }
@@ -98,6 +99,8 @@ pub struct FrameOptions<'a> {
     pub cut: Option<Cut>,
     /// Sphere positions of the reference state, for [`ColourBy::Displacement`].
     pub reference: Option<&'a [DVec3]>,
+    /// Clumps as stones or as their member spheres.
+    pub clumps: ClumpLook,
 }
 
 /// What a colour ramp spans.
@@ -116,8 +119,11 @@ pub struct Legend {
 /// A picture's content.
 #[derive(Debug, Clone, Default)]
 pub struct Frame {
-    /// The spheres (clump members as spheres), cut applied.
+    /// The spheres (free ones, and the members of clumps not drawn as
+    /// stones), cut applied.
     pub spheres: Vec<SphereInstance>,
+    /// The clumps drawn as stones, cut applied.
+    pub stones: Stones,
     /// The walls as triangles, three vertices each.
     pub triangles: Vec<MeshVertex>,
     /// The load paths, when shown.
@@ -164,19 +170,33 @@ impl Frame {
             1.0
         };
         let b = &world.bodies;
+        // body slot and material → colour
+        let colour_of = |slot: usize, material: u16| match (&values, &legend) {
+            (Some(v), Some(l)) => colour::ramp(unit_share(v[slot], l)),
+            _ => colour::material(material as usize),
+        };
+        let stones = match options.clumps {
+            ClumpLook::Stones => Stones::of_world(world, scale, options.cut, |c| {
+                colour_of(b.len() + c, b.material[world.clumps.first[c] as usize])
+            }),
+            ClumpLook::Members => Stones::default(),
+        };
+        let as_stone = |i: usize| match world.clumps.owner.get(i) {
+            Some(&c) if options.clumps == ClumpLook::Stones => {
+                world.surfaces.index_of(c as usize).is_some()
+            }
+            _ => false,
+        };
         let mut spheres = Vec::with_capacity(b.len());
         let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
         for i in 0..b.len() {
             let (p, r) = (b.position[i], b.radius[i] as f32);
             lo = lo.min(p.as_vec3() - r);
             hi = hi.max(p.as_vec3() + r);
-            if options.cut.is_some_and(|c| c.hides(p)) {
+            if options.cut.is_some_and(|c| c.hides(p)) || as_stone(i) {
                 continue;
             }
-            let rgb = match (&values, &legend) {
-                (Some(v), Some(l)) => colour::ramp(unit_share(v[body_of(world, i)], l)),
-                _ => colour::material(b.material[i] as usize),
-            };
+            let rgb = colour_of(body_of(world, i), b.material[i]);
             spheres.push(SphereInstance {
                 centre: p.as_vec3().to_array(),
                 radius: r * scale,
@@ -191,6 +211,7 @@ impl Frame {
         };
         Ok(Frame {
             spheres,
+            stones,
             triangles,
             segments,
             bounds: (lo, hi),

@@ -1,14 +1,16 @@
 //! Rigid clumps: the solids they represent (closed meshes and their exact mass
-//! properties, or those of a union of spheres), their sphere templates and
-//! their rigid-body dynamics.
+//! properties, or those of a union of spheres), their sphere templates, their
+//! rigid-body dynamics and the surfaces pictures draw them with.
 
 pub mod eigen;
 pub mod pack;
 pub mod rigid;
 pub mod solid;
+pub mod surface;
 pub mod union;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
 pub use rigid::{ClumpSpec, Clumps, FREE};
 pub use solid::{MassProperties, Solid, SolidError};
+pub use surface::{ClumpSurfaces, ScaledSurface, Surface, NO_SURFACE};
 pub use union::{union_mass_properties, UnionMass};

@@ -13,6 +13,7 @@
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
+use super::surface::ScaledSurface;
 use crate::dem::domain::Domain;
 use crate::dem::integrate::locally_damped;
 
@@ -38,6 +39,9 @@ pub struct ClumpSpec {
     pub velocity: DVec3,
     /// World frame, rad/s.
     pub angular_velocity: DVec3,
+    /// The surface of the solid it stands for, when it has one (an STL
+    /// stone); pictures draw it instead of the members.
+    pub surface: Option<ScaledSurface>,
 }
 
 /// All clumps of a world, one vector per quantity.

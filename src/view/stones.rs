@@ -1,0 +1,144 @@
+//! Clumps drawn as the stones they stand for: each distinct surface once, as
+//! flat-shaded triangles in the clump's frame, and one instance per clump
+//! (pose, enlargement, colour), so the GPU draws thousands of stones from a
+//! few dozen meshes.
+
+use std::ops::Range;
+
+use bytemuck::{Pod, Zeroable};
+
+use super::frame::Cut;
+use crate::dem::clump::Surface;
+use crate::dem::World;
+
+/// How clumps are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ClumpLook {
+    /// As the surface of the solid they stand for, where they have one
+    /// (clumps given as spheres have none and show their members).
+    #[default]
+    Stones,
+    /// As their member spheres, the bodies the contacts see.
+    Members,
+}
+
+impl ClumpLook {
+    /// Every choice, in menu order.
+    pub const ALL: [ClumpLook; 2] = [ClumpLook::Stones, ClumpLook::Members];
+
+    /// The name on the command line, in scenes and in menus.
+    pub fn name(self) -> &'static str {
+        match self {
+            ClumpLook::Stones => "stones",
+            ClumpLook::Members => "members",
+        }
+    }
+}
+
+named_choices!(ClumpLook, "clump look");
+
+/// One vertex of a stone surface in its clump's frame (flat shaded: each
+/// triangle has its own three).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct StoneVertex {
+    /// Position in the clump's principal frame at the template's size, m.
+    pub position: [f32; 3],
+    /// Unit outward normal of the triangle.
+    pub normal: [f32; 3],
+}
+
+/// One clump drawn as its stone.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct StoneInstance {
+    /// Principal frame → world, as a unit quaternion x, y, z, w.
+    pub rotation: [f32; 4],
+    /// Centre of mass, m.
+    pub position: [f32; 3],
+    /// Enlargement of the surface (the clump's, times the drawn scale).
+    pub scale: f32,
+    /// sRGB colour and alpha.
+    pub colour: [f32; 4],
+}
+
+/// The stones of a frame, grouped by surface for instanced drawing.
+#[derive(Debug, Clone, Default)]
+pub struct Stones {
+    /// Vertices of every surface, three per triangle.
+    pub vertices: Vec<StoneVertex>,
+    /// Per surface: its vertices in `vertices` and its instances in `instances`.
+    pub batches: Vec<(Range<u32>, Range<u32>)>,
+    /// The clumps drawn, surface by surface.
+    pub instances: Vec<StoneInstance>,
+}
+
+impl Stones {
+    /// The clumps of `world` that have a surface, except those whose centre
+    /// `cut` hides, drawn `scale` times their size in `colour(c)` (sRGB).
+    pub fn of_world(
+        world: &World,
+        scale: f32,
+        cut: Option<Cut>,
+        colour: impl Fn(usize) -> [f32; 3],
+    ) -> Stones {
+        let surfaces = &world.surfaces;
+        let clumps = &world.clumps;
+        let mut by_surface: Vec<Vec<StoneInstance>> = vec![Vec::new(); surfaces.shapes.len()];
+        for c in 0..clumps.len() {
+            let Some(s) = surfaces.index_of(c) else {
+                continue;
+            };
+            let p = clumps.position[c];
+            if cut.is_some_and(|cut| cut.hides(p)) {
+                continue;
+            }
+            let rgb = colour(c);
+            by_surface[s].push(StoneInstance {
+                rotation: clumps.orientation[c].as_quat().to_array(),
+                position: p.as_vec3().to_array(),
+                scale: (surfaces.scale[c] as f32) * scale,
+                colour: [rgb[0], rgb[1], rgb[2], 1.0],
+            });
+        }
+        let mut stones = Stones::default();
+        for (shape, instances) in surfaces.shapes.iter().zip(by_surface) {
+            if instances.is_empty() {
+                continue;
+            }
+            let v0 = stones.vertices.len() as u32;
+            stones.vertices.extend(flat_vertices(shape));
+            let i0 = stones.instances.len() as u32;
+            stones.instances.extend(instances);
+            stones.batches.push((
+                v0..stones.vertices.len() as u32,
+                i0..stones.instances.len() as u32,
+            ));
+        }
+        stones
+    }
+
+    /// Triangles drawn: each surface's, once per instance.
+    pub fn triangles_drawn(&self) -> usize {
+        self.batches
+            .iter()
+            .map(|(v, i)| (v.len() / 3) * i.len())
+            .sum()
+    }
+}
+
+/// `surface` as three vertices per triangle with the triangle's normal.
+fn flat_vertices(surface: &Surface) -> impl Iterator<Item = StoneVertex> + '_ {
+    surface.triangles.iter().flat_map(|t| {
+        let [a, b, c] = t.map(|i| surface.vertices[i as usize]);
+        let normal = (b - a)
+            .cross(c - a)
+            .normalize_or_zero()
+            .as_vec3()
+            .to_array();
+        [a, b, c].map(|p| StoneVertex {
+            position: p.as_vec3().to_array(),
+            normal,
+        })
+    })
+}
