@@ -10,7 +10,7 @@ pub mod offscreen;
 pub mod target;
 
 use ballast::view::{
-    Camera, Frame, MeshVertex, SegmentInstance, SphereInstance, StoneInstance, StoneVertex,
+    Camera, Frame, MeshVertex, SegmentInstance, SphereInstance, StoneBatch, StoneInstance,
 };
 use bytemuck::{Pod, Zeroable};
 use eframe::wgpu;
@@ -89,9 +89,10 @@ pub struct Renderer {
     bind_group: wgpu::BindGroup,
     sphere_buffer: GrowingBuffer,
     stone_vertex_buffer: GrowingBuffer,
+    stone_index_buffer: GrowingBuffer,
     stone_instance_buffer: GrowingBuffer,
-    /// Per stone surface: its vertices and its instances in the buffers.
-    stone_batches: Vec<(std::ops::Range<u32>, std::ops::Range<u32>)>,
+    /// Per stone surface: its triangles and its instances in the buffers.
+    stone_batches: Vec<StoneBatch>,
     mesh_buffer: GrowingBuffer,
     segment_buffer: GrowingBuffer,
 }
@@ -139,7 +140,8 @@ impl Renderer {
                      vs: &str,
                      fs: &str,
                      buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                     topology: wgpu::PrimitiveTopology| {
+                     topology: wgpu::PrimitiveTopology,
+                     cull_mode: Option<wgpu::Face>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(name),
                 layout: Some(&pipeline_layout),
@@ -151,6 +153,7 @@ impl Renderer {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology,
+                    cull_mode,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -185,24 +188,27 @@ impl Renderer {
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x4],
             })],
             wgpu::PrimitiveTopology::TriangleStrip,
+            None,
         );
         let stones = build(
             "stones",
             "stone_vs",
-            "mesh_fs",
+            "stone_fs",
             &[
                 Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<StoneVertex>() as u64,
+                    array_stride: std::mem::size_of::<[f32; 3]>() as u64,
                     step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3],
                 }),
                 Some(wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<StoneInstance>() as u64,
                     step_mode: wgpu::VertexStepMode::Instance,
-                    attributes: &wgpu::vertex_attr_array![2 => Float32x4, 3 => Float32x3, 4 => Float32, 5 => Float32x4],
+                    attributes: &wgpu::vertex_attr_array![1 => Float32x4, 2 => Float32x3, 3 => Float32, 4 => Float32x4],
                 }),
             ],
             wgpu::PrimitiveTopology::TriangleList,
+            // closed and outward-facing: the faces turned away are hidden
+            Some(wgpu::Face::Back),
         );
         let meshes = build(
             "walls",
@@ -214,6 +220,7 @@ impl Renderer {
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32, 3 => Float32x4],
             })],
             wgpu::PrimitiveTopology::TriangleList,
+            None,
         );
         let segments = build(
             "load paths",
@@ -225,6 +232,7 @@ impl Renderer {
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32, 4 => Float32x4],
             })],
             wgpu::PrimitiveTopology::TriangleStrip,
+            None,
         );
         Renderer {
             spheres,
@@ -238,6 +246,11 @@ impl Renderer {
                 device,
                 "stone surfaces",
                 wgpu::BufferUsages::VERTEX,
+            ),
+            stone_index_buffer: GrowingBuffer::new(
+                device,
+                "stone triangles",
+                wgpu::BufferUsages::INDEX,
             ),
             stone_instance_buffer: GrowingBuffer::new(device, "stones", wgpu::BufferUsages::VERTEX),
             stone_batches: Vec::new(),
@@ -267,6 +280,8 @@ impl Renderer {
         let stones = &frame.stones;
         self.stone_vertex_buffer
             .upload(device, queue, &stones.vertices);
+        self.stone_index_buffer
+            .upload(device, queue, &stones.indices);
         self.stone_instance_buffer
             .upload(device, queue, &stones.instances);
         self.stone_batches.clone_from(&stones.batches);
@@ -287,8 +302,12 @@ impl Renderer {
             pass.set_pipeline(&self.stones);
             pass.set_vertex_buffer(0, self.stone_vertex_buffer.buffer.slice(..));
             pass.set_vertex_buffer(1, self.stone_instance_buffer.buffer.slice(..));
-            for (vertices, instances) in &self.stone_batches {
-                pass.draw(vertices.clone(), instances.clone());
+            pass.set_index_buffer(
+                self.stone_index_buffer.buffer.slice(..),
+                wgpu::IndexFormat::Uint32,
+            );
+            for b in &self.stone_batches {
+                pass.draw_indexed(b.indices.clone(), 0, b.instances.clone());
             }
         }
         if self.sphere_buffer.count > 0 {

@@ -137,11 +137,16 @@ fn mesh_fs(v: MeshOut) -> @location(0) vec4<f32> {
 
 struct StoneIn {
     @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) rotation: vec4<f32>,
-    @location(3) centre: vec3<f32>,
-    @location(4) scale: f32,
-    @location(5) colour: vec4<f32>,
+    @location(1) rotation: vec4<f32>,
+    @location(2) centre: vec3<f32>,
+    @location(3) scale: f32,
+    @location(4) colour: vec4<f32>,
+};
+
+struct StoneOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) colour: vec4<f32>,
 };
 
 // `v` turned by the unit quaternion `q` (x, y, z, w).
@@ -150,19 +155,28 @@ fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
     return v + q.w * t + cross(q.xyz, t);
 }
 
-// A surface vertex in its clump's frame placed at the clump's pose. The
-// surface is closed and outward-facing, so faces turned away are hidden
-// behind others and skipped (one-sided).
+// A surface vertex in its clump's frame placed at the clump's pose (the
+// pipeline culls the faces turned away: the surface is closed).
 @vertex
-fn stone_vs(s: StoneIn) -> MeshOut {
+fn stone_vs(s: StoneIn) -> StoneOut {
     let world = s.centre + rotate(s.rotation, s.position * s.scale);
-    var out: MeshOut;
+    var out: StoneOut;
     out.clip = g.view_proj * vec4<f32>(world, 1.0);
     out.world = world;
-    out.normal = rotate(s.rotation, s.normal);
-    out.one_sided = 1.0;
     out.colour = s.colour;
     return out;
+}
+
+// Flat shading: the triangle's plane is what the position's screen-space
+// derivatives span; its normal is turned towards the eye.
+@fragment
+fn stone_fs(v: StoneOut) -> @location(0) vec4<f32> {
+    let view_dir = normalize(g.eye.xyz - v.world);
+    var n = normalize(cross(dpdx(v.world), dpdy(v.world)));
+    if dot(n, view_dir) < 0.0 {
+        n = -n;
+    }
+    return vec4<f32>(shade(v.colour.rgb, n, view_dir), 1.0);
 }
 
 // ---- load paths ------------------------------------------------------------

@@ -78,4 +78,4 @@ pub use frame::{
     default_particle_scale, mesh_triangles, Cut, Frame, FrameError, FrameOptions, Legend,
     MeshVertex, SegmentInstance, SphereInstance, CHAIN_PARTICLE_SCALE,
 };
-pub use stones::{ClumpLook, StoneInstance, StoneVertex, Stones};
+pub use stones::{ClumpLook, StoneBatch, StoneInstance, Stones};

@@ -1,14 +1,15 @@
 //! Clumps drawn as the stones they stand for: each distinct surface once, as
-//! flat-shaded triangles in the clump's frame, and one instance per clump
+//! an indexed triangle mesh in the clump's frame, and one instance per clump
 //! (pose, enlargement, colour), so the GPU draws thousands of stones from a
-//! few dozen meshes.
+//! few dozen meshes. Vertices are shared between triangles (a sixth of the
+//! vertex work of one vertex per corner); the shader finds each triangle's
+//! flat normal from the screen-space derivatives of the position.
 
 use std::ops::Range;
 
 use bytemuck::{Pod, Zeroable};
 
 use super::frame::Cut;
-use crate::dem::clump::Surface;
 use crate::dem::World;
 
 /// How clumps are drawn.
@@ -37,17 +38,6 @@ impl ClumpLook {
 
 named_choices!(ClumpLook, "clump look");
 
-/// One vertex of a stone surface in its clump's frame (flat shaded: each
-/// triangle has its own three).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct StoneVertex {
-    /// Position in the clump's principal frame at the template's size, m.
-    pub position: [f32; 3],
-    /// Unit outward normal of the triangle.
-    pub normal: [f32; 3],
-}
-
 /// One clump drawn as its stone.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -62,15 +52,29 @@ pub struct StoneInstance {
     pub colour: [f32; 4],
 }
 
-/// The stones of a frame, grouped by surface for instanced drawing.
+/// The surfaces of a frame's stones and their clumps, grouped by surface for
+/// instanced drawing.
 #[derive(Debug, Clone, Default)]
 pub struct Stones {
-    /// Vertices of every surface, three per triangle.
-    pub vertices: Vec<StoneVertex>,
-    /// Per surface: its vertices in `vertices` and its instances in `instances`.
-    pub batches: Vec<(Range<u32>, Range<u32>)>,
+    /// Vertices of every surface in its clump's principal frame at the
+    /// template's size, m.
+    pub vertices: Vec<[f32; 3]>,
+    /// Triangles of every surface, three indices into `vertices` each,
+    /// counter-clockwise seen from outside.
+    pub indices: Vec<u32>,
+    /// Per surface: its triangles in `indices` and its clumps in `instances`.
+    pub batches: Vec<StoneBatch>,
     /// The clumps drawn, surface by surface.
     pub instances: Vec<StoneInstance>,
+}
+
+/// The clumps of one surface: one instanced draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoneBatch {
+    /// The surface's triangles, as a range of `Stones::indices`.
+    pub indices: Range<u32>,
+    /// Its clumps, as a range of `Stones::instances`.
+    pub instances: Range<u32>,
 }
 
 impl Stones {
@@ -106,14 +110,19 @@ impl Stones {
             if instances.is_empty() {
                 continue;
             }
-            let v0 = stones.vertices.len() as u32;
-            stones.vertices.extend(flat_vertices(shape));
+            let (v0, t0) = (stones.vertices.len() as u32, stones.indices.len() as u32);
+            stones
+                .vertices
+                .extend(shape.vertices.iter().map(|v| v.as_vec3().to_array()));
+            stones
+                .indices
+                .extend(shape.triangles.iter().flatten().map(|i| v0 + i));
             let i0 = stones.instances.len() as u32;
             stones.instances.extend(instances);
-            stones.batches.push((
-                v0..stones.vertices.len() as u32,
-                i0..stones.instances.len() as u32,
-            ));
+            stones.batches.push(StoneBatch {
+                indices: t0..stones.indices.len() as u32,
+                instances: i0..stones.instances.len() as u32,
+            });
         }
         stones
     }
@@ -122,23 +131,7 @@ impl Stones {
     pub fn triangles_drawn(&self) -> usize {
         self.batches
             .iter()
-            .map(|(v, i)| (v.len() / 3) * i.len())
+            .map(|b| (b.indices.len() / 3) * b.instances.len())
             .sum()
     }
-}
-
-/// `surface` as three vertices per triangle with the triangle's normal.
-fn flat_vertices(surface: &Surface) -> impl Iterator<Item = StoneVertex> + '_ {
-    surface.triangles.iter().flat_map(|t| {
-        let [a, b, c] = t.map(|i| surface.vertices[i as usize]);
-        let normal = (b - a)
-            .cross(c - a)
-            .normalize_or_zero()
-            .as_vec3()
-            .to_array();
-        [a, b, c].map(|p| StoneVertex {
-            position: p.as_vec3().to_array(),
-            normal,
-        })
-    })
 }
