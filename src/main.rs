@@ -107,7 +107,8 @@ enum Command {
         #[arg(long)]
         effects: bool,
         /// Times the renderer on the packing instead (1280×720 off-screen
-        /// frames after --settle-steps; try --settle-steps 20000).
+        /// frames after --settle-steps; try --settle-steps 20000), then on
+        /// 4300 stones as surfaces and as member spheres.
         #[arg(long, conflicts_with = "effects")]
         render: bool,
         /// Checkpoint of the settled packing: read when it exists, written
