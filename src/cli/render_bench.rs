@@ -111,12 +111,13 @@ fn time_frames(
     }
     times.sort_by(f64::total_cmp);
     println!(
-            "  {name:<26} {:7.1} ms a frame ({} spheres, {} stones, {} segments; building the frame {:.1} ms)",
-            1e3 * times[times.len() / 2],
-            frame.spheres.len(),
-            frame.stones.instances.len(),
-            frame.segments.len(),
-            1e3 * build
-        );
+        "  {name:<26} {:7.1} ms a frame ({} spheres, {} stones, {} segments; \
+         building the frame {:.1} ms)",
+        1e3 * times[times.len() / 2],
+        frame.spheres.len(),
+        frame.stones.instances.len(),
+        frame.segments.len(),
+        1e3 * build
+    );
     Ok(())
 }

@@ -1093,8 +1093,9 @@ fn bad_material(what: &str, i: usize, n_mat: usize) -> DemError {
 }
 
 /// Checks and appends free spheres, then clumps (and their surfaces), after
-/// the bodies already in `bodies` and `clumps`: a world grows only at its end, so every index
-/// (contacts, histories, outputs) of what was there stays valid.
+/// the bodies already in `bodies` and `clumps`: a world grows only at its
+/// end, so every index (contacts, histories, outputs) of what was there
+/// stays valid.
 fn append_bodies(
     spheres: &[SphereSpec],
     specs: &[ClumpSpec],
