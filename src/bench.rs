@@ -211,11 +211,6 @@ pub struct BenchReport {
     pub baseline_rss: Option<u64>,
     /// Resident set size after settling, one world held, bytes (Linux only).
     pub settled_rss: Option<u64>,
-    /// Largest resident set size at the end of a timed run, the settled
-    /// world and the timed copy both held, bytes (Linux only). Less
-    /// `settled_rss`, it is what one more world costs: the process's fixed
-    /// costs (code, thread stacks, allocator arenas) are already in both.
-    pub two_worlds_rss: Option<u64>,
 }
 
 /// Why the benchmark stopped.
@@ -321,7 +316,6 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     ));
     let mut timings = Vec::new();
     let mut heap_bytes = world.heap_bytes();
-    let mut two_worlds_rss = None;
     for &threads in &opts.threads {
         let mut rates = Vec::new();
         let mut stages = Vec::new();
@@ -340,7 +334,6 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             rates.push(rate);
             stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
             heap_bytes = w.heap_bytes();
-            two_worlds_rss = two_worlds_rss.max(resident("VmRSS:"));
         }
         let mut sorted = rates.clone();
         sorted.sort_by(f64::total_cmp);
@@ -368,7 +361,6 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
         peak_rss: peak_rss(),
         baseline_rss,
         settled_rss,
-        two_worlds_rss,
     })
 }
 
@@ -526,15 +518,6 @@ impl std::fmt::Display for BenchReport {
             writeln!(
                 f,
                 "resident memory after settling (one world): {:.1} MiB above the start, {:.0} bytes per particle",
-                grown / 1048576.0,
-                grown / self.particles as f64
-            )?;
-        }
-        if let (Some(two), Some(one)) = (self.two_worlds_rss, self.settled_rss) {
-            let grown = two.saturating_sub(one) as f64;
-            writeln!(
-                f,
-                "resident memory of one more world (the timed copy): {:.1} MiB, {:.0} bytes per particle",
                 grown / 1048576.0,
                 grown / self.particles as f64
             )?;
