@@ -2,9 +2,13 @@
 //! surface, posed so that it encloses the clump's member spheres wherever
 //! the clump has moved and turned; one stored surface serves every clump of
 //! a template; the surfaces survive a checkpoint; frames draw either the
-//! stones or the members, never both.
+//! stones or the members, never both; a stone that crossed a periodic
+//! boundary is drawn in the primary cell.
 
-use ballast::dem::World;
+use std::sync::Arc;
+
+use ballast::dem::clump::{ClumpSpec, ScaledSurface, Surface};
+use ballast::dem::{Domain, Interaction, Material, World, WorldBuilder, WorldConfig};
 use ballast::io::checkpoint::{self, Checkpoint};
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{ClumpLook, Frame, FrameOptions, StoneInstance};
@@ -24,17 +28,19 @@ fn solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     2.0 * numerator.atan2(denominator)
 }
 
-/// Winding number of the posed surface of `instance` about `p`: 1 inside a
-/// closed outward surface, 0 outside.
+/// Winding number of the posed surface of `instance` (its image nearest
+/// `p`) about `p`: 1 inside a closed outward surface, 0 outside.
 fn winding(world: &World, c: usize, instance: &StoneInstance, p: DVec3) -> f64 {
     let (surface, scale) = world.surfaces.of(c).unwrap();
     let q = DQuat::from_array(instance.rotation.map(f64::from));
     let centre = DVec3::from_array(instance.position.map(f64::from));
     assert!((scale - f64::from(instance.scale)).abs() <= 1e-6 * scale);
+    // the nearest image of the stone (a member may sit one period away)
+    let to_centre = world.config.domain.min_image(centre - p);
     let posed: Vec<DVec3> = surface
         .vertices
         .iter()
-        .map(|v| centre + q * (*v * scale) - p)
+        .map(|v| to_centre + q * (*v * scale))
         .collect();
     surface
         .triangles
@@ -170,4 +176,81 @@ fn frames_show_stones_or_members_never_both() {
     {
         assert!((a.scale - 0.3 * b.scale).abs() <= 1e-6 * b.scale);
     }
+}
+
+/// A 60 × 20 × 20 mm box surface about its centre (12 outward triangles).
+fn box_surface() -> Surface {
+    let h = DVec3::new(0.03, 0.01, 0.01);
+    let vertices = (0..8)
+        .map(|k| {
+            let s = |bit: u32| if k & (1 << bit) != 0 { 1.0 } else { -1.0 };
+            DVec3::new(s(0), s(1), s(2)) * h
+        })
+        .collect();
+    // faces x-, x+, y-, y+, z-, z+ as two counter-clockwise triangles each
+    let faces = [
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+    ];
+    let triangles = faces
+        .iter()
+        .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
+        .collect();
+    Surface {
+        vertices,
+        triangles,
+    }
+}
+
+#[test]
+fn a_stone_across_a_periodic_boundary_is_drawn_in_the_primary_cell() {
+    let cfg = WorldConfig {
+        domain: Domain::new(DVec3::ZERO, DVec3::new(0.2, 0.2, 0.2))
+            .with_periodic([true, false, false]),
+        gravity: DVec3::ZERO,
+        ..WorldConfig::default()
+    };
+    let mut b = WorldBuilder::new(cfg);
+    let m = b.material(Material {
+        name: "basalt".into(),
+        density: 2750.0,
+        youngs_modulus: 50e9,
+        poisson: 0.2,
+    });
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    let surface = Arc::new(box_surface());
+    b.clump(ClumpSpec {
+        members: vec![(DVec3::X * -0.02, 0.01), (DVec3::X * 0.02, 0.01)],
+        material: m,
+        mass: 0.3,
+        inertia: DVec3::new(1e-5, 1e-4, 1e-4),
+        position: DVec3::new(0.19, 0.1, 0.1),
+        orientation: DQuat::IDENTITY,
+        // across x = 0.2 within 0.1 s
+        velocity: DVec3::X * 0.5,
+        angular_velocity: DVec3::ZERO,
+        surface: Some(ScaledSurface {
+            surface,
+            scale: 1.0,
+        }),
+    });
+    let mut world = b.build().unwrap();
+    assert_stones_hold_their_members(&world);
+    // the engine keeps the centre of mass unwrapped: past x = 0.2
+    for _ in 0..200 {
+        if world.clumps.position[0].x >= 0.25 {
+            break;
+        }
+        world.run(1000).unwrap();
+    }
+    assert!(world.clumps.position[0].x >= 0.25);
+    let frame = Frame::of_world(&world, &FrameOptions::default()).unwrap();
+    let drawn = frame.stones.instances[0].position;
+    let wrapped = world.config.domain.wrap(world.clumps.position[0]);
+    assert_eq!(drawn, wrapped.as_vec3().to_array());
+    assert!((0.0..0.2).contains(&drawn[0]), "drawn at x = {}", drawn[0]);
 }

@@ -79,7 +79,8 @@ pub struct StoneBatch {
 
 impl Stones {
     /// The clumps of `world` that have a surface, except those whose centre
-    /// `cut` hides, drawn `scale` times their size in `colour(c)` (sRGB).
+    /// `cut` hides, drawn `scale` times their size in `colour(c)` (sRGB), at
+    /// their centre of mass mapped into the primary cell.
     pub fn of_world(
         world: &World,
         scale: f32,
@@ -93,7 +94,10 @@ impl Stones {
             let Some(s) = surfaces.index_of(c) else {
                 continue;
             };
-            let p = clumps.position[c];
+            // the centre of mass is never wrapped (the members are, one by
+            // one): drawn in the primary cell, a stone across a periodic
+            // boundary shows whole on one side
+            let p = world.config.domain.wrap(clumps.position[c]);
             if cut.is_some_and(|cut| cut.hides(p)) {
                 continue;
             }
