@@ -5,10 +5,12 @@
 //! stones or the members, never both; a stone that crossed a periodic
 //! boundary is drawn in the primary cell.
 
+mod common;
+
 use std::sync::Arc;
 
-use ballast::dem::clump::{ClumpSpec, ScaledSurface, Surface};
-use ballast::dem::{Domain, Interaction, Material, World, WorldBuilder, WorldConfig};
+use ballast::dem::clump::{ClumpSpec, ScaledSurface, Solid, Surface};
+use ballast::dem::{Domain, Interaction, World, WorldBuilder, WorldConfig};
 use ballast::io::checkpoint::{self, Checkpoint};
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{ClumpLook, Frame, FrameOptions, StoneInstance};
@@ -178,31 +180,13 @@ fn frames_show_stones_or_members_never_both() {
     }
 }
 
-/// A 60 × 20 × 20 mm box surface about its centre (12 outward triangles).
+/// A 60 × 20 × 20 mm box surface about its centre.
 fn box_surface() -> Surface {
     let h = DVec3::new(0.03, 0.01, 0.01);
-    let vertices = (0..8)
-        .map(|k| {
-            let s = |bit: u32| if k & (1 << bit) != 0 { 1.0 } else { -1.0 };
-            DVec3::new(s(0), s(1), s(2)) * h
-        })
-        .collect();
-    // faces x-, x+, y-, y+, z-, z+ as two counter-clockwise triangles each
-    let faces = [
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-    ];
-    let triangles = faces
-        .iter()
-        .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
-        .collect();
+    let solid = Solid::from_soup(&common::box_soup(-h, h), 1e-12).unwrap();
     Surface {
-        vertices,
-        triangles,
+        vertices: solid.vertices,
+        triangles: solid.triangles,
     }
 }
 
@@ -215,12 +199,7 @@ fn a_stone_across_a_periodic_boundary_is_drawn_in_the_primary_cell() {
         ..WorldConfig::default()
     };
     let mut b = WorldBuilder::new(cfg);
-    let m = b.material(Material {
-        name: "basalt".into(),
-        density: 2750.0,
-        youngs_modulus: 50e9,
-        poisson: 0.2,
-    });
+    let m = b.material(common::basalt());
     b.interaction(m, m, Interaction::hertz(0.5, 0.5));
     let surface = Arc::new(box_surface());
     b.clump(ClumpSpec {
