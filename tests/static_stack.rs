@@ -9,7 +9,7 @@
 //! e = 0.1.
 
 mod common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig};
+use ballast::dem::{Interaction, SphereSpec, TimeStep, World, WorldBuilder, WorldConfig};
 use common::*;
 use glam::DVec3;
 
@@ -24,11 +24,8 @@ fn hertz_overlap(f: f64, r_star: f64) -> f64 {
     (0.75 * f / (e_star * r_star.sqrt())).powf(2.0 / 3.0)
 }
 
-/// After 40 000 automatic steps (about 20 periods of the stack's slowest
-/// mode, whose ringing e = 0.1 damps out well before), every sphere–sphere
-/// overlap and the floor's are within 1e-4 of Hertz theory.
-#[test]
-fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
+/// The stack, with e = 0.1, after 40 000 automatic steps.
+fn stack_at_rest() -> World {
     let mut b = WorldBuilder::new(WorldConfig {
         gravity: DVec3::new(0.0, 0.0, -GRAVITY),
         ..config(TimeStep::Auto)
@@ -42,6 +39,15 @@ fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
     b.wall(floor());
     let mut w = b.build().expect("valid world");
     w.run(40_000).expect("a stack at rest is stable");
+    w
+}
+
+/// After 40 000 automatic steps (about 20 periods of the stack's slowest
+/// mode, whose ringing e = 0.1 damps out well before), every sphere–sphere
+/// overlap and the floor's are within 1e-4 of Hertz theory.
+#[test]
+fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
+    let w = stack_at_rest();
     let weight = w.bodies.mass[0] * GRAVITY;
 
     let mut worst = 0.0f64;
@@ -61,4 +67,29 @@ fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
     worst = worst.max((floor_overlap / floor_expected - 1.0).abs());
     println!("largest relative overlap error {worst:e}");
     assert!(worst < 1e-4, "an overlap is {worst:e} off Hertz theory");
+}
+
+/// A new time step must not kick a packing at rest. Each contact's dashpot
+/// remembers h F − δ̇/2 with h = dt / (2 m*) of the step it was written in;
+/// read with another step it predicts the contact to open or close at
+/// (h_old − h_new) F, and its dashpot pushes by c times that: 1.0 % of the
+/// load here for a halved step. Rescaled with the step, the floor's force
+/// stays the stack's weight within 1e-6 on the step after each change
+/// (halved, then back to the automatic step).
+#[test]
+fn a_change_of_time_step_does_not_kick_a_stack_at_rest() {
+    let mut w = stack_at_rest();
+    let load = SPHERES as f64 * w.bodies.mass[0] * GRAVITY;
+    let auto = w.dt();
+    for dt in [0.5 * auto, auto] {
+        w.set_time_step(TimeStep::Fixed(dt))
+            .expect("below critical");
+        w.step().expect("a stack at rest is stable");
+        let error = (-w.walls[0].force.z / load - 1.0).abs();
+        println!("dt {dt:e}: floor force off the weight by {error:e}");
+        assert!(
+            error < 1e-6,
+            "floor force {error:e} off the weight after dt = {dt:e}"
+        );
+    }
 }

@@ -374,9 +374,30 @@ impl World {
         );
         let mut cfg = self.config;
         cfg.time_step = choice;
-        self.dt = choose_time_step(&cfg, &self.critical)?;
+        let dt = choose_time_step(&cfg, &self.critical)?;
+        if dt != self.dt && self.dt > 0.0 {
+            self.rescale_rate_memories(dt / self.dt);
+        }
+        self.dt = dt;
         self.config = cfg;
         Ok(())
+    }
+
+    /// Carries the contacts' dashpot memories (`h F − δ̇/2`, h = dt / (2 m*))
+    /// over to a step `ratio` times the old. Read unchanged with the new step
+    /// they would predict every loaded contact to open or close at
+    /// (h_old − h_new) F, and its dashpot would kick a packing at rest. The
+    /// δ̇/2 part is rescaled too; it is small where the forces are balanced,
+    /// and the one-step prediction error it leaves is of order δ̇ dt.
+    fn rescale_rate_memories(&mut self, ratio: f64) {
+        for m in &mut self.pairs.state.rate_memory {
+            *m *= ratio;
+        }
+        for h in &mut self.wall_contacts.history {
+            for m in &mut h.rate_memory[..h.count as usize] {
+                *m *= ratio;
+            }
+        }
     }
 
     /// Switches effects on or off from the next step on. Histories of effects
