@@ -39,6 +39,13 @@ fn solid_fraction_of_whole_and_halved_spheres() {
     );
     assert!(lens < 0.5 * 4.0 / 3.0 * PI * r.powi(3));
     assert_eq!(s.coordination, 0.0);
+    // without clumps, the three ways of counting them agree exactly
+    let f = MeasureSphere {
+        center: DVec3::ZERO,
+        radius: big,
+    }
+    .clump_fractions(&world);
+    assert_eq!([f.stone, f.union, f.pebbles], [s.solid_fraction; 3]);
 }
 
 #[test]
@@ -114,6 +121,67 @@ fn clumps_count_their_solid_volume() {
         (solid - 1.5 * volume).abs() < volume / 16.0,
         "{solid} vs {}",
         1.5 * volume
+    );
+}
+
+/// The three counts of `clump_fractions` against closed forms, for clumps
+/// whose two members (radius r, centres r apart) overlap by the lens
+/// 5πr³/12: a stone volume V as given, a union of 2·(4/3)πr³ − 5πr³/12
+/// (within the integration's 0.5 % bound) and pebbles that count the lens
+/// twice (1e-12). One clump inside and one outside; a third cut through its
+/// waist adds half of each, to the 16³ grid's 1/16 for the stone and the
+/// union, exactly for the pebbles (computed from the spheres' partial volumes).
+#[test]
+fn clump_fractions_count_stones_unions_and_pebbles() {
+    let r: f64 = 0.01;
+    let ball = 4.0 / 3.0 * PI * r.powi(3);
+    let (union, pebbles, stone) = (2.0 * ball - 5.0 * PI * r.powi(3) / 12.0, 2.0 * ball, 7e-6);
+    let big: f64 = 0.2;
+    let sphere = 4.0 / 3.0 * PI * big.powi(3);
+    let measure = MeasureSphere {
+        center: DVec3::ZERO,
+        radius: big,
+    };
+    let overlapping = |at: DVec3, m: usize| ballast::dem::clump::ClumpSpec {
+        members: vec![
+            (DVec3::new(-0.5 * r, 0.0, 0.0), r),
+            (DVec3::new(0.5 * r, 0.0, 0.0), r),
+        ],
+        ..dumbbell(at, r, stone, m)
+    };
+    let mut b = WorldBuilder::new(config(TimeStep::Fixed(1e-7)));
+    let m = b.material(basalt());
+    b.interaction(m, m, Interaction::hertz(0.5, 0.5));
+    b.clump(overlapping(DVec3::ZERO, m));
+    b.clump(overlapping(DVec3::new(0.5, 0.0, 0.0), m));
+    let mut cut = b.clone();
+    let f = measure.clump_fractions(&b.build().unwrap());
+    assert!((f.stone * sphere - stone).abs() < 1e-12 * stone, "{f:?}");
+    assert!((f.union * sphere - union).abs() < 5e-3 * union, "{f:?}");
+    assert!(
+        (f.pebbles * sphere - pebbles).abs() < 1e-12 * pebbles,
+        "{f:?}"
+    );
+
+    // waist on the sphere's surface (R ≫ r: the surface is nearly flat there)
+    cut.clump(overlapping(DVec3::new(0.0, big, 0.0), m));
+    let f = measure.clump_fractions(&cut.build().unwrap());
+    assert!(
+        (f.stone * sphere - 1.5 * stone).abs() < stone / 16.0,
+        "{f:?}"
+    );
+    assert!(
+        (f.union * sphere - 1.5 * union).abs() < union / 16.0,
+        "{f:?}"
+    );
+    let member_inside = |x: f64| {
+        let d = (x * x + big * big).sqrt();
+        ballast::measure::sphere::intersection_volume(big, r, d)
+    };
+    let halves = member_inside(-0.5 * r) + member_inside(0.5 * r);
+    assert!(
+        (f.pebbles * sphere - pebbles - halves).abs() < 1e-12 * pebbles,
+        "{f:?}"
     );
 }
 

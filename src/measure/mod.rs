@@ -7,4 +7,4 @@ pub mod history;
 pub mod sphere;
 
 pub use history::History;
-pub use sphere::{MeasureSphere, SphereSample};
+pub use sphere::{ClumpFractions, MeasureSphere, SphereSample};

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use glam::{DMat3, DVec3};
 
 use super::contacts::{body_slots, touching};
-use crate::dem::clump::FREE;
+use crate::dem::clump::{union_mass_properties, FREE};
 use crate::dem::World;
 
 /// A measurement sphere.
@@ -65,31 +65,19 @@ impl MeasureSphere {
     pub fn sample(&self, world: &World) -> SphereSample {
         let b = &world.bodies;
         let domain = &world.config.domain;
-        let to = |x: DVec3| domain.min_image(x - self.center);
-        let inside = |x: DVec3| to(x).length() < self.radius;
+        let inside = |x: DVec3| domain.min_image(x - self.center).length() < self.radius;
         let volume = 4.0 / 3.0 * PI * self.radius.powi(3);
-        let free = |i: usize| world.clumps.owner.get(i).is_none_or(|&o| o == FREE);
-        let mut solid = 0.0;
+        let solid = self.solid_volume(world, &|at, c| self.clump_part(at, stone_volume(world, c)));
         let mut centroid_inside = vec![false; body_slots(world)];
-        for (i, (x, r)) in b.position.iter().zip(&b.radius).enumerate() {
-            if free(i) {
-                let d = to(*x).length();
-                solid += intersection_volume(self.radius, *r, d);
-                centroid_inside[i] = d < self.radius;
-            }
+        for (i, x) in b.position.iter().enumerate() {
+            centroid_inside[i] = is_free(world, i) && inside(*x);
         }
         for c in 0..world.clumps.len() {
             centroid_inside[b.len() + c] = inside(world.clumps.position[c]);
-            solid += self.clump_solid(world, c);
         }
         let mut sum = DMat3::ZERO;
-        for (i, j, f, overlap) in world.pair_contacts() {
-            let branch = domain.min_image(b.position[j] - b.position[i]);
-            let point = b.position[i] + branch.normalize_or_zero() * (b.radius[i] - 0.5 * overlap);
-            if inside(point) {
-                solid -= intersection_volume(b.radius[i], b.radius[j], branch.length());
-                sum += outer(f, branch);
-            }
+        for (_, _, f, branch) in self.contacts_inside(world) {
+            sum += outer(f, branch);
         }
         for (i, _, f, arm) in world.wall_contacts() {
             if inside(b.position[i] + arm) {
@@ -116,20 +104,63 @@ impl MeasureSphere {
         }
     }
 
-    /// Solid volume of clump `c` inside the sphere.
-    fn clump_solid(&self, world: &World, c: usize) -> f64 {
+    /// Solid volume inside: exact partial volumes of the free spheres, plus
+    /// `clump(members, c)` for each clump (members as [`Self::members`]
+    /// gives them), minus the lens volumes of the contacts inside.
+    fn solid_volume(&self, world: &World, clump: &ClumpVolume) -> f64 {
         let b = &world.bodies;
         let domain = &world.config.domain;
+        let mut solid = 0.0;
+        for (i, (x, r)) in b.position.iter().zip(&b.radius).enumerate() {
+            if is_free(world, i) {
+                let d = domain.min_image(*x - self.center).length();
+                solid += intersection_volume(self.radius, *r, d);
+            }
+        }
+        for c in 0..world.clumps.len() {
+            solid += clump(&self.members(world, c), c);
+        }
+        for (i, j, _, branch) in self.contacts_inside(world) {
+            solid -= intersection_volume(b.radius[i], b.radius[j], branch.length());
+        }
+        solid
+    }
+
+    /// Sphere–sphere contacts whose contact point lies inside: (i, j, force
+    /// on i, branch vector from i to j).
+    fn contacts_inside<'w>(
+        &self,
+        world: &'w World,
+    ) -> impl Iterator<Item = (usize, usize, DVec3, DVec3)> + 'w {
+        let b = &world.bodies;
+        let domain = &world.config.domain;
+        let (center, radius) = (self.center, self.radius);
+        world.pair_contacts().filter_map(move |(i, j, f, overlap)| {
+            let branch = domain.min_image(b.position[j] - b.position[i]);
+            let point = b.position[i] + branch.normalize_or_zero() * (b.radius[i] - 0.5 * overlap);
+            (domain.min_image(point - center).length() < radius).then_some((i, j, f, branch))
+        })
+    }
+
+    /// Centres (relative to the sphere's centre, nearest image) and radii of
+    /// clump `c`'s members.
+    fn members(&self, world: &World, c: usize) -> Vec<(DVec3, f64)> {
+        let b = &world.bodies;
         let first = world.clumps.first[c] as usize;
-        let members = first..first + world.clumps.count[c] as usize;
-        // member centres relative to the sphere's centre (nearest image)
-        let at: Vec<(DVec3, f64)> = members
-            .clone()
-            .map(|i| (domain.min_image(b.position[i] - self.center), b.radius[i]))
-            .collect();
-        let solid = world.clumps.mass[c] / world.materials[b.material[first] as usize].density;
+        (first..first + world.clumps.count[c] as usize)
+            .map(|i| {
+                let x = world.config.domain.min_image(b.position[i] - self.center);
+                (x, b.radius[i])
+            })
+            .collect()
+    }
+
+    /// The part of `whole` (a clump's volume, counted some way) inside the
+    /// sphere: all of it for a clump inside, none for one outside, and for a
+    /// clump the sphere cuts the share of its members' union inside.
+    fn clump_part(&self, at: &[(DVec3, f64)], whole: f64) -> f64 {
         if at.iter().all(|(x, r)| x.length() + r <= self.radius) {
-            return solid;
+            return whole;
         }
         if at.iter().all(|(x, r)| x.length() - r >= self.radius) {
             return 0.0;
@@ -152,8 +183,76 @@ impl MeasureSphere {
                 in_both += usize::from(p.length() < self.radius);
             }
         }
-        solid * in_both as f64 / in_union.max(1) as f64
+        whole * in_both as f64 / in_union.max(1) as f64
     }
+
+    /// The solid fraction with clumps counted three ways (free spheres and
+    /// the lenses of contacts between bodies as in [`MeasureSphere::sample`]),
+    /// because packings of clumps are compared by different conventions:
+    /// - `stone`: each clump's solid volume (mass / density: the stone's own
+    ///   volume for a clump packed from an STL), what `sample` reads;
+    /// - `union`: the union of its members, the solid the engine simulates;
+    ///   less than the stone where the packing leaves gaps under its
+    ///   surface, so stones of the `stone` count may overlap there;
+    /// - `pebbles`: the members' volumes summed, so the overlaps inside a
+    ///   clump count twice, as a measurement that adds up pebbles (PFC3D's)
+    ///   does.
+    ///
+    /// The union of each clump inside is integrated to 0.5 % (rigorous
+    /// bound; [`union_mass_properties`]), so this is for reports, not for
+    /// every history row.
+    pub fn clump_fractions(&self, world: &World) -> ClumpFractions {
+        let volume = 4.0 / 3.0 * PI * self.radius.powi(3);
+        let fraction = |clump: &ClumpVolume| self.solid_volume(world, clump) / volume;
+        ClumpFractions {
+            stone: fraction(&|at, c| self.clump_part(at, stone_volume(world, c))),
+            union: fraction(&|at, _| {
+                if self.clump_part(at, 1.0) > 0.0 {
+                    let whole = union_mass_properties(at, UNION_TOLERANCE).properties.volume;
+                    self.clump_part(at, whole)
+                } else {
+                    0.0
+                }
+            }),
+            pebbles: fraction(&|at, _| {
+                at.iter()
+                    .map(|(x, r)| intersection_volume(self.radius, *r, x.length()))
+                    .sum()
+            }),
+        }
+    }
+}
+
+/// How much of clump `c`, its members given as [`MeasureSphere::members`]
+/// gives them, a solid fraction counts.
+type ClumpVolume<'a> = dyn Fn(&[(DVec3, f64)], usize) -> f64 + 'a;
+
+/// Relative bound to which [`MeasureSphere::clump_fractions`] integrates
+/// each clump's union.
+const UNION_TOLERANCE: f64 = 5e-3;
+
+/// Solid fraction with clumps counted as stones, as member unions and as
+/// summed pebbles ([`MeasureSphere::clump_fractions`]); all three are equal
+/// without clumps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClumpFractions {
+    /// Clumps by solid volume (mass / density).
+    pub stone: f64,
+    /// Clumps by their members' union.
+    pub union: f64,
+    /// Clumps by their members' volumes summed.
+    pub pebbles: f64,
+}
+
+/// Solid volume (mass / density) of clump `c`, density its first member's.
+fn stone_volume(world: &World, c: usize) -> f64 {
+    let material = world.bodies.material[world.clumps.first[c] as usize] as usize;
+    world.clumps.mass[c] / world.materials[material].density
+}
+
+/// Whether sphere `i` belongs to no clump.
+fn is_free(world: &World, i: usize) -> bool {
+    world.clumps.owner.get(i).is_none_or(|&o| o == FREE)
 }
 
 /// a ⊗ b (column j of the result is a · b_j).

@@ -10,7 +10,7 @@ use crate::dem::World;
 use crate::io::checkpoint;
 use crate::io::csv::ReadTable;
 use crate::measure::contacts::census;
-use crate::measure::MeasureSphere;
+use crate::measure::{ClumpFractions, MeasureSphere};
 
 /// What a state of the bed reads.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,8 +19,11 @@ pub struct StateMetrics {
     pub bed_height: f64,
     /// The measurement sphere it was read in.
     pub sphere: MeasureSphere,
-    /// Solid fraction in it.
+    /// Solid fraction in it, clumps by their stones' volume.
     pub solid_fraction: f64,
+    /// The same with clumps counted as their members' union and as their
+    /// members summed (PFC3D's pebbles), [`MeasureSphere::clump_fractions`].
+    pub clump_fractions: ClumpFractions,
     /// Coordination number in it (distinct neighbours and walls per body).
     pub coordination: f64,
     /// Contacts between bodies, whole assembly.
@@ -55,6 +58,7 @@ impl StateMetrics {
             bed_height,
             sphere,
             solid_fraction: sample.solid_fraction,
+            clump_fractions: sphere.clump_fractions(world),
             coordination: sample.coordination,
             body_contacts,
             wall_contacts,

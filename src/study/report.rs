@@ -40,7 +40,8 @@ pub fn write(
 fn summary_csv(results: &[GradationResult]) -> String {
     let mut text = String::from(
         "gradation,bodies,spheres,dt,settled_solid_fraction,compacted_solid_fraction,\
-         settled_coordination,compacted_coordination,settled_contacts,compacted_contacts,\
+         settled_union_fraction,compacted_union_fraction,settled_pebble_fraction,\
+         compacted_pebble_fraction,settled_coordination,compacted_coordination,settled_contacts,compacted_contacts,\
          settled_wall_contacts,compacted_wall_contacts,tine_force_at_depth,peak_tine_force,\
          settle_seconds,compact_seconds,insert_seconds,settle_sim_seconds,compact_sim_seconds,\
          insert_sim_seconds,thesis_settle_hours,thesis_compact_hours,thesis_insert_hours\n",
@@ -54,6 +55,10 @@ fn summary_csv(results: &[GradationResult]) -> String {
             number(r.dt),
             number(s.solid_fraction),
             number(c.solid_fraction),
+            number(s.clump_fractions.union),
+            number(c.clump_fractions.union),
+            number(s.clump_fractions.pebbles),
+            number(c.clump_fractions.pebbles),
             number(s.coordination),
             number(c.coordination),
             s.body_contacts.to_string(),
@@ -70,6 +75,41 @@ fn summary_csv(results: &[GradationResult]) -> String {
         text.push('\n');
     }
     text
+}
+
+/// For the clump gradations, the solid fraction counted three ways: the
+/// table above counts stones by their own volume; the engine simulates
+/// their members' union; PFC3D's measurement sums pebbles, so the thesis'
+/// clump figure counts the overlaps inside each clump twice.
+fn clump_fractions_table(m: &mut String, results: &[GradationResult]) {
+    let clumps: Vec<&GradationResult> = results.iter().filter(|r| r.spheres > r.bodies).collect();
+    if clumps.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        m,
+        "Clumps' solid fraction, settled → compacted, counted three ways: by the stones' \
+         volume (the table above), by the union of each clump's spheres (the solid the engine \
+         simulates; the stones of the first count overlap where the union leaves gaps under \
+         their surface), and by its spheres summed (overlaps inside a clump counted twice, \
+         as PFC3D's measurement sphere counts pebbles, so the thesis' {:.1} % is of this kind).\n",
+        100.0 * THESIS_CLUMPS.0
+    );
+    let _ = writeln!(m, "| gradation | stones | member union | pebbles summed |");
+    let _ = writeln!(m, "|---|---|---|---|");
+    for r in clumps {
+        let (s, c) = (&r.settled, &r.compacted);
+        let pair = |a: f64, b: f64| format!("{:.2} % → {:.2} %", 100.0 * a, 100.0 * b);
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} | {} |",
+            r.run.gradation.label,
+            pair(s.solid_fraction, c.solid_fraction),
+            pair(s.clump_fractions.union, c.clump_fractions.union),
+            pair(s.clump_fractions.pebbles, c.clump_fractions.pebbles)
+        );
+    }
+    m.push('\n');
 }
 
 /// Filtered tine force at the end of the insertion, N.
@@ -239,6 +279,7 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
         100.0 * THESIS_CLUMPS.0,
         THESIS_CLUMPS.1
     );
+    clump_fractions_table(&mut m, results);
     let _ = writeln!(m, "![solid fraction](solid_fraction.png)\n\n![coordination](coordination.png)\n\n![contacts](contacts.png)\n");
     let _ = writeln!(m, "## Tine insertion\n");
     let _ = writeln!(m, "| gradation | force at full depth, N | peak force, N |");
