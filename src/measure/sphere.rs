@@ -195,8 +195,8 @@ impl MeasureSphere {
     ///   less than the stone where the packing leaves gaps under its
     ///   surface, so stones of the `stone` count may overlap there;
     /// - `pebbles`: the members' volumes summed, so the overlaps inside a
-    ///   clump count twice, as a measurement that adds up pebbles (PFC3D's)
-    ///   does.
+    ///   clump count twice, as a measurement that adds up member spheres
+    ///   does; it shows how much such a count overstates.
     ///
     /// The union of each clump inside is integrated to 0.5 % (rigorous
     /// bound; [`union_mass_properties`]), so this is for reports, not for

@@ -22,7 +22,7 @@ pub struct StateMetrics {
     /// Solid fraction in it, clumps by their stones' volume.
     pub solid_fraction: f64,
     /// The same with clumps counted as their members' union and as their
-    /// members summed (PFC3D's pebbles), [`MeasureSphere::clump_fractions`].
+    /// members summed (pebbles), [`MeasureSphere::clump_fractions`].
     pub clump_fractions: ClumpFractions,
     /// Coordination number in it (distinct neighbours and walls per body).
     pub coordination: f64,

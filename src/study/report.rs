@@ -79,8 +79,11 @@ fn summary_csv(results: &[GradationResult]) -> String {
 
 /// For the clump gradations, the solid fraction counted three ways: the
 /// table above counts stones by their own volume; the engine simulates
-/// their members' union; PFC3D's measurement sums pebbles, so the thesis'
-/// clump figure counts the overlaps inside each clump twice.
+/// their members' union; a count that adds up member spheres counts the
+/// overlaps inside each clump twice. The thesis (eq. 5.2) counts each
+/// body's volume, a cut clump's share by PFC3D's voxels, without saying
+/// which volume its templates carry, so its figure is of the first or the
+/// second kind.
 fn clump_fractions_table(m: &mut String, results: &[GradationResult]) {
     let clumps: Vec<&GradationResult> = results.iter().filter(|r| r.spheres > r.bodies).collect();
     if clumps.is_empty() {
@@ -91,8 +94,10 @@ fn clump_fractions_table(m: &mut String, results: &[GradationResult]) {
         "Clumps' solid fraction, settled → compacted, counted three ways: by the stones' \
          volume (the table above), by the union of each clump's spheres (the solid the engine \
          simulates; the stones of the first count overlap where the union leaves gaps under \
-         their surface), and by its spheres summed (overlaps inside a clump counted twice, \
-         as PFC3D's measurement sphere counts pebbles, so the thesis' {:.1} % is of this kind).\n",
+         their surface), and by its spheres summed (overlaps inside a clump counted twice). \
+         The thesis (eq. 5.2) counts each body's volume and a cut clump's share by voxels, \
+         so its {:.1} % compares with the first or the second, depending on the volume its \
+         clump templates carried, which it does not give.\n",
         100.0 * THESIS_CLUMPS.0
     );
     let _ = writeln!(m, "| gradation | stones | member union | pebbles summed |");
