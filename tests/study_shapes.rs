@@ -40,9 +40,9 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
         );
         for m in [&r.settled, &r.compacted] {
             assert!(
-                (0.45..0.7).contains(&m.solid_fraction) && m.coordination > 2.0,
+                (0.45..0.7).contains(&m.solid.stone) && m.coordination > 2.0,
                 "{name}: a granular bed ({} solid, coordination {})",
-                m.solid_fraction,
+                m.solid.stone,
                 m.coordination
             );
         }

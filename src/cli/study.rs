@@ -51,8 +51,8 @@ pub fn run(study: &Study) -> ExitCode {
                 println!(
                     "{}: solid fraction {:.2} % → {:.2} %, coordination {:.2} → {:.2}, wall time {:.0} / {:.0} / {:.0} s",
                     r.run.gradation.name,
-                    100.0 * r.settled.solid_fraction,
-                    100.0 * r.compacted.solid_fraction,
+                    100.0 * r.settled.solid.stone,
+                    100.0 * r.compacted.solid.stone,
                     r.settled.coordination,
                     r.compacted.coordination,
                     r.wall_seconds[0],

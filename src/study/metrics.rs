@@ -19,11 +19,10 @@ pub struct StateMetrics {
     pub bed_height: f64,
     /// The measurement sphere it was read in.
     pub sphere: MeasureSphere,
-    /// Solid fraction in it, clumps by their stones' volume.
-    pub solid_fraction: f64,
-    /// The same with clumps counted as their members' union and as their
-    /// members summed (pebbles), [`MeasureSphere::clump_fractions`].
-    pub clump_fractions: ClumpFractions,
+    /// Solid fraction in it, clumps counted by their stones' volume, by
+    /// their members' union and by their members summed
+    /// ([`MeasureSphere::clump_fractions`]; all three equal for spheres).
+    pub solid: ClumpFractions,
     /// Coordination number in it (distinct neighbours and walls per body).
     pub coordination: f64,
     /// Contacts between bodies, whole assembly.
@@ -57,8 +56,7 @@ impl StateMetrics {
         StateMetrics {
             bed_height,
             sphere,
-            solid_fraction: sample.solid_fraction,
-            clump_fractions: sphere.clump_fractions(world),
+            solid: sphere.clump_fractions(world),
             coordination: sample.coordination,
             body_contacts,
             wall_contacts,

@@ -53,12 +53,12 @@ fn summary_csv(results: &[GradationResult]) -> String {
             r.bodies.to_string(),
             r.spheres.to_string(),
             number(r.dt),
-            number(s.solid_fraction),
-            number(c.solid_fraction),
-            number(s.clump_fractions.union),
-            number(c.clump_fractions.union),
-            number(s.clump_fractions.pebbles),
-            number(c.clump_fractions.pebbles),
+            number(s.solid.stone),
+            number(c.solid.stone),
+            number(s.solid.union),
+            number(c.solid.union),
+            number(s.solid.pebbles),
+            number(c.solid.pebbles),
             number(s.coordination),
             number(c.coordination),
             s.body_contacts.to_string(),
@@ -109,9 +109,9 @@ fn clump_fractions_table(m: &mut String, results: &[GradationResult]) {
             m,
             "| {} | {} | {} | {} |",
             r.run.gradation.label,
-            pair(s.solid_fraction, c.solid_fraction),
-            pair(s.clump_fractions.union, c.clump_fractions.union),
-            pair(s.clump_fractions.pebbles, c.clump_fractions.pebbles)
+            pair(s.solid.stone, c.solid.stone),
+            pair(s.solid.union, c.solid.union),
+            pair(s.solid.pebbles, c.solid.pebbles)
         );
     }
     m.push('\n');
@@ -180,8 +180,8 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         "solid fraction, %",
         &rows(&|r| {
             (
-                100.0 * r.settled.solid_fraction,
-                100.0 * r.compacted.solid_fraction,
+                100.0 * r.settled.solid.stone,
+                100.0 * r.compacted.solid.stone,
             )
         }),
         &[
@@ -267,8 +267,8 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
             r.run.gradation.label,
             r.bodies,
             r.spheres,
-            100.0 * s.solid_fraction,
-            100.0 * c.solid_fraction,
+            100.0 * s.solid.stone,
+            100.0 * c.solid.stone,
             s.coordination,
             c.coordination,
             s.body_contacts + s.wall_contacts,
