@@ -204,12 +204,12 @@ impl MeasureSphere {
     pub fn clump_fractions(&self, world: &World) -> ClumpFractions {
         let volume = 4.0 / 3.0 * PI * self.radius.powi(3);
         let fraction = |clump: &ClumpVolume| self.solid_volume(world, clump) / volume;
+        let unions = UnionVolumes::default();
         ClumpFractions {
             stone: fraction(&|at, c| self.clump_part(at, stone_volume(world, c))),
-            union: fraction(&|at, _| {
+            union: fraction(&|at, c| {
                 if self.clump_part(at, 1.0) > 0.0 {
-                    let whole = union_mass_properties(at, UNION_TOLERANCE).properties.volume;
-                    self.clump_part(at, whole)
+                    self.clump_part(at, unions.volume(world, c))
                 } else {
                     0.0
                 }
@@ -230,6 +230,44 @@ type ClumpVolume<'a> = dyn Fn(&[(DVec3, f64)], usize) -> f64 + 'a;
 /// Relative bound to which [`MeasureSphere::clump_fractions`] integrates
 /// each clump's union.
 const UNION_TOLERANCE: f64 = 5e-3;
+
+/// Union volumes of clump shapes, each integrated once: a shape is its
+/// members in the clump's own frame divided by its largest radius (to 1e-9),
+/// so the clumps of one template share it whatever their size or pose
+/// (a fill sizes each stone on its own; 0.2 s a 32-sphere shape).
+#[derive(Default)]
+struct UnionVolumes(std::cell::RefCell<std::collections::HashMap<Vec<i64>, f64>>);
+
+impl UnionVolumes {
+    /// Union volume of clump `c`, m³.
+    fn volume(&self, world: &World, c: usize) -> f64 {
+        let first = world.clumps.first[c] as usize;
+        let members = first..first + world.clumps.count[c] as usize;
+        let radius = &world.bodies.radius[members.clone()];
+        let largest = radius.iter().copied().fold(0.0, f64::max);
+        let unit: Vec<(DVec3, f64)> = members
+            .clone()
+            .map(|i| {
+                (
+                    world.clumps.offset[i] / largest,
+                    world.bodies.radius[i] / largest,
+                )
+            })
+            .collect();
+        let key = unit
+            .iter()
+            .flat_map(|(x, r)| [x.x, x.y, x.z, *r])
+            .map(|v| (v * 1e9).round() as i64)
+            .collect();
+        let mut known = self.0.borrow_mut();
+        let volume = *known.entry(key).or_insert_with(|| {
+            union_mass_properties(&unit, UNION_TOLERANCE)
+                .properties
+                .volume
+        });
+        volume * largest.powi(3)
+    }
+}
 
 /// Solid fraction with clumps counted as stones, as member unions and as
 /// summed pebbles ([`MeasureSphere::clump_fractions`]); all three are equal
