@@ -208,8 +208,10 @@ impl MeasureSphere {
         ClumpFractions {
             stone: fraction(&|at, c| self.clump_part(at, stone_volume(world, c))),
             union: fraction(&|at, c| {
-                if self.clump_part(at, 1.0) > 0.0 {
-                    self.clump_part(at, unions.volume(world, c))
+                // the union is integrated only for clumps with some share inside
+                let share = self.clump_part(at, 1.0);
+                if share > 0.0 {
+                    share * unions.volume(world, c)
                 } else {
                     0.0
                 }
