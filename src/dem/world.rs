@@ -1306,6 +1306,7 @@ fn pair_stage(
         table: ctx.table,
         period,
         dt: ctx.dt,
+        simd: fearless_simd::Level::new(),
     };
     let stage = PairStage {
         inputs: &inputs,

@@ -1,5 +1,7 @@
 //! Hertz normal force with Mindlin no-slip tangential stiffness (thesis eq. 3.16–3.26).
 
+use fearless_simd::{f64x4, Simd, SimdBase, SimdFloat};
+
 use super::law::{NormalLaw, Stiffness};
 use crate::dem::material::PairParams;
 
@@ -15,6 +17,21 @@ impl NormalLaw for HertzLaw {
             normal: k_n,
             tangential: p.tangential * k_n,
         }
+    }
+
+    #[inline(always)]
+    fn stiffness_lanes<S: Simd>(
+        simd: S,
+        p: &PairParams,
+        overlap: f64x4<S>,
+        r_star: f64x4<S>,
+    ) -> (f64x4<S>, f64x4<S>, f64x4<S>) {
+        let k_n = f64x4::splat(simd, 2.0 * p.normal) * (r_star * overlap).sqrt();
+        (
+            f64x4::splat(simd, 2.0 / 3.0) * k_n * overlap,
+            k_n,
+            f64x4::splat(simd, p.tangential) * k_n,
+        )
     }
 
     #[inline(always)]

@@ -2,6 +2,7 @@
 //! (Hertz or linear) plus the effects a scene switches on, chosen at compile
 //! time so a disabled effect costs nothing per contact.
 
+use fearless_simd::{f64x4, Simd};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +25,14 @@ pub struct Stiffness {
 pub trait NormalLaw {
     /// Force and stiffnesses at `overlap` (> 0) with effective radius `r_star`.
     fn stiffness(p: &PairParams, overlap: f64, r_star: f64) -> Stiffness;
+    /// [`NormalLaw::stiffness`] of four contacts of one material pair, with the
+    /// same operations in the same order: (elastic force, normal, tangential).
+    fn stiffness_lanes<S: Simd>(
+        simd: S,
+        p: &PairParams,
+        overlap: f64x4<S>,
+        r_star: f64x4<S>,
+    ) -> (f64x4<S>, f64x4<S>, f64x4<S>);
     /// Elastic energy stored at `overlap`, J.
     fn elastic_energy(p: &PairParams, overlap: f64, r_star: f64) -> f64;
     /// ∫₀^δ c(s) ds of the normal dashpot c = 2 β_n √(m* k_n(s)), N·s.
@@ -39,6 +48,19 @@ impl NormalLaw for MixedLaw {
         match p.kind {
             LawKind::Hertz => super::hertz::HertzLaw::stiffness(p, overlap, r_star),
             LawKind::Linear => super::linear::LinearLaw::stiffness(p, overlap, r_star),
+        }
+    }
+
+    #[inline(always)]
+    fn stiffness_lanes<S: Simd>(
+        simd: S,
+        p: &PairParams,
+        overlap: f64x4<S>,
+        r_star: f64x4<S>,
+    ) -> (f64x4<S>, f64x4<S>, f64x4<S>) {
+        match p.kind {
+            LawKind::Hertz => super::hertz::HertzLaw::stiffness_lanes(simd, p, overlap, r_star),
+            LawKind::Linear => super::linear::LinearLaw::stiffness_lanes(simd, p, overlap, r_star),
         }
     }
 

@@ -1,5 +1,7 @@
 //! Linear spring–dashpot (thesis eq. 3.1–3.8): constant normal and shear stiffness.
 
+use fearless_simd::{f64x4, Simd, SimdBase};
+
 use super::law::{NormalLaw, Stiffness};
 use crate::dem::material::PairParams;
 
@@ -14,6 +16,17 @@ impl NormalLaw for LinearLaw {
             normal: p.normal,
             tangential: p.tangential,
         }
+    }
+
+    #[inline(always)]
+    fn stiffness_lanes<S: Simd>(
+        simd: S,
+        p: &PairParams,
+        overlap: f64x4<S>,
+        _r_star: f64x4<S>,
+    ) -> (f64x4<S>, f64x4<S>, f64x4<S>) {
+        let k_n = f64x4::splat(simd, p.normal);
+        (k_n * overlap, k_n, f64x4::splat(simd, p.tangential))
     }
 
     #[inline(always)]

@@ -3,6 +3,7 @@
 
 pub mod bond;
 pub mod hertz;
+pub mod lanes;
 pub mod law;
 pub mod linear;
 pub mod pairs;

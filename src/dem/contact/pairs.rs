@@ -1,9 +1,11 @@
 //! Sphere–sphere stage: evaluates every Verlet pair in parallel into its own slot.
 
+use fearless_simd::{dispatch, Level, Simd};
 use glam::DVec3;
 use rayon::prelude::*;
 
 use super::bond::{bond_step, BondStep};
+use super::lanes::{evaluate_group, Group, LANES};
 use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
 use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
@@ -21,6 +23,8 @@ pub struct PairInputs<'a> {
     pub period: Periodicity,
     /// Time step, s.
     pub dt: f64,
+    /// The SIMD instructions this processor has.
+    pub simd: Level,
 }
 
 /// History the stage reads (previous step) and writes (this step).
@@ -268,14 +272,97 @@ fn chunk<L: NormalLaw, E: Effects>(
     for &k in &misses[..n_misses] {
         buf.release::<E>(k as usize, was[k as usize]);
     }
-    for (&k, &d) in hits[..n_hits].iter().zip(&seps[..n_hits]) {
-        let k = k as usize;
-        let [i, j] = here[k];
-        match contact::<L, E>(inp, old, (base + k, i as usize, j as usize), d, false) {
+    let touching = Touching {
+        inp,
+        old,
+        pairs: here,
+        base,
+        was,
+    };
+    let (hits, seps) = (&hits[..n_hits], &seps[..n_hits]);
+    // rolling resistance and a zero step stay with the scalar code
+    let grouped = if !E::ROLLING && inp.dt > 0.0 {
+        dispatch!(inp.simd, simd => in_lanes::<_, L, E>(simd, &touching, hits, seps, &mut buf))
+    } else {
+        0
+    };
+    for (&k, &d) in hits[grouped..].iter().zip(&seps[grouped..]) {
+        touching.one::<L, E>(k as usize, d, &mut buf);
+    }
+}
+
+/// What evaluating the touching pairs of a chunk reads.
+struct Touching<'c, 'a> {
+    inp: &'c PairInputs<'a>,
+    old: &'c PairState,
+    /// The chunk's pairs.
+    pairs: &'c [[u32; 2]],
+    /// Slot of the chunk's first pair.
+    base: usize,
+    /// Whether each of the chunk's pairs touched last step.
+    was: &'c [bool],
+}
+
+impl Touching<'_, '_> {
+    /// Evaluates the chunk's pair `k`, separation `d`, with the scalar code.
+    #[inline(always)]
+    fn one<L: NormalLaw, E: Effects>(&self, k: usize, d: DVec3, buf: &mut ChunkBuffers) {
+        let [i, j] = self.pairs[k];
+        let at = (self.base + k, i as usize, j as usize);
+        match contact::<L, E>(self.inp, self.old, at, d, false) {
             Some(t) => buf.store::<E>(k, t),
-            None => buf.release::<E>(k, was[k]),
+            None => buf.release::<E>(k, self.was[k]),
         }
     }
+}
+
+/// Evaluates the touching pairs (chunk indices `hits`, separations `seps`)
+/// in groups of [`LANES`], handing the lanes off the common path to the
+/// scalar code; returns how many it took (the rest make no whole group).
+#[inline(always)]
+fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
+    simd: S,
+    t: &Touching,
+    hits: &[u16],
+    seps: &[DVec3],
+    buf: &mut ChunkBuffers,
+) -> usize {
+    let b = &t.inp.bodies;
+    let groups = hits.len() / LANES;
+    for (ks, ds) in hits.chunks_exact(LANES).zip(seps.chunks_exact(LANES)) {
+        let ks: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
+        let body = ks.map(|k| t.pairs[k].map(|b| b as usize));
+        let materials = body.map(|[i, j]| (b.material[i], b.material[j]));
+        if materials.iter().any(|&m| m != materials[0]) {
+            for (&k, &d) in ks.iter().zip(ds) {
+                t.one::<L, E>(k, d, buf);
+            }
+            continue;
+        }
+        let group = Group {
+            slot: ks.map(|k| t.base + k),
+            body,
+            separation: std::array::from_fn(|l| ds[l]),
+            params: t.inp.table.get(materials[0].0, materials[0].1),
+        };
+        let r = evaluate_group::<S, L, E>(simd, t.inp, t.old, &group);
+        for (l, (&k, &d)) in ks.iter().zip(ds).enumerate() {
+            // a pair that did not touch last step starts with no history
+            if r.redo & (1 << l) != 0 || !t.was[k] {
+                t.one::<L, E>(k, d, buf);
+            } else {
+                let touch = Touch {
+                    output: r.output[l],
+                    shear: r.shear[l],
+                    rolling: DVec3::ZERO,
+                    rate_memory: r.rate_memory[l],
+                    bonded: false,
+                };
+                buf.store::<E>(k, touch);
+            }
+        }
+    }
+    groups * LANES
 }
 
 impl KernelVisitor for PairStage<'_, '_> {
@@ -315,5 +402,192 @@ impl KernelVisitor for PairStage<'_, '_> {
                     chunk::<L, E>(inp, old, pairs, c * CHUNK, buf);
                 },
             );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The lanes must give every bit the scalar code gives, on every SIMD
+    //! level this processor has, for every path a contact can take.
+    use super::*;
+    use crate::dem::contact::hertz::HertzLaw;
+    use crate::dem::contact::law::{MixedLaw, With};
+    use crate::dem::contact::linear::LinearLaw;
+    use crate::dem::contact::store::Histories;
+    use crate::dem::domain::Domain;
+    use crate::dem::material::{Interaction, Material, PairParams};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random heap of overlapping spheres with random histories.
+    struct Heap {
+        position: Vec<DVec3>,
+        velocity: Vec<DVec3>,
+        angular_velocity: Vec<DVec3>,
+        radius: Vec<f64>,
+        inv_mass: Vec<f64>,
+        material: Vec<u16>,
+        pairs: Vec<[u32; 2]>,
+        old: PairState,
+    }
+
+    fn heap(seed: u64) -> Heap {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = 400;
+        let mut v = |s: f64| {
+            DVec3::new(
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+                rng.random_range(-s..s),
+            )
+        };
+        let position: Vec<DVec3> = (0..n).map(|_| v(0.06)).collect();
+        let velocity = (0..n).map(|_| v(0.3)).collect();
+        let angular_velocity = (0..n).map(|_| v(20.0)).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed + 1);
+        let radius: Vec<f64> = (0..n).map(|_| rng.random_range(0.008..0.012)).collect();
+        let inv_mass = (0..n).map(|_| rng.random_range(50.0..300.0)).collect();
+        // mostly one material, so that most groups share their parameters
+        let material = (0..n).map(|_| u16::from(rng.random_bool(0.1))).collect();
+        let mut pairs = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let reach = radius[i] + radius[j];
+                if position[i].distance(position[j]) < 1.05 * reach {
+                    pairs.push([i as u32, j as u32]);
+                }
+            }
+        }
+        let keep = Histories {
+            shear: true,
+            rolling: false,
+            bonds: false,
+            damping: true,
+        };
+        let mut old = PairState::default();
+        old.resize(pairs.len(), keep);
+        for p in 0..pairs.len() {
+            // most touched last step; a few start now
+            if rng.random_bool(0.9) {
+                old.touching[p] = true;
+                let s = 10f64.powf(rng.random_range(-9.0..-5.0));
+                old.shear[p] = DVec3::new(
+                    rng.random_range(-s..s),
+                    rng.random_range(-s..s),
+                    rng.random_range(-s..s),
+                );
+                old.rate_memory[p] = rng.random_range(-0.05..0.05);
+            }
+        }
+        Heap {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            inv_mass,
+            material,
+            pairs,
+            old,
+        }
+    }
+
+    fn table(law: &Interaction) -> Vec<Option<PairParams>> {
+        let basalt = Material {
+            name: "basalt".into(),
+            density: 2750.0,
+            youngs_modulus: 50e9,
+            poisson: 0.2,
+        };
+        let granite = Material {
+            name: "granite".into(),
+            density: 2650.0,
+            youngs_modulus: 40e9,
+            poisson: 0.25,
+        };
+        let m = [&basalt, &granite];
+        (0..4)
+            .map(|k| Some(PairParams::new(m[k / 2], m[k % 2], law)))
+            .collect()
+    }
+
+    /// The pair stage at `level` against each pair evaluated by the scalar code.
+    fn check<L: NormalLaw, E: Effects>(law: &Interaction, level: Level) -> usize {
+        let h = heap(7);
+        let entries = table(law);
+        let inputs = PairInputs {
+            bodies: BodyView {
+                position: &h.position,
+                velocity: &h.velocity,
+                angular_velocity: &h.angular_velocity,
+                radius: &h.radius,
+                inv_mass: &h.inv_mass,
+                material: &h.material,
+            },
+            table: PairTable {
+                entries: &entries,
+                n_materials: 2,
+            },
+            period: Periodicity::of(&Domain::new(DVec3::splat(-1.0), DVec3::splat(1.0))),
+            dt: 1e-5,
+            simd: level,
+        };
+        let mut new = PairState::default();
+        new.resize(h.pairs.len(), h.old.histories());
+        let mut out = vec![PairOutput::default(); h.pairs.len()];
+        let stage = PairStage {
+            inputs: &inputs,
+            history: PairHistory {
+                pairs: &h.pairs,
+                old: &h.old,
+                new: &mut new,
+                out: &mut out,
+                rolling_out: &mut [],
+            },
+        };
+        stage.visit::<L, E>();
+        let mut touching = 0;
+        for (p, &[i, j]) in h.pairs.iter().enumerate() {
+            let expected = pair::<L, E>(&inputs, &h.old, p, i as usize, j as usize);
+            assert_eq!(new.touching[p], expected.is_some(), "pair {p}");
+            if let Some(t) = expected {
+                touching += 1;
+                assert_eq!(out[p], t.output, "pair {p} output");
+                if E::FRICTION {
+                    assert_eq!(new.shear[p], t.shear, "pair {p} shear");
+                }
+                if E::DAMPING {
+                    assert_eq!(
+                        new.rate_memory[p].to_bits(),
+                        t.rate_memory.to_bits(),
+                        "pair {p} memory"
+                    );
+                }
+            }
+        }
+        touching
+    }
+
+    /// Every SIMD level this processor runs.
+    fn levels() -> Vec<Level> {
+        let best = Level::new();
+        let mut levels = vec![Level::baseline(), best];
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        levels.extend(best.as_sse4_2().map(Level::Sse4_2));
+        levels
+    }
+
+    #[test]
+    fn lanes_give_the_scalar_bits_for_every_law_and_effect_set() {
+        let hertz = Interaction::hertz(0.5, 0.3);
+        let linear = Interaction::linear(2e6, 1.5e6, 0.5, 0.3);
+        for level in levels() {
+            let touching = check::<HertzLaw, With<true, false, true, false>>(&hertz, level);
+            assert!(touching > 200, "only {touching} touching pairs");
+            check::<HertzLaw, With<false, false, true, false>>(&hertz, level);
+            check::<HertzLaw, With<true, false, false, false>>(&hertz, level);
+            check::<HertzLaw, With<false, false, false, false>>(&hertz, level);
+            check::<LinearLaw, With<true, false, true, false>>(&linear, level);
+            check::<MixedLaw, With<true, false, true, false>>(&hertz, level);
+        }
     }
 }
