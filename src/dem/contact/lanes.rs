@@ -1,4 +1,4 @@
-//! The touching pairs of a chunk, four at a time in SIMD lanes.
+//! The touching sphere pairs of a chunk, four at a time in SIMD lanes.
 //!
 //! Most touching pairs of a packing take one path through the contact law: a
 //! contact that touched last step, neither starting nor ending within this

@@ -419,6 +419,12 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// The heap's cell: periodic along x, so that pairs across it fold.
+    fn cell() -> Periodicity {
+        let domain = Domain::new(DVec3::splat(-0.06), DVec3::splat(0.06));
+        Periodicity::of(&domain.with_periodic([true, false, false]))
+    }
+
     /// A random heap of overlapping spheres with random histories.
     struct Heap {
         position: Vec<DVec3>,
@@ -453,7 +459,8 @@ mod tests {
         for i in 0..n {
             for j in i + 1..n {
                 let reach = radius[i] + radius[j];
-                if position[i].distance(position[j]) < 1.05 * reach {
+                let d = cell().min_image(position[j] - position[i]);
+                if d.length() < 1.05 * reach {
                     pairs.push([i as u32, j as u32]);
                 }
             }
@@ -527,7 +534,7 @@ mod tests {
                 entries: &entries,
                 n_materials: 2,
             },
-            period: Periodicity::of(&Domain::new(DVec3::splat(-1.0), DVec3::splat(1.0))),
+            period: cell(),
             dt: 1e-5,
             simd: level,
         };
@@ -545,6 +552,9 @@ mod tests {
             },
         };
         stage.visit::<L, E>();
+        let across =
+            |&[i, j]: &[u32; 2]| (h.position[j as usize].x - h.position[i as usize].x).abs() > 0.06;
+        assert!(h.pairs.iter().any(across), "no pair across the cell");
         let mut touching = 0;
         for (p, &[i, j]) in h.pairs.iter().enumerate() {
             let expected = pair::<L, E>(&inputs, &h.old, p, i as usize, j as usize);
