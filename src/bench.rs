@@ -207,10 +207,34 @@ pub struct BenchReport {
     /// Peak resident set size of the process, bytes (Linux only). The benchmark
     /// holds two worlds at once: the settled one and the copy being timed.
     pub peak_rss: Option<u64>,
-    /// Resident set size before the world was built, bytes (Linux only).
-    pub baseline_rss: Option<u64>,
-    /// Resident set size after settling, one world held, bytes (Linux only).
-    pub settled_rss: Option<u64>,
+    /// Process memory before the world was built (Linux only).
+    pub baseline: Option<Memory>,
+    /// Process memory after settling, one world held (Linux only).
+    pub settled: Option<Memory>,
+    /// Largest anonymous memory seen at the end of a timed run, while the
+    /// settled world and the timed copy are both held, bytes (Linux only).
+    pub two_worlds_anonymous: Option<u64>,
+}
+
+/// A process's memory at one moment, from /proc/self/status.
+#[derive(Debug, Clone, Copy)]
+pub struct Memory {
+    /// Resident set size (VmRSS), bytes.
+    pub resident: u64,
+    /// Resident anonymous memory (RssAnon): heap, stacks and allocator
+    /// reserves, without the program's code and data mapped from its file,
+    /// which do not grow with the particle count, bytes.
+    pub anonymous: u64,
+}
+
+impl Memory {
+    /// This process's memory now (`None` off Linux).
+    fn now() -> Option<Self> {
+        Some(Memory {
+            resident: resident("VmRSS:")?,
+            anonymous: resident("RssAnon:")?,
+        })
+    }
 }
 
 /// Why the benchmark stopped.
@@ -297,7 +321,7 @@ fn settled_packing(
 
 /// Runs the benchmark, reporting progress through `log`.
 pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport, BenchError> {
-    let baseline_rss = resident("VmRSS:");
+    let baseline = Memory::now();
     let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
     let pool = |t: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -307,7 +331,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     };
     let (world, settle_time) = settled_packing(opts, &pool(settle_threads), &mut log)?;
     let n = world.bodies.len();
-    let settled_rss = resident("VmRSS:");
+    let settled = Memory::now();
     let coordination = coordination_number(&world);
     let pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
@@ -316,6 +340,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     ));
     let mut timings = Vec::new();
     let mut heap_bytes = world.heap_bytes();
+    let mut two_worlds_anonymous = None;
     for &threads in &opts.threads {
         let mut rates = Vec::new();
         let mut stages = Vec::new();
@@ -334,6 +359,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             rates.push(rate);
             stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
             heap_bytes = w.heap_bytes();
+            two_worlds_anonymous = two_worlds_anonymous.max(resident("RssAnon:"));
         }
         let mut sorted = rates.clone();
         sorted.sort_by(f64::total_cmp);
@@ -359,8 +385,9 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
         timings,
         heap_bytes_per_particle: heap_bytes as f64 / n as f64,
         peak_rss: peak_rss(),
-        baseline_rss,
-        settled_rss,
+        baseline,
+        settled,
+        two_worlds_anonymous,
     })
 }
 
@@ -513,24 +540,43 @@ impl std::fmt::Display for BenchReport {
             "world memory: {:.0} bytes per particle",
             self.heap_bytes_per_particle
         )?;
-        if let (Some(settled), Some(base)) = (self.settled_rss, self.baseline_rss) {
-            let grown = settled.saturating_sub(base) as f64;
+        let Some(base) = self.baseline else {
+            return Ok(());
+        };
+        let per_particle = |bytes: u64, worlds: f64| bytes as f64 / worlds / self.particles as f64;
+        let mib = |bytes: u64| bytes as f64 / 1048576.0;
+        if let Some(settled) = self.settled {
+            let grown = settled.resident.saturating_sub(base.resident);
+            let anonymous = settled.anonymous.saturating_sub(base.anonymous);
             writeln!(
                 f,
-                "resident memory after settling (one world): {:.1} MiB above the start, {:.0} bytes per particle",
-                grown / 1048576.0,
-                grown / self.particles as f64
+                "resident memory after settling (one world): {:.1} MiB above the start, {:.0} bytes per \
+                 particle; anonymous (without the program's code): {:.1} MiB, {:.0} bytes per particle",
+                mib(grown),
+                per_particle(grown, 1.0),
+                mib(anonymous),
+                per_particle(anonymous, 1.0)
             )?;
         }
-        if let (Some(peak), Some(base)) = (self.peak_rss, self.baseline_rss) {
-            let grown = peak.saturating_sub(base) as f64;
+        if let Some(peak) = self.peak_rss {
+            let grown = peak.saturating_sub(base.resident);
             writeln!(
                 f,
                 "peak resident memory: {:.1} MiB, {:.1} MiB above the start; with two worlds held \
                  that is {:.0} bytes per particle per world",
-                peak as f64 / 1048576.0,
-                grown / 1048576.0,
-                grown / 2.0 / self.particles as f64
+                mib(peak),
+                mib(grown),
+                per_particle(grown, 2.0)
+            )?;
+        }
+        if let Some(two) = self.two_worlds_anonymous {
+            let grown = two.saturating_sub(base.anonymous);
+            writeln!(
+                f,
+                "anonymous memory with two worlds held: {:.1} MiB above the start, {:.0} bytes per \
+                 particle per world",
+                mib(grown),
+                per_particle(grown, 2.0)
             )?;
         }
         Ok(())
@@ -558,6 +604,14 @@ mod tests {
         let path = dir.path().join("settled.ckpt");
         let written = run(&quick(3, &path), |_| {}).unwrap();
         assert!(written.settle_time.is_some() && path.exists());
+        if cfg!(target_os = "linux") {
+            let text = written.to_string();
+            assert!(
+                text.contains("anonymous (without the program's code)")
+                    && text.contains("anonymous memory with two worlds held"),
+                "{text}"
+            );
+        }
         let read = run(&quick(3, &path), |_| {}).unwrap();
         assert_eq!(
             read.settle_time, None,

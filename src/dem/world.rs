@@ -1391,24 +1391,30 @@ fn gather(
 
 /// First body index whose value in any of the arrays is not finite.
 ///
-/// Chunks are screened by summing their components (a NaN or infinity
-/// anywhere makes the sum non-finite); the search starts at the first failing chunk.
+/// Chunks of bodies are screened by summing their components (a NaN or
+/// infinity anywhere makes the sum non-finite), all arrays in one parallel
+/// pass (a pass per array cost a fork–join each); the search starts at the
+/// first failing chunk.
 fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
     const CHUNK: usize = 4096;
-    arrays
-        .iter()
-        .filter_map(|a| {
-            let bad_chunk = a
-                .par_chunks(CHUNK)
-                .position_first(|c| !c.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite())?;
-            // earlier chunks are clean; a finite sum that overflowed only moves the search on
-            let start = bad_chunk * CHUNK;
-            a[start..]
+    let n = arrays.iter().map(|a| a.len()).max().unwrap_or(0);
+    fn part(a: &[DVec3], c: usize) -> &[DVec3] {
+        &a[(c * CHUNK).min(a.len())..((c + 1) * CHUNK).min(a.len())]
+    }
+    let bad_chunk = (0..n.div_ceil(CHUNK)).into_par_iter().position_first(|c| {
+        arrays.iter().any(|a| {
+            !part(a, c)
                 .iter()
-                .position(|v| !v.is_finite())
-                .map(|k| start + k)
+                .fold(DVec3::ZERO, |s, v| s + *v)
+                .is_finite()
         })
-        .min()
+    })?;
+    // earlier chunks are clean; a finite sum that overflowed only moves the search on
+    (bad_chunk * CHUNK..n).find(|&i| {
+        arrays
+            .iter()
+            .any(|a| a.get(i).is_some_and(|v| !v.is_finite()))
+    })
 }
 
 /// Moves a wall to time `t_new`: prescribed poses exactly, other motions by
@@ -1481,4 +1487,26 @@ fn kick_rigid_wall(w: &mut Wall, body: &RigidWall, dt: f64, gravity: DVec3) {
     } else {
         DVec3::ZERO
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_non_finite_body_is_found_across_arrays_and_chunks() {
+        let n = 10_000;
+        let mut a = vec![DVec3::ONE; n];
+        let mut b = vec![DVec3::ONE; n];
+        assert_eq!(first_non_finite(&[&a, &b]), None);
+        a[7000].y = f64::INFINITY;
+        b[5000].z = f64::NAN;
+        assert_eq!(first_non_finite(&[&a, &b]), Some(5000));
+        assert_eq!(first_non_finite(&[&a]), Some(7000));
+        // finite values whose chunk sum overflows only move the search on
+        let mut c = vec![DVec3::splat(1e308); n];
+        assert_eq!(first_non_finite(&[&c]), None);
+        c[9000].x = f64::NEG_INFINITY;
+        assert_eq!(first_non_finite(&[&c, &b[..0]]), Some(9000));
+    }
 }
