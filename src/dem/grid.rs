@@ -70,18 +70,22 @@ pub fn build_pairs(
     domain: &Domain,
     skin: f64,
 ) -> Result<Vec<[u32; 2]>, DemError> {
-    let mut out = Vec::new();
-    PairBuilder::default().build(positions, radii, domain, skin, &mut out)?;
-    Ok(out)
+    let mut builder = PairBuilder::default();
+    builder.build(positions, radii, domain, skin)?;
+    Ok(builder.pairs().collect())
 }
 
 /// Builds Verlet pair lists into buffers kept from one rebuild to the next, so
 /// a running world stops allocating (and its resident memory stops growing)
-/// once the lists have reached their size.
+/// once the lists have reached their size. The list stays in its per-chunk
+/// pieces: the contact store reads it from there, so no contiguous copy of
+/// it is ever held besides the store's own.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PairBuilder {
-    /// Pairs found per chunk of bodies.
+    /// Pairs found per chunk of bodies; the first `chunks` are this build's.
     pieces: Vec<Vec<[u32; 2]>>,
+    /// Chunks of the last build.
+    chunks: usize,
     /// Neighbours of one body, per chunk.
     rows: Vec<Vec<u32>>,
 }
@@ -93,18 +97,17 @@ impl PairBuilder {
             + self.rows.iter().map(|r| r.capacity() * 4).sum::<usize>()
     }
 
-    /// Writes into `out` all pairs (i < j) with centre distance below
-    /// R_i + R_j + skin, sorted by (i, j). Positions must already be wrapped
-    /// into the domain on periodic axes.
+    /// Finds all pairs (i < j) with centre distance below R_i + R_j + skin,
+    /// read afterwards from [`Self::pairs`]. Positions must already be
+    /// wrapped into the domain on periodic axes.
     pub fn build(
         &mut self,
         positions: &[DVec3],
         radii: &[f64],
         domain: &Domain,
         skin: f64,
-        out: &mut Vec<[u32; 2]>,
     ) -> Result<(), DemError> {
-        out.clear();
+        self.chunks = 0;
         let n = positions.len();
         if n < 2 {
             return Ok(());
@@ -158,14 +161,24 @@ impl PairBuilder {
                         }
                     }
                     row.sort_unstable();
+                    reserve_tight(piece, piece.len() + row.len());
                     piece.extend(row.iter().map(|&j| [i as u32, j]));
                 }
             });
-        reserve_tight(out, self.pieces[..chunks].iter().map(Vec::len).sum());
-        for piece in &self.pieces[..chunks] {
-            out.extend_from_slice(piece);
-        }
+        self.chunks = chunks;
         Ok(())
+    }
+
+    /// The pairs of the last build, sorted by (i, j).
+    pub fn pairs(&self) -> impl Iterator<Item = [u32; 2]> + Clone + '_ {
+        self.pieces[..self.chunks].iter().flatten().copied()
+    }
+
+    /// Drops the pairs of the last build that `keep` rejects.
+    pub fn retain(&mut self, keep: impl Fn(&[u32; 2]) -> bool) {
+        for piece in &mut self.pieces[..self.chunks] {
+            piece.retain(&keep);
+        }
     }
 }
 

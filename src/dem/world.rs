@@ -304,7 +304,6 @@ struct Scratch {
     wall_history: Vec<WallHistory>,
     wall_state: Vec<WallMotionState>,
     pair_builder: PairBuilder,
-    pair_list: Vec<[u32; 2]>,
     clumps: Clumps,
 }
 
@@ -647,7 +646,6 @@ impl World {
             + s.pairs.heap_bytes()
             + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
             + s.pair_builder.heap_bytes()
-            + s.pair_list.capacity() * 8
     }
 
     /// Kinetic, gravitational and elastic (normal springs) energy.
@@ -974,23 +972,18 @@ impl World {
                 .with_min_len(PAR_MIN)
                 .for_each(|p| *p = domain.wrap(*p));
         }
-        s.pair_builder.build(
-            &s.position,
-            &self.bodies.radius,
-            &domain,
-            self.config.skin,
-            &mut s.pair_list,
-        )?;
+        s.pair_builder
+            .build(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
         if !self.clumps.is_empty() {
             // members of one clump never touch each other
             let owner = &self.clumps.owner;
-            s.pair_list.retain(|[i, j]| {
+            s.pair_builder.retain(|[i, j]| {
                 let o = owner[*i as usize];
                 o == FREE || o != owner[*j as usize]
             });
         }
         self.pairs.rebuild(
-            &mut s.pair_list,
+            s.pair_builder.pairs(),
             self.bodies.len(),
             self.active.histories(),
             &mut s.pairs,

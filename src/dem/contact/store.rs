@@ -11,7 +11,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::dem::buffers::resize_tight;
+use crate::dem::buffers::{reserve_tight, resize_tight};
 
 /// What one touching pair did to its two bodies this step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -113,41 +113,55 @@ pub struct PairStore {
 }
 
 impl PairStore {
-    /// Replaces the pair list by `new_pairs`, carrying over the state of pairs
-    /// present in both; `new_pairs` gets the old list back, so its buffer is
-    /// reused. The carried state is written into `spare`, whose contents are
-    /// not state (the step's output buffer, rewritten by every pair stage),
-    /// and `spare` gets the old state's buffers back. Intact bonds stay listed
-    /// however far their bodies have been pulled apart.
+    /// Replaces the pair list by `found` (sorted by (first, second)), carrying
+    /// over the state of pairs present in both. The carried state is written
+    /// into `spare`, whose contents are not state (the step's output buffer,
+    /// rewritten by every pair stage), and `spare` gets the old state's
+    /// buffers back. Intact bonds stay listed however far their bodies have
+    /// been pulled apart.
     pub fn rebuild(
         &mut self,
-        new_pairs: &mut Vec<[u32; 2]>,
+        found: impl Iterator<Item = [u32; 2]> + Clone,
         n_bodies: usize,
         keep: Histories,
         spare: &mut PairState,
     ) {
-        let old = &self.state;
         if keep.bonds {
-            let bonded = self
+            let mut listed: Vec<[u32; 2]> = self
                 .pairs
                 .iter()
-                .zip(&old.bonded)
+                .zip(&self.state.bonded)
                 .filter(|(_, &b)| b)
-                .map(|(p, _)| *p);
-            new_pairs.extend(bonded);
-            new_pairs.sort_unstable();
-            new_pairs.dedup();
+                .map(|(p, _)| *p)
+                .chain(found)
+                .collect();
+            listed.sort_unstable();
+            listed.dedup();
+            self.adopt(listed.iter().copied(), n_bodies, keep, spare);
+        } else {
+            self.adopt(found, n_bodies, keep, spare);
         }
+    }
+
+    /// [`Self::rebuild`] once the new list is complete.
+    fn adopt(
+        &mut self,
+        new_pairs: impl Iterator<Item = [u32; 2]> + Clone,
+        n_bodies: usize,
+        keep: Histories,
+        spare: &mut PairState,
+    ) {
+        let n = new_pairs.clone().count();
+        let old = &self.state;
         let fresh = spare;
         fresh.clear();
-        fresh.resize(new_pairs.len(), keep);
+        fresh.resize(n, keep);
         let mut k = 0;
-        for (p, pair) in new_pairs.iter().enumerate() {
-            while k < self.pairs.len() && self.pairs[k] < *pair {
+        for (p, pair) in new_pairs.clone().enumerate() {
+            while k < self.pairs.len() && self.pairs[k] < pair {
                 k += 1;
             }
-            if k < self.pairs.len() && self.pairs[k] == *pair && old.touching.get(k) == Some(&true)
-            {
+            if k < self.pairs.len() && self.pairs[k] == pair && old.touching.get(k) == Some(&true) {
                 fresh.touching[p] = true;
                 if let (Some(s), Some(o)) = (fresh.shear.get_mut(p), old.shear.get(k)) {
                     *s = *o;
@@ -165,8 +179,9 @@ impl PairStore {
         }
         // carried-over contacts get their outputs back at the next evaluation
         std::mem::swap(&mut self.state, fresh);
-        std::mem::swap(&mut self.pairs, new_pairs);
-        let n = self.pairs.len();
+        self.pairs.clear();
+        reserve_tight(&mut self.pairs, n);
+        self.pairs.extend(new_pairs);
         self.out.clear();
         resize_tight(&mut self.out, n, PairOutput::default());
         self.rolling_out.clear();
@@ -268,8 +283,8 @@ mod tests {
         // lists that creep up one pair at a time, as a settling packing's do
         for n in [10u32, 11, 12, 13, 40, 41, 20] {
             largest = largest.max(n as usize);
-            let mut list: Vec<[u32; 2]> = (0..n).map(|j| [0, j + 1]).collect();
-            store.rebuild(&mut list, n as usize + 1, KEEP, &mut scratch);
+            let list: Vec<[u32; 2]> = (0..n).map(|j| [0, j + 1]).collect();
+            store.rebuild(list.iter().copied(), n as usize + 1, KEEP, &mut scratch);
             // the pair stage sizes the step's buffer from the list
             scratch.resize(store.pairs.len(), KEEP);
             for cap in [
@@ -290,14 +305,38 @@ mod tests {
     fn a_rebuild_carries_the_history_of_pairs_that_stay() {
         let mut store = PairStore::default();
         let mut scratch = PairState::default();
-        let mut list = vec![[0, 1], [0, 2], [1, 2]];
-        store.rebuild(&mut list, 3, KEEP, &mut scratch);
+        store.rebuild([[0, 1], [0, 2], [1, 2]].into_iter(), 3, KEEP, &mut scratch);
         store.state.touching[1] = true;
         store.state.shear[1] = DVec3::new(1.0, 2.0, 3.0);
-        let mut list = vec![[0, 2], [1, 2]];
-        store.rebuild(&mut list, 3, KEEP, &mut scratch);
+        store.rebuild([[0, 2], [1, 2]].into_iter(), 3, KEEP, &mut scratch);
         assert_eq!(store.pairs, vec![[0, 2], [1, 2]]);
         assert_eq!(store.state.touching, vec![true, false]);
         assert_eq!(store.state.shear[0], DVec3::new(1.0, 2.0, 3.0));
+    }
+
+    #[test]
+    fn an_intact_bond_stays_listed_in_order_when_the_search_no_longer_finds_it() {
+        let keep = Histories {
+            bonds: true,
+            ..KEEP
+        };
+        let mut store = PairStore::default();
+        let mut scratch = PairState::default();
+        store.rebuild([[0, 1], [1, 3], [2, 3]].into_iter(), 4, keep, &mut scratch);
+        for p in [0, 1] {
+            store.state.touching[p] = true;
+            store.state.bonded[p] = true;
+        }
+        store.state.shear[1] = DVec3::new(0.0, 4.0, 0.0);
+        // the search now finds neither bonded pair, and one new pair between them
+        store.rebuild([[0, 2], [2, 3]].into_iter(), 4, keep, &mut scratch);
+        assert_eq!(store.pairs, vec![[0, 1], [0, 2], [1, 3], [2, 3]]);
+        assert_eq!(store.state.bonded, vec![true, false, true, false]);
+        assert_eq!(store.state.touching, vec![true, false, true, false]);
+        assert_eq!(store.state.shear[2], DVec3::new(0.0, 4.0, 0.0));
+        // the gather index follows the merged list
+        store.out[2].force = DVec3::X;
+        assert_eq!(store.gather(3, 1.0).0, -DVec3::X);
+        assert_eq!(store.gather(1, 1.0).0, DVec3::X);
     }
 }
