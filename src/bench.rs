@@ -230,9 +230,10 @@ pub struct Memory {
 impl Memory {
     /// This process's memory now (`None` off Linux).
     fn now() -> Option<Self> {
+        let status = process_status()?;
         Some(Memory {
-            resident: resident("VmRSS:")?,
-            anonymous: resident("RssAnon:")?,
+            resident: status_bytes(&status, "VmRSS:")?,
+            anonymous: status_bytes(&status, "RssAnon:")?,
         })
     }
 }
@@ -481,7 +482,16 @@ pub fn peak_rss() -> Option<u64> {
 
 /// A memory line of /proc/self/status, bytes.
 fn resident(key: &str) -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status_bytes(&process_status()?, key)
+}
+
+/// This process's /proc/self/status (`None` off Linux).
+fn process_status() -> Option<String> {
+    std::fs::read_to_string("/proc/self/status").ok()
+}
+
+/// The memory line `key` of a /proc/self/status text, bytes.
+fn status_bytes(status: &str, key: &str) -> Option<u64> {
     let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)

@@ -4,8 +4,10 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Bodies per parallel work item.
-const CHUNK: usize = 2048;
+/// Bodies per parallel work item: small enough that two threads get even
+/// shares of a 10 000-body packing (with 2048, one thread had 3 of 5 chunks,
+/// and the kicks took longer on 2 threads than on 1).
+const CHUNK: usize = 512;
 
 /// Per-body quantities the kicks read.
 pub struct KickInputs<'a> {
