@@ -127,17 +127,18 @@ impl PairStore {
         spare: &mut PairState,
     ) {
         if keep.bonds {
-            let mut listed: Vec<[u32; 2]> = self
+            let bonded: Vec<[u32; 2]> = self
                 .pairs
                 .iter()
                 .zip(&self.state.bonded)
                 .filter(|(_, &b)| b)
                 .map(|(p, _)| *p)
-                .chain(found)
                 .collect();
-            listed.sort_unstable();
-            listed.dedup();
-            self.adopt(listed.iter().copied(), n_bodies, keep, spare);
+            let listed = SortedUnion {
+                a: found.peekable(),
+                b: bonded.iter().copied().peekable(),
+            };
+            self.adopt(listed, n_bodies, keep, spare);
         } else {
             self.adopt(found, n_bodies, keep, spare);
         }
@@ -261,6 +262,35 @@ impl PairStore {
             + self.rolling_out.capacity() * 24
             + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity())
                 * 4
+    }
+}
+
+/// The union of two sorted pair sequences without repeats, sorted and
+/// without repeats: the pairs found and the intact bonds, merged as the
+/// rebuild reads them instead of in a copy of the list.
+#[derive(Clone)]
+struct SortedUnion<A: Iterator<Item = [u32; 2]>, B: Iterator<Item = [u32; 2]>> {
+    a: std::iter::Peekable<A>,
+    b: std::iter::Peekable<B>,
+}
+
+impl<A: Iterator<Item = [u32; 2]>, B: Iterator<Item = [u32; 2]>> Iterator for SortedUnion<A, B> {
+    type Item = [u32; 2];
+
+    fn next(&mut self) -> Option<[u32; 2]> {
+        use std::cmp::Ordering;
+        match (self.a.peek(), self.b.peek()) {
+            (Some(x), Some(y)) => match x.cmp(y) {
+                Ordering::Less => self.a.next(),
+                Ordering::Greater => self.b.next(),
+                Ordering::Equal => {
+                    self.b.next();
+                    self.a.next()
+                }
+            },
+            (Some(_), None) => self.a.next(),
+            (None, _) => self.b.next(),
+        }
     }
 }
 
