@@ -80,15 +80,26 @@ pub struct Drifted<'a> {
     pub angular_velocity: &'a mut [DVec3],
 }
 
-/// First half kick and drift.
-pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) {
+/// Whether the sum of `values` is finite, which it is not if any value is a
+/// NaN or an infinity: `true` is certain, while `false` (perhaps only a
+/// finite sum that overflowed) calls for the exact search. A pass that sums
+/// each chunk it wrote while the chunk is still in cache spares the step a
+/// separate pass over the arrays, and its fork–join.
+#[inline]
+pub fn sum_is_finite(values: &[DVec3]) -> bool {
+    values.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite()
+}
+
+/// First half kick and drift; returns whether every new position is
+/// certainly finite ([`sum_is_finite`]).
+pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) -> bool {
     let local = inp.local_damping > 0.0;
     out.position
         .par_chunks_mut(CHUNK)
         .zip(out.velocity.par_chunks_mut(CHUNK))
         .zip(out.angular_velocity.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(c, ((x, v), w))| {
+        .map(|(c, ((x, v), w))| {
             for k in 0..x.len() {
                 let i = c * CHUNK + k;
                 let (a, alpha) = accelerations(
@@ -104,9 +115,13 @@ pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) {
                 w[k] = s.angular_velocity[i] + alpha * (0.5 * dt);
                 x[k] = s.position[i] + v[k] * dt;
             }
-        });
+            sum_is_finite(x)
+        })
+        .reduce(|| true, |a, b| a & b)
 }
-/// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces.
+
+/// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces;
+/// returns whether every new velocity is certainly finite (as [`kick_drift`]).
 pub fn kick(
     inp: &KickInputs,
     force: &[DVec3],
@@ -114,18 +129,20 @@ pub fn kick(
     dt: f64,
     velocity: &mut [DVec3],
     angular_velocity: &mut [DVec3],
-) {
+) -> bool {
     let local = inp.local_damping > 0.0;
     velocity
         .par_chunks_mut(CHUNK)
         .zip(angular_velocity.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(c, (v, w))| {
+        .map(|(c, (v, w))| {
             for k in 0..v.len() {
                 let i = c * CHUNK + k;
                 let (a, alpha) = accelerations(inp, i, force[i], torque[i], v[k], w[k], local);
                 v[k] += a * (0.5 * dt);
                 w[k] += alpha * (0.5 * dt);
             }
-        });
+            sum_is_finite(v) & sum_is_finite(w)
+        })
+        .reduce(|| true, |a, b| a & b)
 }

@@ -21,7 +21,7 @@ use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
 use super::grid::{PairBuilder, Periodicity};
-use super::integrate::{kick, kick_drift, Drifted, KickInputs, StepStart};
+use super::integrate::{kick, kick_drift, sum_is_finite, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, damping_factor, Critical};
@@ -712,7 +712,7 @@ impl World {
             local_damping: self.active.local_damping,
         };
         let b = &self.bodies;
-        self.timers.time(Stage::Integrate, || {
+        let positions_finite = self.timers.time(Stage::Integrate, || {
             let start = StepStart {
                 position: &b.position,
                 velocity: &b.velocity,
@@ -725,7 +725,7 @@ impl World {
                 velocity: &mut s.velocity,
                 angular_velocity: &mut s.angular_velocity,
             };
-            kick_drift(&kick_inputs, &start, dt, out);
+            let finite = kick_drift(&kick_inputs, &start, dt, out);
             if !self.clumps.is_empty() {
                 s.clumps.clone_from(&self.clumps);
                 s.clumps
@@ -738,6 +738,8 @@ impl World {
                     &mut s.angular_velocity,
                 );
             }
+            // members placed by their clumps are not in the drift's sums
+            finite && self.clumps.is_empty()
         });
         // walls are few; a copy of their moving parts restores them after a failed step
         s.wall_state.clear();
@@ -750,7 +752,9 @@ impl World {
                 move_wall_first_half(w, t_new, dt, gravity);
             }
         });
-        let result = self.contact_stage(dt).and_then(|()| self.finish_step(dt));
+        let result = self
+            .contact_stage(dt)
+            .and_then(|forces_finite| self.finish_step(dt, forces_finite, positions_finite));
         match result {
             Ok(()) => {
                 let s = &mut self.scratch;
@@ -778,8 +782,10 @@ impl World {
         }
     }
 
-    /// Neighbour check and rebuild, then pair and wall contacts into scratch.
-    fn contact_stage(&mut self, dt: f64) -> Result<(), DemError> {
+    /// Neighbour check and rebuild, then pair and wall contacts into scratch;
+    /// returns whether every force and torque is certainly finite
+    /// ([`sum_is_finite`]).
+    fn contact_stage(&mut self, dt: f64) -> Result<bool, DemError> {
         let started = std::time::Instant::now();
         let rebuild = self.rebuild_if_needed();
         self.timers.add(Stage::Neighbour, started.elapsed());
@@ -821,14 +827,14 @@ impl World {
                 );
             });
         }
-        self.timers.time(Stage::Contacts, || {
+        let forces_finite = self.timers.time(Stage::Contacts, || {
             gather(
                 &self.pairs,
                 &self.wall_contacts,
                 &bodies.radius,
                 &mut s.force,
                 &mut s.torque,
-            );
+            )
         });
         self.timers.time(Stage::Walls, || {
             for w in &mut self.walls {
@@ -843,14 +849,21 @@ impl World {
                 w.stiffness += o.stiffness;
             }
         });
-        Ok(())
+        Ok(forces_finite)
     }
 
-    /// Checks the new forces, applies the second kick and checks the result.
-    fn finish_step(&mut self, dt: f64) -> Result<(), DemError> {
+    /// Checks the new forces, applies the second kick and checks the result;
+    /// the flags say which arrays the passes that wrote them found certainly
+    /// finite, so that only the others are searched.
+    fn finish_step(
+        &mut self,
+        dt: f64,
+        forces_finite: bool,
+        positions_finite: bool,
+    ) -> Result<(), DemError> {
         let step = self.steps + 1;
         let s = &mut self.scratch;
-        if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
+        if let Some(i) = non_finite_unless(forces_finite, &[&s.force, &s.torque]) {
             return Err(self.blow_up(step, i, "contact force or torque is not finite"));
         }
         self.check_rigid_walls(step, dt)?;
@@ -862,8 +875,8 @@ impl World {
             local_damping: self.active.local_damping,
         };
         let gravity = self.config.gravity;
-        self.timers.time(Stage::Integrate, || {
-            kick(
+        let velocities_finite = self.timers.time(Stage::Integrate, || {
+            let finite = kick(
                 &kick_inputs,
                 &s.force,
                 &s.torque,
@@ -877,12 +890,15 @@ impl World {
                 s.clumps
                     .spin_members(&mut s.velocity, &mut s.angular_velocity);
             }
+            // members spun by their clumps are not in the kick's sums
+            finite && s.clumps.is_empty()
         });
         for w in &mut self.walls {
             move_wall_second_half(w, dt, gravity);
         }
         let s = &self.scratch;
-        if let Some(i) = first_non_finite(&[&s.position, &s.velocity, &s.angular_velocity]) {
+        let moved = &[&s.position[..], &s.velocity, &s.angular_velocity];
+        if let Some(i) = non_finite_unless(positions_finite && velocities_finite, moved) {
             return Err(self.blow_up(step, i, "position or velocity is not finite"));
         }
         Ok(())
@@ -1067,9 +1083,9 @@ impl World {
         if make_bonds && self.active.bonds {
             self.create_bonds();
         }
-        self.contact_stage(0.0)?;
+        let forces_finite = self.contact_stage(0.0)?;
         let s = &mut self.scratch;
-        if let Some(i) = first_non_finite(&[&s.force, &s.torque]) {
+        if let Some(i) = non_finite_unless(forces_finite, &[&s.force, &s.torque]) {
             return Err(self.blow_up(0, i, "initial contact force is not finite"));
         }
         // with dt = 0 no history advanced; the touching flags and wall
@@ -1354,20 +1370,21 @@ fn wall_stage(
     }
 }
 
-/// Per-body sums of pair and wall contributions, in a fixed order.
+/// Per-body sums of pair and wall contributions, in a fixed order; returns
+/// whether every force and torque is certainly finite ([`sum_is_finite`]).
 fn gather(
     pairs: &PairStore,
     walls: &WallStore,
     radius: &[f64],
     force: &mut [DVec3],
     torque: &mut [DVec3],
-) {
+) -> bool {
     const CHUNK: usize = 1024;
     force
         .par_chunks_mut(CHUNK)
         .zip(torque.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(c, (f, t))| {
+        .map(|(c, (f, t))| {
             for k in 0..f.len() {
                 let b = c * CHUNK + k;
                 let (fp, tp) = pairs.gather(b, radius[b]);
@@ -1379,7 +1396,19 @@ fn gather(
                 f[k] = fp + fw;
                 t[k] = tp + tw;
             }
-        });
+            sum_is_finite(f) & sum_is_finite(t)
+        })
+        .reduce(|| true, |a, b| a & b)
+}
+
+/// [`first_non_finite`], unless the passes that wrote the arrays found them
+/// `certain`ly finite ([`sum_is_finite`]).
+fn non_finite_unless(certain: bool, arrays: &[&[DVec3]]) -> Option<usize> {
+    if certain {
+        None
+    } else {
+        first_non_finite(arrays)
+    }
 }
 
 /// First body index whose value in any of the arrays is not finite.
@@ -1394,14 +1423,9 @@ fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
     fn part(a: &[DVec3], c: usize) -> &[DVec3] {
         &a[(c * CHUNK).min(a.len())..((c + 1) * CHUNK).min(a.len())]
     }
-    let bad_chunk = (0..n.div_ceil(CHUNK)).into_par_iter().position_first(|c| {
-        arrays.iter().any(|a| {
-            !part(a, c)
-                .iter()
-                .fold(DVec3::ZERO, |s, v| s + *v)
-                .is_finite()
-        })
-    })?;
+    let bad_chunk = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .position_first(|c| arrays.iter().any(|a| !sum_is_finite(part(a, c))))?;
     // earlier chunks are clean; a finite sum that overflowed only moves the search on
     (bad_chunk * CHUNK..n).find(|&i| {
         arrays
@@ -1485,6 +1509,20 @@ fn kick_rigid_wall(w: &mut Wall, body: &RigidWall, dt: f64, gravity: DVec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_chunk_sum_flags_every_non_finite_value_and_the_search_clears_an_overflow() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let v = [DVec3::X, DVec3::new(0.0, bad, 0.0), -DVec3::X];
+            assert!(!sum_is_finite(&v));
+            assert_eq!(non_finite_unless(sum_is_finite(&v), &[&v]), Some(1));
+        }
+        // finite values whose sum overflows: flagged, then cleared by the search
+        let big = [DVec3::splat(f64::MAX); 2];
+        assert!(!sum_is_finite(&big));
+        assert_eq!(non_finite_unless(sum_is_finite(&big), &[&big]), None);
+        assert!(sum_is_finite(&[DVec3::X, -DVec3::X]));
+    }
 
     #[test]
     fn the_first_non_finite_body_is_found_across_arrays_and_chunks() {
