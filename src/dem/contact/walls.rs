@@ -243,7 +243,7 @@ impl WallStore {
                 continue;
             };
             let candidates = &self.triangles[slot.start as usize..slot.end as usize];
-            let touch = closest_touch(wall, candidates, position[b]);
+            let touch = closest_touch(Placed::of(wall), candidates, position[b]);
             if touch.lever - radius[b] < bond.creation_gap {
                 *h = WallHistory {
                     count: 1,
@@ -382,13 +382,32 @@ fn mesh_touches(
     (kept, count)
 }
 
+/// A wall with its plane's world point and normal worked out once per step
+/// instead of once per slot (a plane's pose is one quaternion rotation of
+/// its point and normal; the floor of a packing has hundreds of slots).
+#[derive(Clone, Copy)]
+struct Placed<'w> {
+    wall: &'w Wall,
+    /// [`Wall::plane`], for a plane wall.
+    plane: Option<(DVec3, DVec3)>,
+}
+
+impl<'w> Placed<'w> {
+    fn of(wall: &'w Wall) -> Self {
+        Placed {
+            wall,
+            plane: wall.plane(),
+        }
+    }
+}
+
 /// The point of the wall closest to the centre `x` of a body (a plane's
 /// foot, or the closest point of the candidate triangles of a mesh), as a
 /// touch whether or not the body reaches it.
-fn closest_touch(wall: &Wall, candidates: &[u32], x: DVec3) -> Touch {
-    match &wall.shape {
+fn closest_touch(placed: Placed, candidates: &[u32], x: DVec3) -> Touch {
+    match &placed.wall.shape {
         WallShape::Plane { .. } => {
-            let (p, n) = wall.plane().expect("plane");
+            let (p, n) = placed.plane.expect("plane");
             let h = (x - p).dot(n);
             Touch {
                 point: x - n * h,
@@ -460,14 +479,18 @@ impl KernelVisitor for WallStage<'_, '_> {
     fn visit<L: NormalLaw, E: Effects>(self) {
         let inp = self.inputs;
         let (slots, triangles, old) = (self.slots, self.triangles, self.history_old);
+        let placed: Vec<Placed> = inp.walls.iter().map(Placed::of).collect();
         self.out
             .par_iter_mut()
             .zip(self.history_new.par_iter_mut())
             .enumerate()
-            .with_min_len(256)
+            // a slot costs about 0.1 µs: the few hundred of a packing's floor
+            // still make a share for each thread
+            .with_min_len(64)
             .for_each(|(s, (out, hist))| {
                 let slot = slots[s];
-                let (b, wall) = (slot.body as usize, &inp.walls[slot.wall as usize]);
+                let at = placed[slot.wall as usize];
+                let (b, wall) = (slot.body as usize, at.wall);
                 let bodies = &inp.bodies;
                 let (x, r) = (bodies.position[b], bodies.radius[b]);
                 let candidates = &triangles[slot.start as usize..slot.end as usize];
@@ -498,7 +521,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                     weight += magnitude;
                 };
                 if let Some(strength) = params.bond.as_ref().filter(|_| E::BONDS && prev.bonded) {
-                    let t = closest_touch(wall, candidates, x);
+                    let t = closest_touch(at, candidates, x);
                     let mut shear = prev.shear[0];
                     if let BondStep::Intact(f) =
                         bond_step::<E>(params, strength, &geometry(&t), &mut shear, inp.dt)
@@ -519,7 +542,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                 }
                 let (touches, count) = match &wall.shape {
                     WallShape::Plane { .. } => {
-                        let t = closest_touch(wall, candidates, x);
+                        let t = closest_touch(at, candidates, x);
                         ([t; MAX_MESH_CONTACTS], usize::from(t.lever < r))
                     }
                     WallShape::Mesh(mesh) => mesh_touches(mesh, candidates, x, r),
