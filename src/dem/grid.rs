@@ -41,6 +41,12 @@ impl Periodicity {
         Periodicity { size, half }
     }
 
+    /// The period on each axis and half of it (infinity where the axis is
+    /// not periodic), for code that folds separations itself.
+    pub fn size_and_half(&self) -> (DVec3, DVec3) {
+        (self.size, self.half)
+    }
+
     /// Minimum-image separation (for separations within 1.5 periods).
     #[inline(always)]
     pub fn min_image(&self, d: DVec3) -> DVec3 {

@@ -30,10 +30,10 @@ pub const LANES: usize = 4;
 
 /// A 3-vector per lane.
 #[derive(Clone, Copy)]
-struct V3<S: Simd> {
-    x: f64x4<S>,
-    y: f64x4<S>,
-    z: f64x4<S>,
+pub(super) struct V3<S: Simd> {
+    pub(super) x: f64x4<S>,
+    pub(super) y: f64x4<S>,
+    pub(super) z: f64x4<S>,
 }
 
 impl<S: Simd> V3<S> {
@@ -49,7 +49,7 @@ impl<S: Simd> V3<S> {
 
     /// The lanes as vectors.
     #[inline(always)]
-    fn lanes(self, simd: S) -> [DVec3; LANES] {
+    pub(super) fn lanes(self, simd: S) -> [DVec3; LANES] {
         let (x, y, z) = (
             simd.as_array_f64x4(self.x),
             simd.as_array_f64x4(self.y),
@@ -60,7 +60,7 @@ impl<S: Simd> V3<S> {
 
     /// As glam's `DVec3::dot`.
     #[inline(always)]
-    fn dot(self, o: Self) -> f64x4<S> {
+    pub(super) fn dot(self, o: Self) -> f64x4<S> {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
@@ -93,7 +93,7 @@ impl<S: Simd> V3<S> {
     }
 
     #[inline(always)]
-    fn sub(self, o: Self) -> Self {
+    pub(super) fn sub(self, o: Self) -> Self {
         V3 {
             x: self.x - o.x,
             y: self.y - o.y,
@@ -104,20 +104,20 @@ impl<S: Simd> V3<S> {
 
 /// Lanes as a bit set, lane l at bit l.
 #[inline(always)]
-fn bits<S: Simd>(simd: S, m: mask64x4<S>) -> u8 {
+pub(super) fn bits<S: Simd>(simd: S, m: mask64x4<S>) -> u8 {
     let a = simd.as_array_mask64x4(m);
     (0..LANES).fold(0, |b, l| b | (u8::from(a[l] != 0) << l))
 }
 
 /// Lane values `f(l)`.
 #[inline(always)]
-fn gather<S: Simd>(simd: S, f: impl Fn(usize) -> f64) -> f64x4<S> {
+pub(super) fn gather<S: Simd>(simd: S, f: impl Fn(usize) -> f64) -> f64x4<S> {
     f64x4::from_slice(simd, &[f(0), f(1), f(2), f(3)])
 }
 
 /// Lane vectors `f(l)`.
 #[inline(always)]
-fn gather3<S: Simd>(simd: S, f: impl Fn(usize) -> DVec3) -> V3<S> {
+pub(super) fn gather3<S: Simd>(simd: S, f: impl Fn(usize) -> DVec3) -> V3<S> {
     V3::load(simd, &[f(0), f(1), f(2), f(3)])
 }
 

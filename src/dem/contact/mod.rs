@@ -9,5 +9,6 @@ pub mod linear;
 pub mod pairs;
 pub mod restitution;
 pub mod rolling;
+pub mod sift;
 pub mod store;
 pub mod walls;

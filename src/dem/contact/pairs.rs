@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use super::bond::{bond_step, BondStep};
 use super::lanes::{evaluate_group, Group, LANES};
 use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
+use super::sift::{sift, Sifted};
 use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
 
@@ -71,7 +72,7 @@ struct Touch {
 
 /// Minimum-image separation of bodies i and j, from i to j, and whether they overlap.
 #[inline(always)]
-fn separation(inp: &PairInputs, i: usize, j: usize) -> (DVec3, bool) {
+pub(super) fn separation(inp: &PairInputs, i: usize, j: usize) -> (DVec3, bool) {
     let b = &inp.bodies;
     let d = inp.period.min_image(b.position[j] - b.position[i]);
     let reach = b.radius[i] + b.radius[j];
@@ -260,15 +261,12 @@ fn chunk<L: NormalLaw, E: Effects>(
     let mut hits = [0u16; CHUNK];
     let mut seps = [DVec3::ZERO; CHUNK];
     let mut misses = [0u16; CHUNK];
-    let (mut n_hits, mut n_misses) = (0, 0);
-    for (k, &[i, j]) in here.iter().enumerate() {
-        let (d, touches) = separation(inp, i as usize, j as usize);
-        hits[n_hits] = k as u16;
-        seps[n_hits] = d;
-        misses[n_misses] = k as u16;
-        n_hits += usize::from(touches);
-        n_misses += usize::from(!touches);
-    }
+    let sifted = Sifted {
+        hits: &mut hits,
+        seps: &mut seps,
+        misses: &mut misses,
+    };
+    let (n_hits, n_misses) = dispatch!(inp.simd, simd => sift(simd, inp, here, sifted));
     for &k in &misses[..n_misses] {
         buf.release::<E>(k as usize, was[k as usize]);
     }
@@ -517,11 +515,9 @@ mod tests {
             .collect()
     }
 
-    /// The pair stage at `level` against each pair evaluated by the scalar code.
-    fn check<L: NormalLaw, E: Effects>(law: &Interaction, level: Level) -> usize {
-        let h = heap(7);
-        let entries = table(law);
-        let inputs = PairInputs {
+    /// The pair stage's inputs over heap `h` at `level`.
+    fn inputs<'h>(h: &'h Heap, entries: &'h [Option<PairParams>], level: Level) -> PairInputs<'h> {
+        PairInputs {
             bodies: BodyView {
                 position: &h.position,
                 velocity: &h.velocity,
@@ -531,13 +527,20 @@ mod tests {
                 material: &h.material,
             },
             table: PairTable {
-                entries: &entries,
+                entries,
                 n_materials: 2,
             },
             period: cell(),
             dt: 1e-5,
             simd: level,
-        };
+        }
+    }
+
+    /// The pair stage at `level` against each pair evaluated by the scalar code.
+    fn check<L: NormalLaw, E: Effects>(law: &Interaction, level: Level) -> usize {
+        let h = heap(7);
+        let entries = table(law);
+        let inputs = inputs(&h, &entries, level);
         let mut new = PairState::default();
         new.resize(h.pairs.len(), h.old.histories());
         let mut out = vec![PairOutput::default(); h.pairs.len()];
@@ -584,6 +587,45 @@ mod tests {
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         levels.extend(best.as_sse4_2().map(Level::Sse4_2));
         levels
+    }
+
+    #[test]
+    fn the_sift_gives_the_scalar_separations_and_verdicts_on_every_level() {
+        let h = heap(11);
+        let entries = table(&Interaction::hertz(0.5, 0.3));
+        for level in levels() {
+            let inputs = inputs(&h, &entries, level);
+            // an odd length, so that the last pairs take the scalar path
+            let here = &h.pairs[..h.pairs.len().min(CHUNK) / 4 * 4 - 1];
+            let (mut hits, mut seps, mut misses) = (
+                vec![0; here.len()],
+                vec![DVec3::ZERO; here.len()],
+                vec![0; here.len()],
+            );
+            let out = Sifted {
+                hits: &mut hits,
+                seps: &mut seps,
+                misses: &mut misses,
+            };
+            let (n_hits, n_misses) = dispatch!(level, simd => sift(simd, &inputs, here, out));
+            let expected: Vec<_> = here
+                .iter()
+                .map(|&[i, j]| separation(&inputs, i as usize, j as usize))
+                .collect();
+            let touching: Vec<usize> = (0..here.len()).filter(|&k| expected[k].1).collect();
+            let apart: Vec<usize> = (0..here.len()).filter(|&k| !expected[k].1).collect();
+            assert!(
+                touching.len() > 50 && apart.len() > 20,
+                "{touching:?} {apart:?}"
+            );
+            let as_usize = |v: &[u16]| v.iter().map(|&k| usize::from(k)).collect::<Vec<_>>();
+            assert_eq!(as_usize(&hits[..n_hits]), touching, "{level:?}");
+            assert_eq!(as_usize(&misses[..n_misses]), apart, "{level:?}");
+            for (&k, d) in touching.iter().zip(&seps) {
+                let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+                assert_eq!(bits(*d), bits(expected[k].0), "pair {k} at {level:?}");
+            }
+        }
     }
 
     #[test]
