@@ -28,7 +28,7 @@ pub struct Sifted<'b> {
 }
 
 impl Sifted<'_> {
-    /// Files chunk pair `k`, separation `d`, as the `n`th pair looked at,
+    /// Files chunk pair `n`, separation `d`, after the `n` pairs before it,
     /// `n_hits` of which touched; without a branch on `touches` (it goes
     /// either way at random). A method, not a closure, so that it inlines
     /// into the lanes' target features.
