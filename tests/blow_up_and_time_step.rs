@@ -39,6 +39,19 @@ fn time_step_above_critical_is_refused_unless_forced() {
     assert_eq!(w.dt(), 2.0 * critical);
 }
 
+/// The failed step, the body and the last good step of a blow-up.
+fn blow_up(e: &DemError) -> (u64, usize, u64) {
+    match e {
+        DemError::BlowUp {
+            step,
+            body,
+            last_good,
+            ..
+        } => (*step, *body, *last_good),
+        other => panic!("expected a blow-up, got {other}"),
+    }
+}
+
 #[test]
 fn non_finite_state_stops_with_body_and_step() {
     let mut w = sphere_on_floor(
@@ -52,17 +65,7 @@ fn non_finite_state_stops_with_body_and_step() {
     w.bodies.velocity[0].x = f64::NAN;
     let before = w.bodies.position[0];
     let e = w.step().unwrap_err();
-    match &e {
-        DemError::BlowUp {
-            step,
-            body,
-            last_good,
-            ..
-        } => {
-            assert_eq!((*step, *body, *last_good), (11, 0, 10));
-        }
-        other => panic!("expected a blow-up, got {other}"),
-    }
+    assert_eq!(blow_up(&e), (11, 0, 10), "{e}");
     assert!(e.to_string().contains("body 0"), "{e}");
     assert_eq!(w.steps(), 10, "the failed step is not committed");
     assert_eq!(
@@ -102,16 +105,29 @@ fn forced_huge_time_step_blows_up_cleanly() {
 /// Rayleigh step, and even at the critical estimate itself (safety 1) its
 /// elastic, frictionless bounces on a floor keep the total energy within 1 %
 /// over 12 000 steps (0.14 s: a fall and impacts that trade fall for spin).
-#[test]
-fn clump_step_follows_its_contact_mass_and_stays_stable() {
+/// Member radius of [`dumbbell_on_floor`].
+const DUMBBELL_MEMBER: f64 = 0.005;
+
+/// A lopsided dumbbell clump above a floor (members 5 mm at −5 mm and +25 mm
+/// of the centre of mass, the mass of a 40 mm stone), after a free sphere of
+/// the same size resting on the floor beside it when `beside` is set.
+fn dumbbell_on_floor(beside: bool) -> ballast::dem::World {
     use ballast::dem::clump::ClumpSpec;
     let mut cfg = common::config(TimeStep::Auto);
     cfg.gravity = glam::DVec3::new(0.0, 0.0, -9.81);
     let mut b = ballast::dem::WorldBuilder::new(cfg);
     let m = b.material(common::basalt());
     b.interaction(m, m, Interaction::hertz(0.0, 1.0));
-    let r = 0.005;
-    // members 5 mm at −5 mm and +25 mm of the centre of mass: mass of a 40 mm stone
+    let r = DUMBBELL_MEMBER;
+    if beside {
+        b.sphere(ballast::dem::SphereSpec {
+            position: glam::DVec3::new(0.2, 0.0, r),
+            radius: r,
+            material: m,
+            velocity: glam::DVec3::ZERO,
+            angular_velocity: glam::DVec3::ZERO,
+        });
+    }
     b.clump(ClumpSpec {
         members: vec![
             (glam::DVec3::new(-0.005, 0.0, 0.0), r),
@@ -127,7 +143,13 @@ fn clump_step_follows_its_contact_mass_and_stays_stable() {
         surface: None,
     });
     b.wall(common::floor());
-    let mut w = b.build().unwrap();
+    b.build().unwrap()
+}
+
+#[test]
+fn clump_step_follows_its_contact_mass_and_stays_stable() {
+    let mut w = dumbbell_on_floor(false);
+    let r = DUMBBELL_MEMBER;
     let member = 0.2 * ballast::dem::timestep::rayleigh_time(r, &common::basalt());
     assert!(
         w.dt() > 1.5 * member,
@@ -154,5 +176,24 @@ fn clump_step_follows_its_contact_mass_and_stays_stable() {
     assert!(
         worst < 0.01 * start.abs(),
         "energy drift {worst} J of {start} J"
+    );
+}
+
+/// A clump whose state is not finite stops the step at its first member
+/// (sphere 1, after the free sphere), and the clump keeps its last good
+/// motion: the members are placed by their clump inside the sphere passes,
+/// whose finiteness sums must cover them.
+#[test]
+fn non_finite_clump_stops_with_its_member_and_step() {
+    let mut w = dumbbell_on_floor(true);
+    w.run(10).unwrap();
+    w.clumps.motion.momentum[0].y = f64::NAN;
+    let before = w.clumps.motion.clone();
+    let e = w.step().unwrap_err();
+    assert_eq!(blow_up(&e), (11, 1, 10), "{e}");
+    assert_eq!(w.steps(), 10, "the failed step is not committed");
+    assert!(
+        w.clumps.motion.position == before.position && w.clumps.motion.velocity == before.velocity,
+        "the clump stays at its last good state"
     );
 }

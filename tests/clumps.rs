@@ -49,8 +49,8 @@ fn free_top(w_body: DVec3, steps: u64) -> Vec<(f64, DVec3, DVec3)> {
             let c = &w.clumps;
             trace.push((
                 c.kinetic_energy(),
-                c.orientation[0] * c.momentum[0],
-                c.momentum[0],
+                c.motion.orientation[0] * c.motion.momentum[0],
+                c.motion.momentum[0],
             ));
         }
         w.step().unwrap();
@@ -156,18 +156,18 @@ fn a_clump_at_rest_on_a_plane_stays_at_rest() {
     b.wall(floor());
     let mut w = b.build().unwrap();
     w.run(20_000).unwrap(); // it sinks into its contacts and stops
-    let settled = w.clumps.position[0];
-    let turned = w.clumps.orientation[0];
+    let settled = w.clumps.motion.position[0];
+    let turned = w.clumps.motion.orientation[0];
     w.run(100_000).unwrap();
-    let drift = w.clumps.position[0] - settled;
+    let drift = w.clumps.motion.position[0] - settled;
     assert!(drift.truncate().length() < 1e-9, "horizontal creep {drift}");
     assert!(drift.z.abs() < 1e-9, "vertical creep {drift}");
     assert!(
-        w.clumps.velocity[0].length() < 1e-7,
+        w.clumps.motion.velocity[0].length() < 1e-7,
         "{}",
-        w.clumps.velocity[0]
+        w.clumps.motion.velocity[0]
     );
-    assert!(w.clumps.orientation[0].angle_between(turned) < 1e-7);
+    assert!(w.clumps.motion.orientation[0].angle_between(turned) < 1e-7);
 }
 
 /// Rebound ratio of a sphere (or of a vertical dumbbell clump hitting with its
@@ -227,7 +227,7 @@ fn rebound(clump: bool, mesh: bool, e: f64) -> f64 {
     for _ in 0..200_000 {
         w.step().unwrap();
         let vz = if clump {
-            w.clumps.velocity[0].z
+            w.clumps.motion.velocity[0].z
         } else {
             w.bodies.velocity[0].z
         };
@@ -336,8 +336,8 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         "positions differ between runs"
     );
     assert!(
-        one.clumps.momentum == two.clumps.momentum
-            && one.clumps.orientation == two.clumps.orientation
+        one.clumps.motion.momentum == two.clumps.motion.momentum
+            && one.clumps.motion.orientation == two.clumps.motion.orientation
     );
     // members keep their distances (minimum image), even those that wrapped
     let d = &one.config.domain;
@@ -352,7 +352,7 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
             (gap - 0.06).abs() < 1e-12,
             "clump {c}: end members {gap} m apart"
         );
-        let arm = d.min_image(p[1] - one.clumps.position[c]).length();
+        let arm = d.min_image(p[1] - one.clumps.motion.position[c]).length();
         assert!(
             arm < 1e-12,
             "clump {c}: middle member off the centre by {arm}"

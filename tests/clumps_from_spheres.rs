@@ -38,7 +38,7 @@ fn a_dumbbell_weighs_its_union_and_sits_at_its_position() {
         "{mass}"
     );
     assert!(mass < 0.95 * density * 2.0 * 4.0 / 3.0 * PI * r.powi(3));
-    let centre = clumps.position[0];
+    let centre = clumps.motion.position[0];
     assert!((centre - glam::DVec3::new(0.06, 0.06, 0.12)).length() < 1e-12);
     // members sit symmetrically about the centre of mass, d apart
     let members: Vec<_> = clumps

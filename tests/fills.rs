@@ -203,7 +203,7 @@ fn a_clump_fill_of_library_stones_on_a_sieve_curve_has_no_overlaps() {
         .fold((f64::INFINITY, 0.0f64), |(l, h), m| (l.min(*m), h.max(*m)));
     assert!(hi / lo > 10.0, "masses {lo} to {hi} kg");
     assert!(
-        load().world.clumps.position == w.clumps.position,
+        load().world.clumps.motion.position == w.clumps.motion.position,
         "reproducible"
     );
     // an unknown curve names the choices

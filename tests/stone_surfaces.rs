@@ -69,7 +69,7 @@ fn assert_stones_hold_their_members(world: &World) {
             let w = winding(world, c, &instance, world.bodies.position[p]);
             assert!((w - 1.0).abs() < 1e-6, "clump {c} member {p}: winding {w}");
         }
-        let far = world.clumps.position[c] + DVec3::Z * 1.0;
+        let far = world.clumps.motion.position[c] + DVec3::Z * 1.0;
         assert!(winding(world, c, &instance, far).abs() < 1e-6);
     }
 }
@@ -79,7 +79,7 @@ fn assert_stones_hold_their_members(world: &World) {
 fn ordered(world: &World, frame: &Frame) -> Vec<StoneInstance> {
     (0..world.clumps.len())
         .map(|c| {
-            let at = world.clumps.position[c].as_vec3().to_array();
+            let at = world.clumps.motion.position[c].as_vec3().to_array();
             *frame
                 .stones
                 .instances
@@ -95,13 +95,14 @@ fn drawn_stones_enclose_their_members_before_and_after_they_tumble() {
     let mut world = example("stones_drop");
     assert_eq!(world.clumps.len(), 4);
     assert_stones_hold_their_members(&world);
-    let turned_from = world.clumps.orientation.clone();
+    let turned_from = world.clumps.motion.orientation.clone();
     // the scene's whole drop: the stones land on the spheres and tip over
     while world.time() < 0.15 {
         world.run(1000).unwrap();
     }
     let turned = world
         .clumps
+        .motion
         .orientation
         .iter()
         .zip(&turned_from)
@@ -221,15 +222,15 @@ fn a_stone_across_a_periodic_boundary_is_drawn_in_the_primary_cell() {
     assert_stones_hold_their_members(&world);
     // the engine keeps the centre of mass unwrapped: past x = 0.2
     for _ in 0..200 {
-        if world.clumps.position[0].x >= 0.25 {
+        if world.clumps.motion.position[0].x >= 0.25 {
             break;
         }
         world.run(1000).unwrap();
     }
-    assert!(world.clumps.position[0].x >= 0.25);
+    assert!(world.clumps.motion.position[0].x >= 0.25);
     let frame = Frame::of_world(&world, &FrameOptions::default()).unwrap();
     let drawn = frame.stones.instances[0].position;
-    let wrapped = world.config.domain.wrap(world.clumps.position[0]);
+    let wrapped = world.config.domain.wrap(world.clumps.motion.position[0]);
     assert_eq!(drawn, wrapped.as_vec3().to_array());
     assert!((0.0..0.2).contains(&drawn[0]), "drawn at x = {}", drawn[0]);
 }

@@ -90,9 +90,45 @@ pub fn sum_is_finite(values: &[DVec3]) -> bool {
     values.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite()
 }
 
-/// First half kick and drift; returns whether every new position is
-/// certainly finite ([`sum_is_finite`]).
-pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) -> bool {
+/// Bodies whose motion something other than their own forces sets (the
+/// members of rigid clumps); the kicks leave those to it, in the same pass,
+/// so that a member's state is written once per half step.
+pub trait Placement: Sync {
+    /// Body `i`'s position, velocity and angular velocity after the first
+    /// half of the step, given its position before it; `None` for a body
+    /// the kicks move.
+    fn placed(&self, i: usize, position: DVec3) -> Option<(DVec3, DVec3, DVec3)>;
+    /// Body `i`'s velocity and angular velocity after the second half of
+    /// the step; `None` for a body the kicks move.
+    fn spun(&self, i: usize) -> Option<(DVec3, DVec3)>;
+}
+
+/// Every body moves under its own forces (a world without clumps): the
+/// kicks' loop keeps no test per body.
+pub struct AllFree;
+
+impl Placement for AllFree {
+    #[inline(always)]
+    fn placed(&self, _: usize, _: DVec3) -> Option<(DVec3, DVec3, DVec3)> {
+        None
+    }
+
+    #[inline(always)]
+    fn spun(&self, _: usize) -> Option<(DVec3, DVec3)> {
+        None
+    }
+}
+
+/// First half kick and drift of the bodies `placement` does not place;
+/// returns whether every new position is certainly finite
+/// ([`sum_is_finite`]).
+pub fn kick_drift(
+    inp: &KickInputs,
+    s: &StepStart,
+    dt: f64,
+    out: Drifted,
+    placement: &impl Placement,
+) -> bool {
     let local = inp.local_damping > 0.0;
     out.position
         .par_chunks_mut(CHUNK)
@@ -102,6 +138,10 @@ pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) -> boo
         .map(|(c, ((x, v), w))| {
             for k in 0..x.len() {
                 let i = c * CHUNK + k;
+                if let Some((xp, vp, wp)) = placement.placed(i, s.position[i]) {
+                    (x[k], v[k], w[k]) = (xp, vp, wp);
+                    continue;
+                }
                 let (a, alpha) = accelerations(
                     inp,
                     i,
@@ -120,15 +160,15 @@ pub fn kick_drift(inp: &KickInputs, s: &StepStart, dt: f64, out: Drifted) -> boo
         .reduce(|| true, |a, b| a & b)
 }
 
-/// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces;
-/// returns whether every new velocity is certainly finite (as [`kick_drift`]).
+/// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces, of
+/// the bodies `placement` does not place; returns whether every new
+/// velocity is certainly finite (as [`kick_drift`]).
 pub fn kick(
     inp: &KickInputs,
-    force: &[DVec3],
-    torque: &[DVec3],
+    (force, torque): (&[DVec3], &[DVec3]),
     dt: f64,
-    velocity: &mut [DVec3],
-    angular_velocity: &mut [DVec3],
+    (velocity, angular_velocity): (&mut [DVec3], &mut [DVec3]),
+    placement: &impl Placement,
 ) -> bool {
     let local = inp.local_damping > 0.0;
     velocity
@@ -138,6 +178,10 @@ pub fn kick(
         .map(|(c, (v, w))| {
             for k in 0..v.len() {
                 let i = c * CHUNK + k;
+                if let Some((vp, wp)) = placement.spun(i) {
+                    (v[k], w[k]) = (vp, wp);
+                    continue;
+                }
                 let (a, alpha) = accelerations(inp, i, force[i], torque[i], v[k], w[k], local);
                 v[k] += a * (0.5 * dt);
                 w[k] += alpha * (0.5 * dt);

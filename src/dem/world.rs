@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::body::{Bodies, SphereSpec};
 use super::buffers::resize_tight;
 use super::clump::rigid::{ClumpSpec, Clumps, FREE};
+use super::clump::step::ClumpScratch;
 use super::clump::surface::ClumpSurfaces;
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
@@ -21,7 +22,7 @@ use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
 use super::grid::{PairBuilder, Periodicity};
-use super::integrate::{kick, kick_drift, sum_is_finite, Drifted, KickInputs, StepStart};
+use super::integrate::{kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, StepStart};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, damping_factor, Critical};
@@ -304,7 +305,7 @@ struct Scratch {
     wall_history: Vec<WallHistory>,
     wall_state: Vec<WallMotionState>,
     pair_builder: PairBuilder,
-    clumps: Clumps,
+    clumps: ClumpScratch,
 }
 
 /// A DEM world: everything that defines its state, serialisable as a snapshot.
@@ -656,7 +657,7 @@ impl World {
             .map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i]))
             .sum::<f64>()
             + (0..c.len())
-                .map(|k| -c.mass[k] * self.config.gravity.dot(c.position[k]))
+                .map(|k| -c.mass[k] * self.config.gravity.dot(c.motion.position[k]))
                 .sum::<f64>();
         let period = Periodicity::of(&self.config.domain);
         let n_mat = self.materials.len();
@@ -725,21 +726,13 @@ impl World {
                 velocity: &mut s.velocity,
                 angular_velocity: &mut s.angular_velocity,
             };
-            let finite = kick_drift(&kick_inputs, &start, dt, out);
-            if !self.clumps.is_empty() {
-                s.clumps.clone_from(&self.clumps);
-                s.clumps
-                    .half_kick(self.config.gravity, self.active.local_damping, dt);
-                s.clumps.drift(dt);
-                s.clumps.place_members(
-                    &self.config.domain,
-                    &mut s.position,
-                    &mut s.velocity,
-                    &mut s.angular_velocity,
-                );
+            if self.clumps.is_empty() {
+                kick_drift(&kick_inputs, &start, dt, out, &AllFree)
+            } else {
+                s.clumps.first_half(&self.clumps, &kick_inputs, dt);
+                let members = s.clumps.members(&self.clumps, &self.config.domain);
+                kick_drift(&kick_inputs, &start, dt, out, &members)
             }
-            // members placed by their clumps are not in the drift's sums
-            finite && self.clumps.is_empty()
         });
         // walls are few; a copy of their moving parts restores them after a failed step
         s.wall_state.clear();
@@ -766,7 +759,7 @@ impl World {
                 std::mem::swap(&mut b.torque, &mut s.torque);
                 std::mem::swap(&mut self.pairs.state, &mut s.pairs);
                 std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
-                std::mem::swap(&mut self.clumps, &mut s.clumps);
+                std::mem::swap(&mut self.clumps.motion, &mut s.clumps.motion);
                 self.time = t_new;
                 self.steps += 1;
                 Ok(())
@@ -876,22 +869,16 @@ impl World {
         };
         let gravity = self.config.gravity;
         let velocities_finite = self.timers.time(Stage::Integrate, || {
-            let finite = kick(
-                &kick_inputs,
-                &s.force,
-                &s.torque,
-                dt,
-                &mut s.velocity,
-                &mut s.angular_velocity,
-            );
-            if !s.clumps.is_empty() {
-                s.clumps.gather(&s.force, &s.torque);
-                s.clumps.half_kick(gravity, self.active.local_damping, dt);
-                s.clumps
-                    .spin_members(&mut s.velocity, &mut s.angular_velocity);
+            let forces = (&s.force[..], &s.torque[..]);
+            let velocities = (&mut s.velocity[..], &mut s.angular_velocity[..]);
+            let clumps = &self.clumps;
+            if clumps.is_empty() {
+                kick(&kick_inputs, forces, dt, velocities, &AllFree)
+            } else {
+                s.clumps.second_half(clumps, (&kick_inputs, dt), forces);
+                let members = s.clumps.members(clumps, &self.config.domain);
+                kick(&kick_inputs, forces, dt, velocities, &members)
             }
-            // members spun by their clumps are not in the kick's sums
-            finite && s.clumps.is_empty()
         });
         for w in &mut self.walls {
             move_wall_second_half(w, dt, gravity);
@@ -1232,13 +1219,14 @@ fn append_bodies(
             c.owner.push(k as u32);
             c.offset.push(offset);
         }
-        c.position.push(spec.position);
-        c.velocity.push(spec.velocity);
-        c.orientation.push(q);
-        c.momentum
+        c.motion.position.push(spec.position);
+        c.motion.velocity.push(spec.velocity);
+        c.motion.orientation.push(q);
+        c.motion
+            .momentum
             .push(spec.inertia * (q.inverse() * spec.angular_velocity));
-        c.force.push(DVec3::ZERO);
-        c.torque.push(DVec3::ZERO);
+        c.motion.force.push(DVec3::ZERO);
+        c.motion.torque.push(DVec3::ZERO);
         c.mass.push(spec.mass);
         c.inertia.push(spec.inertia);
         surfaces.push(spec.surface.as_ref(), &mut surfaces_seen);

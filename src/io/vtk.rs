@@ -137,13 +137,18 @@ pub fn clumps(world: &World) -> String {
     let c = &world.clumps;
     let n = c.len();
     let mut out = header(&format!("ballast clumps, step {}", world.steps()));
-    point_cloud(&mut out, &c.position);
+    point_cloud(&mut out, &c.motion.position);
     scalars(&mut out, "mass", c.mass.iter().copied());
     for (k, name) in ["axis_1", "axis_2", "axis_3"].iter().enumerate() {
-        let axes: Vec<DVec3> = c.orientation.iter().map(|q| *q * DVec3::AXES[k]).collect();
+        let axes: Vec<DVec3> = c
+            .motion
+            .orientation
+            .iter()
+            .map(|q| *q * DVec3::AXES[k])
+            .collect();
         vectors(&mut out, name, &axes);
     }
-    vectors(&mut out, "velocity", &c.velocity);
+    vectors(&mut out, "velocity", &c.motion.velocity);
     let spin: Vec<DVec3> = (0..n).map(|k| c.angular_velocity(k)).collect();
     vectors(&mut out, "angular_velocity", &spin);
     out

@@ -29,7 +29,7 @@ fn centroid(world: &World, body: usize) -> DVec3 {
     if body < spheres {
         world.bodies.position[body]
     } else {
-        world.clumps.position[body - spheres]
+        world.clumps.motion.position[body - spheres]
     }
 }
 

@@ -73,7 +73,7 @@ impl MeasureSphere {
             centroid_inside[i] = is_free(world, i) && inside(*x);
         }
         for c in 0..world.clumps.len() {
-            centroid_inside[b.len() + c] = inside(world.clumps.position[c]);
+            centroid_inside[b.len() + c] = inside(world.clumps.motion.position[c]);
         }
         let mut sum = DMat3::ZERO;
         for (_, _, f, branch) in self.contacts_inside(world) {

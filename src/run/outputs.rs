@@ -190,13 +190,13 @@ pub fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
         });
     let clumps = (0..c.len()).map(move |k| {
         let state = [
-            c.position[k],
-            c.velocity[k],
+            c.motion.position[k],
+            c.motion.velocity[k],
             c.angular_velocity(k),
-            c.force[k],
-            c.torque[k],
+            c.motion.force[k],
+            c.motion.torque[k],
         ];
-        (state, c.orientation[k])
+        (state, c.motion.orientation[k])
     });
     spheres
         .chain(clumps)

@@ -59,8 +59,8 @@ impl UntilReading {
             max_speed = max_speed.max(b.velocity[i].length());
         }
         for k in 0..c.len() {
-            unbalanced += (c.force[k] + g * c.mass[k]).length();
-            max_speed = max_speed.max(c.velocity[k].length());
+            unbalanced += (c.motion.force[k] + g * c.mass[k]).length();
+            max_speed = max_speed.max(c.motion.velocity[k].length());
         }
         let (mut contact, mut contacts) = (0.0, 0usize);
         for (_, _, f, _) in world.pair_contacts() {

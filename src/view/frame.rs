@@ -246,7 +246,7 @@ fn body_values(
                 v[body_of(world, i)] = b.velocity[i].length();
             }
             for c in 0..world.clumps.len() {
-                v[b.len() + c] = world.clumps.velocity[c].length();
+                v[b.len() + c] = world.clumps.motion.velocity[c].length();
             }
         }
         ColourBy::Displacement => {

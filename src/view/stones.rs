@@ -97,13 +97,13 @@ impl Stones {
             // the centre of mass is never wrapped (the members are, one by
             // one): drawn in the primary cell, a stone across a periodic
             // boundary shows whole on one side
-            let p = world.config.domain.wrap(clumps.position[c]);
+            let p = world.config.domain.wrap(clumps.motion.position[c]);
             if cut.is_some_and(|cut| cut.hides(p)) {
                 continue;
             }
             let rgb = colour(c);
             by_surface[s].push(StoneInstance {
-                rotation: clumps.orientation[c].as_quat().to_array(),
+                rotation: clumps.motion.orientation[c].as_quat().to_array(),
                 position: p.as_vec3().to_array(),
                 scale: (surfaces.scale[c] as f32) * scale,
                 colour: [rgb[0], rgb[1], rgb[2], 1.0],

@@ -6,11 +6,13 @@ pub mod eigen;
 pub mod pack;
 pub mod rigid;
 pub mod solid;
+pub mod step;
 pub mod surface;
 pub mod union;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
-pub use rigid::{ClumpSpec, Clumps, FREE};
+pub use rigid::{ClumpMotion, ClumpSpec, Clumps, FREE};
 pub use solid::{MassProperties, Solid, SolidError};
+pub use step::ClumpScratch;
 pub use surface::{ClumpSurfaces, ScaledSurface, Surface, NO_SURFACE};
 pub use union::{union_mass_properties, UnionMass};

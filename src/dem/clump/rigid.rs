@@ -1,6 +1,6 @@
 //! Rigid clumps in motion: the state of each clump (centre of mass, velocity,
-//! orientation, angular momentum in its principal frame) and how it moves its
-//! member spheres.
+//! orientation, angular momentum in its principal frame) and the rigid-body
+//! steps of one clump ([`super::step`] runs them over all clumps).
 //!
 //! Members are ordinary spheres for contact detection and contact laws; after
 //! the contacts, their forces and torques are summed onto the clump, which is
@@ -14,8 +14,7 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::surface::ScaledSurface;
-use crate::dem::domain::Domain;
-use crate::dem::integrate::locally_damped;
+use crate::dem::integrate::{locally_damped, KickInputs};
 
 /// Marks a sphere that belongs to no clump.
 pub const FREE: u32 = u32::MAX;
@@ -44,9 +43,10 @@ pub struct ClumpSpec {
     pub surface: Option<ScaledSurface>,
 }
 
-/// All clumps of a world, one vector per quantity.
+/// What a step changes of the clumps, one vector per quantity: kept apart
+/// from their fixed shape so that a step's working copy is only this.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Clumps {
+pub struct ClumpMotion {
     /// Centre of mass, m.
     pub position: Vec<DVec3>,
     /// m/s.
@@ -59,6 +59,15 @@ pub struct Clumps {
     pub force: Vec<DVec3>,
     /// Contact torque about the centre of mass of the last step, N m.
     pub torque: Vec<DVec3>,
+}
+
+/// All clumps of a world, one vector per quantity. (Postcard writes a
+/// nested struct as its fields in order, so checkpoints read as when the
+/// motion's fields stood here.)
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Clumps {
+    /// Position, velocity, orientation, momentum and the last forces.
+    pub motion: ClumpMotion,
     /// kg.
     pub mass: Vec<f64>,
     /// Principal moments, kg m².
@@ -76,25 +85,30 @@ pub struct Clumps {
 impl Clumps {
     /// Number of clumps.
     pub fn len(&self) -> usize {
-        self.position.len()
+        self.mass.len()
     }
 
     /// True when the world has no clumps.
     pub fn is_empty(&self) -> bool {
-        self.position.is_empty()
+        self.mass.is_empty()
     }
 
     /// World angular velocity of clump `c`, rad/s.
     pub fn angular_velocity(&self, c: usize) -> DVec3 {
-        self.orientation[c] * (self.momentum[c] / self.inertia[c])
+        spin(
+            self.motion.orientation[c],
+            self.motion.momentum[c],
+            self.inertia[c],
+        )
     }
 
     /// Translational + rotational kinetic energy, J, summed in clump order.
     pub fn kinetic_energy(&self) -> f64 {
+        let m = &self.motion;
         (0..self.len())
             .map(|c| {
-                let l = self.momentum[c];
-                0.5 * self.mass[c] * self.velocity[c].length_squared()
+                let l = m.momentum[c];
+                0.5 * self.mass[c] * m.velocity[c].length_squared()
                     + 0.5 * (l * l / self.inertia[c]).element_sum()
             })
             .sum()
@@ -106,89 +120,73 @@ impl Clumps {
         f..f + self.count[c] as usize
     }
 
-    /// Half kick of velocity and angular momentum under the stored force and
-    /// torque, with local (Cundall) damping `alpha` as for spheres.
-    pub fn half_kick(&mut self, gravity: DVec3, alpha: f64, dt: f64) {
-        for c in 0..self.len() {
-            let mut force = self.force[c] + gravity * self.mass[c];
-            let mut torque = self.orientation[c].inverse() * self.torque[c];
-            if alpha > 0.0 {
-                let w = self.momentum[c] / self.inertia[c];
-                force = locally_damped(force, self.velocity[c], alpha);
-                torque = locally_damped(torque, w, alpha);
-            }
-            self.velocity[c] += force / self.mass[c] * (0.5 * dt);
-            self.momentum[c] += torque * (0.5 * dt);
+    /// Clump `c`'s half kick of velocity and angular momentum under `force`
+    /// and `torque` (world frame), with gravity and local (Cundall) damping
+    /// from the spheres' `loads`.
+    pub fn half_kick(
+        &self,
+        c: usize,
+        (force, torque): (DVec3, DVec3),
+        (velocity, momentum, q): (DVec3, DVec3, DQuat),
+        loads: &KickInputs,
+        dt: f64,
+    ) -> (DVec3, DVec3) {
+        let alpha = loads.local_damping;
+        let mut force = force + loads.gravity * self.mass[c];
+        let mut torque = q.inverse() * torque;
+        if alpha > 0.0 {
+            let w = momentum / self.inertia[c];
+            force = locally_damped(force, velocity, alpha);
+            torque = locally_damped(torque, w, alpha);
         }
+        (
+            velocity + force / self.mass[c] * (0.5 * dt),
+            momentum + torque * (0.5 * dt),
+        )
     }
 
-    /// Drift: translation by the half-step velocity, free rotation for `dt`.
-    pub fn drift(&mut self, dt: f64) {
-        for c in 0..self.len() {
-            self.position[c] += self.velocity[c] * dt;
-            let (mut q, mut l) = (self.orientation[c], self.momentum[c]);
-            let inertia = self.inertia[c];
-            for (axis, h) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
-                let angle = h * dt * l[axis] / inertia[axis];
-                let turn = DQuat::from_axis_angle(DVec3::AXES[axis], angle);
-                q = (q * turn).normalize();
-                l = turn.inverse() * l;
-            }
-            self.orientation[c] = q;
-            self.momentum[c] = l;
+    /// Clump `c`'s free rotation for `dt` from orientation `q` and principal
+    /// momentum `l`.
+    pub fn rotate(&self, c: usize, mut q: DQuat, mut l: DVec3, dt: f64) -> (DQuat, DVec3) {
+        let inertia = self.inertia[c];
+        for (axis, h) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
+            let angle = h * dt * l[axis] / inertia[axis];
+            let turn = DQuat::from_axis_angle(DVec3::AXES[axis], angle);
+            q = (q * turn).normalize();
+            l = turn.inverse() * l;
         }
+        (q, l)
     }
 
-    /// Sums member forces and torques (about the centre of mass) onto each clump.
+    /// Force and torque (about the centre of mass) of clump `c`'s members,
+    /// summed in member order, with the clump turned by `q`.
+    pub fn member_sum(
+        &self,
+        c: usize,
+        q: DQuat,
+        force: &[DVec3],
+        torque: &[DVec3],
+    ) -> (DVec3, DVec3) {
+        let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
+        for p in self.members(c) {
+            f += force[p];
+            t += (q * self.offset[p]).cross(force[p]) + torque[p];
+        }
+        (f, t)
+    }
+
+    /// Sums member forces and torques onto each clump as it stands (the
+    /// initial state; a step sums them into its working copy).
     pub fn gather(&mut self, force: &[DVec3], torque: &[DVec3]) {
         for c in 0..self.len() {
-            let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
-            let q = self.orientation[c];
-            for p in self.members(c) {
-                f += force[p];
-                t += (q * self.offset[p]).cross(force[p]) + torque[p];
-            }
-            self.force[c] = f;
-            self.torque[c] = t;
+            let q = self.motion.orientation[c];
+            (self.motion.force[c], self.motion.torque[c]) = self.member_sum(c, q, force, torque);
         }
     }
+}
 
-    /// Writes member positions (keeping each member's periodic image), then
-    /// their velocities, after the clumps moved (first half of a step).
-    pub fn place_members(
-        &self,
-        domain: &Domain,
-        position: &mut [DVec3],
-        velocity: &mut [DVec3],
-        angular_velocity: &mut [DVec3],
-    ) {
-        let size = domain.size();
-        for c in 0..self.len() {
-            let q = self.orientation[c];
-            for p in self.members(c) {
-                let rigid = self.position[c] + q * self.offset[p];
-                // the member may sit one or more periods away (wrapped at a rebuild)
-                let mut image = DVec3::ZERO;
-                for a in 0..3 {
-                    if domain.periodic[a] {
-                        image[a] = size[a] * ((position[p][a] - rigid[a]) / size[a]).round();
-                    }
-                }
-                position[p] = rigid + image;
-            }
-        }
-        self.spin_members(velocity, angular_velocity);
-    }
-
-    /// Writes member velocities and angular velocities from the clumps'
-    /// (after the second half kick, when only the velocities changed).
-    pub fn spin_members(&self, velocity: &mut [DVec3], angular_velocity: &mut [DVec3]) {
-        for c in 0..self.len() {
-            let (q, w) = (self.orientation[c], self.angular_velocity(c));
-            for p in self.members(c) {
-                velocity[p] = self.velocity[c] + w.cross(q * self.offset[p]);
-                angular_velocity[p] = w;
-            }
-        }
-    }
+/// World angular velocity of a clump turned by `q` with principal momentum
+/// `l` and principal moments `inertia`.
+pub fn spin(q: DQuat, l: DVec3, inertia: DVec3) -> DVec3 {
+    q * (l / inertia)
 }
