@@ -8,6 +8,7 @@
 //! contacts of flat plates). A plate of many triangles therefore acts exactly
 //! like a plane.
 
+use arrayvec::ArrayVec;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -304,20 +305,14 @@ fn mesh_touches(
     candidates: &[u32],
     x: DVec3,
     r: f64,
-) -> ([Touch; MAX_MESH_CONTACTS], usize) {
-    const NONE: Touch = Touch {
-        point: DVec3::ZERO,
-        normal: DVec3::ZERO,
-        lever: 0.0,
-        triangle: 0,
-        face: false,
-    };
-    // Fixed storage: no allocation per body per step. More touching triangles
-    // than this (a fan around one vertex) share few distinct points anyway.
-    let mut found = [NONE; MAX_TOUCHING_TRIANGLES];
-    let mut n_found = 0;
+) -> ArrayVec<Touch, MAX_MESH_CONTACTS> {
+    // Fixed storage, neither allocated nor filled in advance (a zeroed array
+    // of them was a 2 KiB memset per mesh slot per step). More touching
+    // triangles than this (a fan around one vertex) share few distinct
+    // points anyway.
+    let mut found = ArrayVec::<Touch, MAX_TOUCHING_TRIANGLES>::new();
     for &t in candidates {
-        if n_found == MAX_TOUCHING_TRIANGLES {
+        if found.is_full() {
             break;
         }
         let [a, b, c] = mesh.corners(t as usize);
@@ -334,38 +329,36 @@ fn mesh_touches(
             let n = (b - a).cross(c - a).normalize();
             -n
         };
-        found[n_found] = Touch {
+        found.push(Touch {
             point: q,
             normal,
             lever: dist,
             triangle: t,
             face: feature == Feature::Face,
-        };
-        n_found += 1;
+        });
     }
     // Faces first, then deeper first; ties by triangle index keep it deterministic.
-    found[..n_found].sort_unstable_by(|p, q| {
+    found.sort_unstable_by(|p, q| {
         q.face
             .cmp(&p.face)
             .then(p.lever.total_cmp(&q.lever))
             .then(p.triangle.cmp(&q.triangle))
     });
     let tol = 1e-9 * r.max(1e-300);
-    let mut kept = [NONE; MAX_MESH_CONTACTS];
-    let mut count = 0;
-    for &t in &found[..n_found] {
-        if count == MAX_MESH_CONTACTS {
+    let mut kept = ArrayVec::new();
+    for &t in &found {
+        if kept.is_full() {
             break;
         }
-        let same_point = kept[..count]
+        let same_point = kept
             .iter()
-            .any(|k| k.point.distance_squared(t.point) <= tol * tol);
+            .any(|k: &Touch| k.point.distance_squared(t.point) <= tol * tol);
         // An edge or vertex point is a ghost when another touching triangle
         // contains it but has a closer point of its own: the sphere then faces
         // that triangle's interior, not the feature. Every triangle containing
         // the point is within reach of the sphere, so it is among `found`.
         let ghost = !t.face
-            && found[..n_found].iter().any(|o| {
+            && found.iter().any(|o| {
                 o.triangle != t.triangle && o.point.distance_squared(t.point) > tol * tol && {
                     let [a, b, c] = mesh.corners(o.triangle as usize);
                     closest_point_on_triangle(t.point, a, b, c)
@@ -375,11 +368,10 @@ fn mesh_touches(
                 }
             });
         if !same_point && !ghost {
-            kept[count] = t;
-            count += 1;
+            kept.push(t);
         }
     }
-    (kept, count)
+    kept
 }
 
 /// A wall with its plane's world point and normal worked out once per step
@@ -496,7 +488,9 @@ impl KernelVisitor for WallStage<'_, '_> {
                 let candidates = &triangles[slot.start as usize..slot.end as usize];
                 let params = inp.table.get(bodies.material[b], wall.material);
                 let prev = &old[s];
-                let mut next = WallHistory::default();
+                // written in place: a history is a few hundred bytes
+                *hist = WallHistory::default();
+                let next = hist;
                 let mut o = WallOutput::default();
                 let mut weight = 0.0;
                 let (v, w) = (bodies.velocity[b], bodies.angular_velocity[b]);
@@ -534,21 +528,20 @@ impl KernelVisitor for WallStage<'_, '_> {
                         next.bonded = true;
                         add(&mut o, &t, &f);
                         o.arm = t.normal * t.lever;
-                        *hist = next;
                         *out = o;
                         return;
                     }
                     // broken for good: its shear passes to the contact that takes over
                 }
-                let (touches, count) = match &wall.shape {
+                let touches = match &wall.shape {
                     WallShape::Plane { .. } => {
                         let t = closest_touch(at, candidates, x);
-                        ([t; MAX_MESH_CONTACTS], usize::from(t.lever < r))
+                        (t.lever < r).then_some(t).into_iter().collect()
                     }
                     WallShape::Mesh(mesh) => mesh_touches(mesh, candidates, x, r),
                 };
                 let mut used = [false; MAX_MESH_CONTACTS];
-                for t in &touches[..count] {
+                for t in &touches {
                     let mut shear = DVec3::ZERO;
                     let mut rolling = DVec3::ZERO;
                     let mut memory = None;
@@ -587,7 +580,6 @@ impl KernelVisitor for WallStage<'_, '_> {
                 if weight > 0.0 {
                     o.arm /= weight;
                 }
-                *hist = next;
                 *out = o;
             });
     }
