@@ -875,7 +875,7 @@ impl World {
             if clumps.is_empty() {
                 kick(&kick_inputs, forces, dt, velocities, &AllFree)
             } else {
-                s.clumps.second_half(clumps, (&kick_inputs, dt), forces);
+                s.clumps.second_half(clumps, &kick_inputs, dt, forces);
                 let members = s.clumps.members(clumps, &self.config.domain);
                 kick(&kick_inputs, forces, dt, velocities, &members)
             }

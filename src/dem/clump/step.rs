@@ -4,9 +4,9 @@
 //! whatever the number of threads.
 //!
 //! The members are placed inside the spheres' own kick passes
-//! ([`Placement`]): those passes are bound by memory traffic, so a member
-//! written once per half step, instead of kicked and then overwritten in a
-//! pass of its own, saves most of a clump step's time.
+//! ([`Placement`]), so each member is written once per half step. Kicked as
+//! a free sphere and then overwritten in a pass of its own, as before, it
+//! cost a second pass over the sphere arrays, as long as the kick itself.
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ use crate::dem::domain::Domain;
 use crate::dem::integrate::{KickInputs, Placement};
 
 /// Clumps per parallel work item: a clump's five rotations cost about as
-/// much as a few dozen sphere kicks.
+/// much as a dozen sphere kicks.
 const CLUMPS_PER_TASK: usize = 64;
 
 /// A step's working state for the clumps; never part of the saved state.
@@ -71,7 +71,8 @@ impl ClumpScratch {
     pub fn second_half(
         &mut self,
         clumps: &Clumps,
-        (loads, dt): (&KickInputs, f64),
+        loads: &KickInputs,
+        dt: f64,
         (force, torque): (&[DVec3], &[DVec3]),
     ) {
         let ClumpMotion {
