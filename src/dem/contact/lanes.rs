@@ -121,10 +121,40 @@ pub(super) fn gather3<S: Simd>(simd: S, f: impl Fn(usize) -> DVec3) -> V3<S> {
     V3::load(simd, &[f(0), f(1), f(2), f(3)])
 }
 
+/// The committed histories of one chunk's pairs that the lanes read, indexed
+/// by the pair's place in the chunk.
+pub struct ChunkHistory<'c> {
+    /// Tangential displacements (empty without friction).
+    pub shear: &'c [DVec3],
+    /// Dashpot rate memories (empty without damping).
+    pub rate_memory: &'c [f64],
+}
+
+impl<'c> ChunkHistory<'c> {
+    /// The histories of the `n` pairs from slot `base` that the effects `E`
+    /// keep. Made inside the loop's function, the two share one length, so a
+    /// lane's index is checked once for both (as `BodyView::same_length`).
+    #[inline(always)]
+    pub fn of<E: Effects>(old: &'c PairState, base: usize, n: usize) -> Self {
+        ChunkHistory {
+            shear: if E::FRICTION {
+                &old.shear[base..base + n]
+            } else {
+                &[]
+            },
+            rate_memory: if E::DAMPING {
+                &old.rate_memory[base..base + n]
+            } else {
+                &[]
+            },
+        }
+    }
+}
+
 /// One group's inputs, gathered per lane.
 pub struct Group<'p> {
-    /// Pair slots.
-    pub slot: [usize; LANES],
+    /// The pairs' indices in their chunk.
+    pub index: [usize; LANES],
     /// First and second bodies.
     pub body: [[usize; 2]; LANES],
     /// Minimum-image separations, first body to second.
@@ -151,10 +181,10 @@ pub struct GroupResult {
 pub fn evaluate_group<S: Simd, L: NormalLaw, E: Effects>(
     simd: S,
     inp: &PairInputs,
-    old: &PairState,
+    old: &ChunkHistory,
     g: &Group,
 ) -> GroupResult {
-    let b = &inp.bodies;
+    let b = &inp.bodies.same_length();
     let p = g.params;
     let dt = inp.dt;
     let splat = |v: f64| f64x4::splat(simd, v);
@@ -190,7 +220,7 @@ pub fn evaluate_group<S: Simd, L: NormalLaw, E: Effects>(
     let c = splat(p.normal_dashpot) * root;
     // law::normal_force, for a contact that touched last step
     let others = if E::DAMPING {
-        splat(0.5) * rate + gather(simd, |l| old.rate_memory[g.slot[l]])
+        splat(0.5) * rate + gather(simd, |l| old.rate_memory[g.index[l]])
     } else {
         splat(0.0)
     };
@@ -220,7 +250,7 @@ pub fn evaluate_group<S: Simd, L: NormalLaw, E: Effects>(
         let v_t = rel_vel.sub(normal.scale(dot));
         // law::rotate_into_plane, for a history that neither is zero nor
         // stands along the normal
-        let shear = gather3(simd, |l| old.shear[g.slot[l]]);
+        let shear = gather3(simd, |l| old.shear[g.index[l]]);
         let len2 = shear.dot(shear);
         let projected = shear.sub(normal.scale(shear.dot(normal)));
         let p2 = projected.dot(projected);

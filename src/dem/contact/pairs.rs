@@ -5,11 +5,12 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::bond::{bond_step, BondStep};
-use super::lanes::{evaluate_group, Group, LANES};
+use super::lanes::{evaluate_group, ChunkHistory, Group, LANES};
 use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
 use super::sift::{sift, Sifted};
 use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
+use crate::dem::material::PairParams;
 
 /// Pairs per parallel work item (fixed: results never depend on thread count).
 const CHUNK: usize = 1024;
@@ -107,7 +108,7 @@ fn contact<L: NormalLaw, E: Effects>(
     d: DVec3,
     bonded: bool,
 ) -> Option<Touch> {
-    let b = &inp.bodies;
+    let b = &inp.bodies.same_length();
     let (ri, rj) = (b.radius[i], b.radius[j]);
     let reach = ri + rj;
     let dist = d.length_squared().sqrt();
@@ -180,6 +181,31 @@ struct ChunkBuffers<'c> {
 }
 
 impl ChunkBuffers<'_> {
+    /// The same buffers, reborrowed, each one the effects `E` use cut to the
+    /// length of `out`, so that storing a pair checks its index once, not
+    /// once per buffer (as [`BodyView::same_length`]). Call it inside the
+    /// loop's function: lengths read through a reference are not known equal.
+    #[inline(always)]
+    fn same_length<E: Effects>(&mut self) -> ChunkBuffers<'_> {
+        let n = self.out.len();
+        fn cut<T>(v: &mut [T], n: usize, used: bool) -> &mut [T] {
+            if used {
+                &mut v[..n]
+            } else {
+                v
+            }
+        }
+        ChunkBuffers {
+            touching: &mut self.touching[..n],
+            shear: cut(self.shear, n, E::FRICTION || E::BONDS),
+            rolling: cut(self.rolling, n, E::ROLLING),
+            torque: cut(self.torque, n, E::ROLLING),
+            bonded: cut(self.bonded, n, E::BONDS),
+            memory: cut(self.memory, n, E::DAMPING),
+            out: self.out,
+        }
+    }
+
     /// Stores what pair `k` of the chunk produced.
     #[inline(always)]
     fn store<E: Effects>(&mut self, k: usize, t: Touch) {
@@ -232,15 +258,36 @@ impl ChunkBuffers<'_> {
     }
 }
 
+/// Where a chunk's pairs are sorted into those that touch and those that do
+/// not. Its contents are never read before the chunk writes them, so one
+/// is made per rayon job and reused by the chunks it runs: zero-filling one
+/// per chunk was about 1 % of a step's samples on the dense packing.
+struct SiftScratch {
+    hits: Vec<u16>,
+    seps: Vec<DVec3>,
+    misses: Vec<u16>,
+}
+
+impl SiftScratch {
+    fn new() -> Self {
+        SiftScratch {
+            hits: vec![0; CHUNK],
+            seps: vec![DVec3::ZERO; CHUNK],
+            misses: vec![0; CHUNK],
+        }
+    }
+}
+
 /// The pairs of one chunk, `base` the slot of its first.
 #[inline(always)]
 fn chunk<L: NormalLaw, E: Effects>(
     inp: &PairInputs,
     old: &PairState,
-    pairs: &[[u32; 2]],
-    base: usize,
+    (pairs, base): (&[[u32; 2]], usize),
     mut buf: ChunkBuffers,
+    scratch: &mut SiftScratch,
 ) {
+    let buf = &mut buf.same_length::<E>();
     let n = buf.out.len();
     let here = &pairs[base..base + n];
     let was = &old.touching[base..base + n];
@@ -258,14 +305,8 @@ fn chunk<L: NormalLaw, E: Effects>(
     // Sort out the pairs that touch first, without a branch on it (it goes
     // either way at random, and a mispredicted branch per pair cost more than
     // the sort), then evaluate those.
-    let mut hits = [0u16; CHUNK];
-    let mut seps = [DVec3::ZERO; CHUNK];
-    let mut misses = [0u16; CHUNK];
-    let sifted = Sifted {
-        hits: &mut hits,
-        seps: &mut seps,
-        misses: &mut misses,
-    };
+    let SiftScratch { hits, seps, misses } = scratch;
+    let sifted = Sifted { hits, seps, misses };
     let (n_hits, n_misses) = dispatch!(inp.simd, simd => sift(simd, inp, here, sifted));
     for &k in &misses[..n_misses] {
         buf.release::<E>(k as usize, was[k as usize]);
@@ -280,12 +321,12 @@ fn chunk<L: NormalLaw, E: Effects>(
     let (hits, seps) = (&hits[..n_hits], &seps[..n_hits]);
     // rolling resistance and a zero step stay with the scalar code
     let grouped = if !E::ROLLING && inp.dt > 0.0 {
-        dispatch!(inp.simd, simd => in_lanes::<_, L, E>(simd, &touching, hits, seps, &mut buf))
+        dispatch!(inp.simd, simd => in_lanes::<_, L, E>(simd, &touching, hits, seps, buf))
     } else {
         0
     };
     for (&k, &d) in hits[grouped..].iter().zip(&seps[grouped..]) {
-        touching.one::<L, E>(k as usize, d, &mut buf);
+        touching.one::<L, E>(k as usize, d, buf);
     }
 }
 
@@ -314,6 +355,24 @@ impl Touching<'_, '_> {
     }
 }
 
+/// The parameters a group's pairs (bodies `body`) share; `None` when their
+/// material pairs differ. A scene of one material (most are) skips the look
+/// at the bodies' materials.
+#[inline(always)]
+fn shared_params<'t>(
+    table: &'t PairTable,
+    material: &[u16],
+    body: &[[usize; 2]; LANES],
+) -> Option<&'t PairParams> {
+    if table.n_materials == 1 {
+        return Some(table.get(0, 0));
+    }
+    let m = body.map(|[i, j]| (material[i], material[j]));
+    m.iter()
+        .all(|&x| x == m[0])
+        .then(|| table.get(m[0].0, m[0].1))
+}
+
 /// Evaluates the touching pairs (chunk indices `hits`, separations `seps`)
 /// in groups of [`LANES`], handing the lanes off the common path to the
 /// scalar code; returns how many it took (the rest make no whole group).
@@ -325,25 +384,26 @@ fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
     seps: &[DVec3],
     buf: &mut ChunkBuffers,
 ) -> usize {
+    let buf = &mut buf.same_length::<E>();
+    let old = ChunkHistory::of::<E>(t.old, t.base, t.was.len());
     let b = &t.inp.bodies;
     let groups = hits.len() / LANES;
     for (ks, ds) in hits.chunks_exact(LANES).zip(seps.chunks_exact(LANES)) {
         let ks: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
         let body = ks.map(|k| t.pairs[k].map(|b| b as usize));
-        let materials = body.map(|[i, j]| (b.material[i], b.material[j]));
-        if materials.iter().any(|&m| m != materials[0]) {
+        let Some(params) = shared_params(&t.inp.table, b.material, &body) else {
             for (&k, &d) in ks.iter().zip(ds) {
                 t.one::<L, E>(k, d, buf);
             }
             continue;
-        }
+        };
         let group = Group {
-            slot: ks.map(|k| t.base + k),
+            index: ks,
             body,
             separation: std::array::from_fn(|l| ds[l]),
-            params: t.inp.table.get(materials[0].0, materials[0].1),
+            params,
         };
-        let r = evaluate_group::<S, L, E>(simd, t.inp, t.old, &group);
+        let r = evaluate_group::<S, L, E>(simd, t.inp, &old, &group);
         for (l, (&k, &d)) in ks.iter().zip(ds).enumerate() {
             // a pair that did not touch last step starts with no history
             if r.redo & (1 << l) != 0 || !t.was[k] {
@@ -386,8 +446,9 @@ impl KernelVisitor for PairStage<'_, '_> {
             .zip(torque_chunks.into_par_iter())
             .zip(memory_chunks.into_par_iter())
             .enumerate()
-            .for_each(
-                |(c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
+            .for_each_init(
+                SiftScratch::new,
+                |scratch, (c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
                     let buf = ChunkBuffers {
                         out,
                         touching,
@@ -397,7 +458,7 @@ impl KernelVisitor for PairStage<'_, '_> {
                         torque,
                         memory,
                     };
-                    chunk::<L, E>(inp, old, pairs, c * CHUNK, buf);
+                    chunk::<L, E>(inp, old, (pairs, c * CHUNK), buf, scratch);
                 },
             );
     }

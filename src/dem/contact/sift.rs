@@ -52,7 +52,7 @@ pub fn sift<S: Simd>(
     here: &[[u32; 2]],
     mut out: Sifted,
 ) -> (usize, usize) {
-    let b = &inp.bodies;
+    let b = &inp.bodies.same_length();
     let (size, half) = inp.period.size_and_half();
     let mut n_hits = 0;
     let (quads, tail) = here.as_chunks::<LANES>();
