@@ -21,6 +21,21 @@ pub struct KickInputs<'a> {
     pub local_damping: f64,
 }
 
+impl KickInputs<'_> {
+    /// The inputs of the `n` bodies from `base`, so that a chunk's loop
+    /// indexes arrays of one length and checks each index once, not once
+    /// per array (as `BodyView::same_length`).
+    #[inline(always)]
+    fn chunk(&self, base: usize, n: usize) -> KickInputs<'_> {
+        KickInputs {
+            inv_mass: &self.inv_mass[base..base + n],
+            inv_inertia: &self.inv_inertia[base..base + n],
+            gravity: self.gravity,
+            local_damping: self.local_damping,
+        }
+    }
+}
+
 /// Reduces each component of `f` by α|f| against the velocity component.
 #[inline(always)]
 pub(crate) fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
@@ -34,6 +49,7 @@ pub(crate) fn locally_damped(f: DVec3, v: DVec3, alpha: f64) -> DVec3 {
     DVec3::new(damp(f.x, v.x), damp(f.y, v.y), damp(f.z, v.z))
 }
 
+/// Accelerations of body `i` of `inp`.
 #[inline(always)]
 fn accelerations(
     inp: &KickInputs,
@@ -68,6 +84,21 @@ pub struct StepStart<'a> {
     pub force: &'a [DVec3],
     /// Contact torques.
     pub torque: &'a [DVec3],
+}
+
+impl StepStart<'_> {
+    /// The state of the `n` bodies from `base` (as [`KickInputs::chunk`]).
+    #[inline(always)]
+    fn chunk(&self, base: usize, n: usize) -> StepStart<'_> {
+        let r = base..base + n;
+        StepStart {
+            position: &self.position[r.clone()],
+            velocity: &self.velocity[r.clone()],
+            angular_velocity: &self.angular_velocity[r.clone()],
+            force: &self.force[r.clone()],
+            torque: &self.torque[r],
+        }
+    }
 }
 
 /// What the first half of a step writes.
@@ -136,24 +167,29 @@ pub fn kick_drift(
         .zip(out.angular_velocity.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, ((x, v), w))| {
-            for k in 0..x.len() {
-                let i = c * CHUNK + k;
-                if let Some((xp, vp, wp)) = placement.placed(i, s.position[i]) {
+            let base = c * CHUNK;
+            let n = x.len();
+            let (v, w) = (&mut v[..n], &mut w[..n]);
+            let chunk = s.chunk(base, n);
+            let masses = inp.chunk(base, n);
+            for k in 0..n {
+                let i = base + k;
+                if let Some((xp, vp, wp)) = placement.placed(i, chunk.position[k]) {
                     (x[k], v[k], w[k]) = (xp, vp, wp);
                     continue;
                 }
                 let (a, alpha) = accelerations(
-                    inp,
-                    i,
-                    s.force[i],
-                    s.torque[i],
-                    s.velocity[i],
-                    s.angular_velocity[i],
+                    &masses,
+                    k,
+                    chunk.force[k],
+                    chunk.torque[k],
+                    chunk.velocity[k],
+                    chunk.angular_velocity[k],
                     local,
                 );
-                v[k] = s.velocity[i] + a * (0.5 * dt);
-                w[k] = s.angular_velocity[i] + alpha * (0.5 * dt);
-                x[k] = s.position[i] + v[k] * dt;
+                v[k] = chunk.velocity[k] + a * (0.5 * dt);
+                w[k] = chunk.angular_velocity[k] + alpha * (0.5 * dt);
+                x[k] = chunk.position[k] + v[k] * dt;
             }
             sum_is_finite(x)
         })
@@ -176,13 +212,17 @@ pub fn kick(
         .zip(angular_velocity.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, (v, w))| {
-            for k in 0..v.len() {
-                let i = c * CHUNK + k;
-                if let Some((vp, wp)) = placement.spun(i) {
+            let base = c * CHUNK;
+            let n = v.len();
+            let w = &mut w[..n];
+            let (force, torque) = (&force[base..base + n], &torque[base..base + n]);
+            let masses = inp.chunk(base, n);
+            for k in 0..n {
+                if let Some((vp, wp)) = placement.spun(base + k) {
                     (v[k], w[k]) = (vp, wp);
                     continue;
                 }
-                let (a, alpha) = accelerations(inp, i, force[i], torque[i], v[k], w[k], local);
+                let (a, alpha) = accelerations(&masses, k, force[k], torque[k], v[k], w[k], local);
                 v[k] += a * (0.5 * dt);
                 w[k] += alpha * (0.5 * dt);
             }

@@ -1373,13 +1373,15 @@ fn gather(
         .zip(torque.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, (f, t))| {
-            for k in 0..f.len() {
-                let b = c * CHUNK + k;
-                let (fp, tp) = pairs.gather(b, radius[b]);
-                let (fw, tw) = if walls.out.is_empty() {
-                    (DVec3::ZERO, DVec3::ZERO)
-                } else {
-                    walls.gather(b)
+            let (base, n) = (c * CHUNK, f.len());
+            let (t, radius) = (&mut t[..n], &radius[base..base + n]);
+            let from_pairs = pairs.sums(base, n);
+            let from_walls = (!walls.out.is_empty()).then(|| walls.sums(base, n));
+            for k in 0..n {
+                let (fp, tp) = from_pairs.of(k, radius[k]);
+                let (fw, tw) = match &from_walls {
+                    Some(w) => w.of(k),
+                    None => (DVec3::ZERO, DVec3::ZERO),
                 };
                 f[k] = fp + fw;
                 t[k] = tp + tw;

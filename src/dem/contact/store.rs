@@ -218,29 +218,16 @@ impl PairStore {
         }
     }
 
-    /// Sum of pair forces and torques on body `b` (radius `r`), in pair order.
+    /// The pair sums of the `n` bodies from `base`.
     #[inline]
-    pub fn gather(&self, b: usize, r: f64) -> (DVec3, DVec3) {
-        let first = self.first_start[b] as usize..self.first_start[b + 1] as usize;
-        let second = &self.second[self.second_start[b] as usize..self.second_start[b + 1] as usize];
-        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
-        for o in &self.out[first.clone()] {
-            force += o.force;
-            arm += o.arm;
+    pub fn sums(&self, base: usize, n: usize) -> PairSums<'_> {
+        PairSums {
+            first_start: &self.first_start[base..=base + n],
+            second_start: &self.second_start[base..=base + n],
+            second: &self.second,
+            out: &self.out,
+            rolling_out: &self.rolling_out,
         }
-        for &p in second {
-            let o = &self.out[p as usize];
-            force -= o.force;
-            arm += o.arm;
-        }
-        let mut torque = arm * r;
-        if !self.rolling_out.is_empty() {
-            torque += self.rolling_out[first].iter().copied().sum::<DVec3>();
-            for &p in second {
-                torque -= self.rolling_out[p as usize];
-            }
-        }
-        (force, torque)
     }
 
     /// Zeroes every output (after a failed step, whose outputs are not state).
@@ -262,6 +249,44 @@ impl PairStore {
             + self.rolling_out.capacity() * 24
             + (self.first_start.capacity() + self.second_start.capacity() + self.second.capacity())
                 * 4
+    }
+}
+
+/// The index of a run of bodies' pairs, cut to the run so that summing its
+/// body `k` checks `k` once, not once per index array.
+pub struct PairSums<'a> {
+    first_start: &'a [u32],
+    second_start: &'a [u32],
+    second: &'a [u32],
+    out: &'a [PairOutput],
+    rolling_out: &'a [DVec3],
+}
+
+impl PairSums<'_> {
+    /// Sum of pair forces and torques on the run's body `k` (radius `r`), in
+    /// pair order.
+    #[inline]
+    pub fn of(&self, k: usize, r: f64) -> (DVec3, DVec3) {
+        let first = self.first_start[k] as usize..self.first_start[k + 1] as usize;
+        let second = &self.second[self.second_start[k] as usize..self.second_start[k + 1] as usize];
+        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
+        for o in &self.out[first.clone()] {
+            force += o.force;
+            arm += o.arm;
+        }
+        for &p in second {
+            let o = &self.out[p as usize];
+            force -= o.force;
+            arm += o.arm;
+        }
+        let mut torque = arm * r;
+        if !self.rolling_out.is_empty() {
+            torque += self.rolling_out[first].iter().copied().sum::<DVec3>();
+            for &p in second {
+                torque -= self.rolling_out[p as usize];
+            }
+        }
+        (force, torque)
     }
 }
 
@@ -366,7 +391,7 @@ mod tests {
         assert_eq!(store.state.shear[2], DVec3::new(0.0, 4.0, 0.0));
         // the gather index follows the merged list
         store.out[2].force = DVec3::X;
-        assert_eq!(store.gather(3, 1.0).0, -DVec3::X);
-        assert_eq!(store.gather(1, 1.0).0, DVec3::X);
+        assert_eq!(store.sums(0, 4).of(3, 1.0).0, -DVec3::X);
+        assert_eq!(store.sums(0, 4).of(1, 1.0).0, DVec3::X);
     }
 }

@@ -92,6 +92,25 @@ pub struct WallStore {
     body_start: Vec<u32>,
 }
 
+/// The slot index of a run of bodies (as `store::PairSums`).
+pub struct WallSums<'a> {
+    body_start: &'a [u32],
+    out: &'a [WallOutput],
+}
+
+impl WallSums<'_> {
+    /// Sum of wall forces and torques on the run's body `k`.
+    #[inline]
+    pub fn of(&self, k: usize) -> (DVec3, DVec3) {
+        let range = self.body_start[k] as usize..self.body_start[k + 1] as usize;
+        self.out[range]
+            .iter()
+            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| {
+                (f + o.force, t + o.torque)
+            })
+    }
+}
+
 impl WallStore {
     /// Lists candidates within `skin` of each wall and carries histories over.
     pub fn rebuild(&mut self, position: &[DVec3], radius: &[f64], walls: &[Wall], skin: f64) {
@@ -256,15 +275,13 @@ impl WallStore {
         }
     }
 
-    /// Sum of wall forces and torques on body `b`.
+    /// The wall sums of the `n` bodies from `base`.
     #[inline]
-    pub fn gather(&self, b: usize) -> (DVec3, DVec3) {
-        let range = self.body_start[b] as usize..self.body_start[b + 1] as usize;
-        self.out[range]
-            .iter()
-            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| {
-                (f + o.force, t + o.torque)
-            })
+    pub fn sums(&self, base: usize, n: usize) -> WallSums<'_> {
+        WallSums {
+            body_start: &self.body_start[base..=base + n],
+            out: &self.out,
+        }
     }
 
     /// Heap bytes held (capacity).
