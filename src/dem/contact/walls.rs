@@ -92,7 +92,7 @@ pub struct WallStore {
     body_start: Vec<u32>,
 }
 
-/// The slot index of a run of bodies (as `store::PairSums`).
+/// The wall slots of a run of bodies, cut to the run (as `store::PairSums`).
 pub struct WallSums<'a> {
     body_start: &'a [u32],
     out: &'a [WallOutput],
