@@ -283,7 +283,8 @@ impl SiftScratch {
 fn chunk<L: NormalLaw, E: Effects>(
     inp: &PairInputs,
     old: &PairState,
-    (pairs, base): (&[[u32; 2]], usize),
+    pairs: &[[u32; 2]],
+    base: usize,
     mut buf: ChunkBuffers,
     scratch: &mut SiftScratch,
 ) {
@@ -458,7 +459,7 @@ impl KernelVisitor for PairStage<'_, '_> {
                         torque,
                         memory,
                     };
-                    chunk::<L, E>(inp, old, (pairs, c * CHUNK), buf, scratch);
+                    chunk::<L, E>(inp, old, pairs, c * CHUNK, buf, scratch);
                 },
             );
     }
