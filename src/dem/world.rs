@@ -4,6 +4,7 @@
 //! A step works on scratch copies of the state and commits them only when every
 //! value is finite, so a blow-up leaves the world at its last good state.
 
+use fearless_simd::{Level, Simd};
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -16,8 +17,8 @@ use super::clump::surface::ClumpSurfaces;
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
-use super::contact::store::{PairState, PairStore};
-use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
+use super::contact::store::{PairState, PairStore, PairSums};
+use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore, WallSums};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
@@ -1368,27 +1369,49 @@ fn gather(
     torque: &mut [DVec3],
 ) -> bool {
     const CHUNK: usize = 1024;
+    let level = Level::new();
     force
         .par_chunks_mut(CHUNK)
         .zip(torque.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, (f, t))| {
             let (base, n) = (c * CHUNK, f.len());
-            let (t, radius) = (&mut t[..n], &radius[base..base + n]);
-            let from_pairs = pairs.sums(base, n);
-            let from_walls = (!walls.out.is_empty()).then(|| walls.sums(base, n));
-            for k in 0..n {
-                let (fp, tp) = from_pairs.of(k, radius[k]);
-                let (fw, tw) = match &from_walls {
-                    Some(w) => w.of(k),
-                    None => (DVec3::ZERO, DVec3::ZERO),
-                };
-                f[k] = fp + fw;
-                t[k] = tp + tw;
-            }
+            let sums = BodySums {
+                pairs: pairs.sums(base, n),
+                walls: (!walls.out.is_empty()).then(|| walls.sums(base, n)),
+                radius: &radius[base..base + n],
+            };
+            fearless_simd::dispatch!(level, simd => sums.write(simd, f, t));
             sum_is_finite(f) & sum_is_finite(t)
         })
         .reduce(|| true, |a, b| a & b)
+}
+
+/// The pair and wall sums of a run of bodies.
+struct BodySums<'a> {
+    pairs: PairSums<'a>,
+    walls: Option<WallSums<'a>>,
+    radius: &'a [f64],
+}
+
+impl BodySums<'_> {
+    /// Writes the run's forces and torques into `force` and `torque`. A
+    /// method, not a closure, so that the pair sums inline into `simd`'s
+    /// target features.
+    #[inline(always)]
+    fn write<S: Simd>(&self, simd: S, force: &mut [DVec3], torque: &mut [DVec3]) {
+        let n = self.radius.len();
+        let (force, torque) = (&mut force[..n], &mut torque[..n]);
+        for k in 0..n {
+            let (fp, tp) = self.pairs.of(simd, k, self.radius[k]);
+            let (fw, tw) = match &self.walls {
+                Some(w) => w.of(k),
+                None => (DVec3::ZERO, DVec3::ZERO),
+            };
+            force[k] = fp + fw;
+            torque[k] = tp + tw;
+        }
+    }
 }
 
 /// [`first_non_finite`], unless the passes that wrote the arrays found them

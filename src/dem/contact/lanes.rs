@@ -288,3 +288,15 @@ pub fn evaluate_group<S: Simd, L: NormalLaw, E: Effects>(
         redo: bits(simd, redo),
     }
 }
+
+/// Every SIMD level this processor runs, for the tests that hold each to the
+/// scalar code's bits.
+#[cfg(test)]
+pub(super) fn levels() -> Vec<fearless_simd::Level> {
+    use fearless_simd::Level;
+    let best = Level::new();
+    let mut levels = vec![Level::baseline(), best];
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    levels.extend(best.as_sse4_2().map(Level::Sse4_2));
+    levels
+}

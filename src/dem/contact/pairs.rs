@@ -471,6 +471,7 @@ mod tests {
     //! level this processor has, for every path a contact can take.
     use super::*;
     use crate::dem::contact::hertz::HertzLaw;
+    use crate::dem::contact::lanes::levels;
     use crate::dem::contact::law::{MixedLaw, With};
     use crate::dem::contact::linear::LinearLaw;
     use crate::dem::contact::store::Histories;
@@ -640,15 +641,6 @@ mod tests {
             }
         }
         touching
-    }
-
-    /// Every SIMD level this processor runs.
-    fn levels() -> Vec<Level> {
-        let best = Level::new();
-        let mut levels = vec![Level::baseline(), best];
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        levels.extend(best.as_sse4_2().map(Level::Sse4_2));
-        levels
     }
 
     #[test]

@@ -8,13 +8,18 @@
 //! written per step, the gather sums without looking at flags, and a snapshot
 //! holds nothing but state.
 
+use bytemuck::{Pod, Zeroable};
+use fearless_simd::{f64x2, f64x4, Simd, SimdBase};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::dem::buffers::{reserve_tight, resize_tight};
 
-/// What one touching pair did to its two bodies this step.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+/// What one touching pair did to its two bodies this step. Six plain
+/// doubles in order (`repr(C)`), so that the gather reads one as a four-lane
+/// and a two-lane vector ([`PairSums::of`]).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, Pod, Zeroable)]
 pub struct PairOutput {
     /// Force on the first body (the second gets the opposite), N.
     pub force: DVec3,
@@ -265,21 +270,33 @@ pub struct PairSums<'a> {
 impl PairSums<'_> {
     /// Sum of pair forces and torques on the run's body `k` (radius `r`), in
     /// pair order.
-    #[inline]
-    pub fn of(&self, k: usize, r: f64) -> (DVec3, DVec3) {
+    ///
+    /// Each output is added as a four-lane vector (force, arm x) and a
+    /// two-lane one (arm y, z), a pair where `k` is the second body with its
+    /// force lanes negated first: x − y and x + (−y) are the same IEEE
+    /// operation, so the sums are bit for bit those of adding component by
+    /// component, in a third of the instructions. Why: the gather was a
+    /// fifth of a step's samples on the dense packing, most of it loads and
+    /// adds of single components.
+    #[inline(always)]
+    pub fn of<S: Simd>(&self, simd: S, k: usize, r: f64) -> (DVec3, DVec3) {
         let first = self.first_start[k] as usize..self.first_start[k + 1] as usize;
         let second = &self.second[self.second_start[k] as usize..self.second_start[k + 1] as usize];
-        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
-        for o in &self.out[first.clone()] {
-            force += o.force;
-            arm += o.arm;
+        let out: &[[f64; 6]] = bytemuck::cast_slice(self.out);
+        let (mut head, mut tail) = (f64x4::splat(simd, 0.0), f64x2::splat(simd, 0.0));
+        for o in &out[first.clone()] {
+            head += f64x4::from_slice(simd, &o[..4]);
+            tail += f64x2::from_slice(simd, &o[4..]);
         }
+        let flip = f64x4::from_slice(simd, &[-1.0, -1.0, -1.0, 1.0]);
         for &p in second {
-            let o = &self.out[p as usize];
-            force -= o.force;
-            arm += o.arm;
+            let o = &out[p as usize];
+            head += f64x4::from_slice(simd, &o[..4]) * flip;
+            tail += f64x2::from_slice(simd, &o[4..]);
         }
-        let mut torque = arm * r;
+        let (head, tail) = (simd.as_array_f64x4(head), simd.as_array_f64x2(tail));
+        let force = DVec3::new(head[0], head[1], head[2]);
+        let mut torque = DVec3::new(head[3], tail[0], tail[1]) * r;
         if !self.rolling_out.is_empty() {
             torque += self.rolling_out[first].iter().copied().sum::<DVec3>();
             for &p in second {
@@ -391,7 +408,66 @@ mod tests {
         assert_eq!(store.state.shear[2], DVec3::new(0.0, 4.0, 0.0));
         // the gather index follows the merged list
         store.out[2].force = DVec3::X;
-        assert_eq!(store.sums(0, 4).of(3, 1.0).0, -DVec3::X);
-        assert_eq!(store.sums(0, 4).of(1, 1.0).0, DVec3::X);
+        let simd = fearless_simd::Fallback::new();
+        assert_eq!(store.sums(0, 4).of(simd, 3, 1.0).0, -DVec3::X);
+        assert_eq!(store.sums(0, 4).of(simd, 1, 1.0).0, DVec3::X);
+    }
+
+    /// What [`PairSums::of`] must give: forces and arms summed component by
+    /// component, in pair order.
+    fn component_sums(store: &PairStore, b: u32, r: f64) -> (DVec3, DVec3) {
+        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
+        for (pair, o) in store.pairs.iter().zip(&store.out) {
+            if pair[0] == b {
+                force += o.force;
+                arm += o.arm;
+            }
+        }
+        for (pair, o) in store.pairs.iter().zip(&store.out) {
+            if pair[1] == b {
+                force -= o.force;
+                arm += o.arm;
+            }
+        }
+        (force, arm * r)
+    }
+
+    #[test]
+    fn the_vector_sums_give_the_component_sums_bit_for_bit_on_every_level() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let n = 12u32;
+        let list: Vec<[u32; 2]> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
+            .collect();
+        let mut store = PairStore::default();
+        store.rebuild(
+            list.iter().copied(),
+            n as usize,
+            KEEP,
+            &mut PairState::default(),
+        );
+        // magnitudes far apart (so the order of the adds shows) and signed zeros
+        let mut value = || match rng.random_range(0..4) {
+            0 => 0.0,
+            1 => -0.0,
+            2 => rng.random_range(-1.0..1.0) * 1e12,
+            _ => rng.random_range(-1.0..1.0),
+        };
+        for o in &mut store.out {
+            o.force = DVec3::new(value(), value(), value());
+            o.arm = DVec3::new(value(), value(), value());
+        }
+        let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+        for level in crate::dem::contact::lanes::levels() {
+            let sums = store.sums(0, n as usize);
+            for b in 0..n {
+                let r = 0.02 + 0.001 * f64::from(b);
+                let got = fearless_simd::dispatch!(level, simd => sums.of(simd, b as usize, r));
+                let want = component_sums(&store, b, r);
+                assert_eq!(bits(got.0), bits(want.0), "force on {b} at {level:?}");
+                assert_eq!(bits(got.1), bits(want.1), "torque on {b} at {level:?}");
+            }
+        }
     }
 }
