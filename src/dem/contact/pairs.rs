@@ -13,7 +13,7 @@ use crate::dem::grid::Periodicity;
 use crate::dem::material::PairParams;
 
 /// Pairs per parallel work item (fixed: results never depend on thread count).
-const CHUNK: usize = 1024;
+pub(super) const CHUNK: usize = 1024;
 
 /// Read-only inputs of the pair stage.
 pub struct PairInputs<'a> {
@@ -263,17 +263,17 @@ impl ChunkBuffers<'_> {
 /// is made per rayon job and reused by the chunks it runs: zero-filling one
 /// per chunk was about 1 % of a step's samples on the dense packing.
 struct SiftScratch {
-    hits: Vec<u16>,
-    seps: Vec<DVec3>,
-    misses: Vec<u16>,
+    hits: Box<[u16; CHUNK]>,
+    seps: Box<[DVec3; CHUNK]>,
+    misses: Box<[u16; CHUNK]>,
 }
 
 impl SiftScratch {
     fn new() -> Self {
         SiftScratch {
-            hits: vec![0; CHUNK],
-            seps: vec![DVec3::ZERO; CHUNK],
-            misses: vec![0; CHUNK],
+            hits: Box::new([0; CHUNK]),
+            seps: Box::new([DVec3::ZERO; CHUNK]),
+            misses: Box::new([0; CHUNK]),
         }
     }
 }
@@ -651,11 +651,7 @@ mod tests {
             let inputs = inputs(&h, &entries, level);
             // an odd length, so that the last pairs take the scalar path
             let here = &h.pairs[..h.pairs.len().min(CHUNK) / 4 * 4 - 1];
-            let (mut hits, mut seps, mut misses) = (
-                vec![0; here.len()],
-                vec![DVec3::ZERO; here.len()],
-                vec![0; here.len()],
-            );
+            let (mut hits, mut seps, mut misses) = ([0; CHUNK], [DVec3::ZERO; CHUNK], [0; CHUNK]);
             let out = Sifted {
                 hits: &mut hits,
                 seps: &mut seps,

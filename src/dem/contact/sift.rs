@@ -14,17 +14,17 @@ use fearless_simd::{f64x4, Select, Simd, SimdBase, SimdFloat};
 use glam::DVec3;
 
 use super::lanes::{bits, gather, gather3, LANES, V3};
-use super::pairs::{separation, PairInputs};
+use super::pairs::{separation, PairInputs, CHUNK};
 
 /// Where a chunk's pairs went: chunk indices of the pairs that touch, with
 /// their separations, and of those that do not, each in list order.
 pub struct Sifted<'b> {
     /// Chunk indices of the pairs that touch.
-    pub hits: &'b mut [u16],
+    pub hits: &'b mut [u16; CHUNK],
     /// Minimum-image separation (first body to second) of each hit.
-    pub seps: &'b mut [DVec3],
+    pub seps: &'b mut [DVec3; CHUNK],
     /// Chunk indices of the pairs that do not touch.
-    pub misses: &'b mut [u16],
+    pub misses: &'b mut [u16; CHUNK],
 }
 
 impl Sifted<'_> {
@@ -32,17 +32,22 @@ impl Sifted<'_> {
     /// `n_hits` of which touched; without a branch on `touches` (it goes
     /// either way at random). A method, not a closure, so that it inlines
     /// into the lanes' target features.
+    ///
+    /// Both places are below `n` < [`CHUNK`]; taken modulo `CHUNK` (a power
+    /// of two, so one `and`), they are known to be inside the buffers, and
+    /// the three stores need no bounds checks: they were a tenth of the
+    /// sift's instructions.
     #[inline(always)]
     fn record(&mut self, n_hits: &mut usize, n: usize, d: DVec3, touches: bool) {
-        self.hits[*n_hits] = n as u16;
-        self.seps[*n_hits] = d;
-        self.misses[n - *n_hits] = n as u16;
+        let (hit, miss) = (*n_hits % CHUNK, (n - *n_hits) % CHUNK);
+        self.hits[hit] = n as u16;
+        self.seps[hit] = d;
+        self.misses[miss] = n as u16;
         *n_hits += usize::from(touches);
     }
 }
 
-/// Sorts the chunk's pairs `here` into `out` (each buffer at least as long
-/// as `here`); returns how many touch and how many do not. `out` is taken by
+/// Sorts the chunk's pairs `here` (at most [`CHUNK`]) into `out`; returns how many touch and how many do not. `out` is taken by
 /// value so that its slices live in registers, not behind a pointer that
 /// every store would make the compiler read again.
 #[inline(always)]
@@ -52,6 +57,7 @@ pub fn sift<S: Simd>(
     here: &[[u32; 2]],
     mut out: Sifted,
 ) -> (usize, usize) {
+    assert!(here.len() <= CHUNK, "a chunk holds at most {CHUNK} pairs");
     let b = &inp.bodies.same_length();
     let (size, half) = inp.period.size_and_half();
     let mut n_hits = 0;
