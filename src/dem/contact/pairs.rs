@@ -259,9 +259,8 @@ impl ChunkBuffers<'_> {
 }
 
 /// Where a chunk's pairs are sorted into those that touch and those that do
-/// not. Its contents are never read before the chunk writes them, so one
-/// is made per rayon job and reused by the chunks it runs: zero-filling one
-/// per chunk was about 1 % of a step's samples on the dense packing.
+/// not. Its contents are never read before the chunk writes them, so each
+/// thread makes one, once ([`SIFT_SCRATCH`]).
 struct SiftScratch {
     hits: Box<[u16; CHUNK]>,
     seps: Box<[DVec3; CHUNK]>,
@@ -276,6 +275,15 @@ impl SiftScratch {
             misses: Box::new([0; CHUNK]),
         }
     }
+}
+
+thread_local! {
+    /// This thread's sift scratch (28 KiB). Made per rayon job instead, it
+    /// was zero-filled for every piece the job was split into: 1.7 % of a
+    /// 2-thread step's samples on the dense packing (and per chunk, 1 % on
+    /// one thread).
+    static SIFT_SCRATCH: std::cell::RefCell<SiftScratch> =
+        std::cell::RefCell::new(SiftScratch::new());
 }
 
 /// The pairs of one chunk, `base` the slot of its first.
@@ -447,9 +455,8 @@ impl KernelVisitor for PairStage<'_, '_> {
             .zip(torque_chunks.into_par_iter())
             .zip(memory_chunks.into_par_iter())
             .enumerate()
-            .for_each_init(
-                SiftScratch::new,
-                |scratch, (c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
+            .for_each(
+                |(c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
                     let buf = ChunkBuffers {
                         out,
                         touching,
@@ -459,7 +466,9 @@ impl KernelVisitor for PairStage<'_, '_> {
                         torque,
                         memory,
                     };
-                    chunk::<L, E>(inp, old, pairs, c * CHUNK, buf, scratch);
+                    SIFT_SCRATCH.with_borrow_mut(|scratch| {
+                        chunk::<L, E>(inp, old, pairs, c * CHUNK, buf, scratch);
+                    });
                 },
             );
     }
