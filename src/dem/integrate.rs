@@ -116,9 +116,21 @@ pub struct Drifted<'a> {
 /// finite sum that overflowed) calls for the exact search. A pass that sums
 /// each chunk it wrote while the chunk is still in cache spares the step a
 /// separate pass over the arrays, and its fork–join.
+///
+/// Any order of the adds keeps `true` certain (a NaN or an infinity, once
+/// in a partial sum, leaves every later one non-finite), so the components
+/// go to eight independent sums: one running sum was a chain of dependent
+/// adds, several µs per step of the dense packing for each array checked.
 #[inline]
 pub fn sum_is_finite(values: &[DVec3]) -> bool {
-    values.iter().fold(DVec3::ZERO, |s, v| s + *v).is_finite()
+    let (eights, rest) = bytemuck::cast_slice::<DVec3, f64>(values).as_chunks::<8>();
+    let sums = eights.iter().fold([0.0; 8], |mut s, c| {
+        for (s, c) in s.iter_mut().zip(c) {
+            *s += c;
+        }
+        s
+    });
+    (sums.iter().sum::<f64>() + rest.iter().sum::<f64>()).is_finite()
 }
 
 /// Bodies whose motion something other than their own forces sets (the

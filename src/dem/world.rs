@@ -1535,6 +1535,19 @@ mod tests {
         assert!(!sum_is_finite(&big));
         assert_eq!(non_finite_unless(sum_is_finite(&big), &[&big]), None);
         assert!(sum_is_finite(&[DVec3::X, -DVec3::X]));
+        // at every place of a run longer than the eight partial sums, and
+        // infinities of both signs in different partial sums
+        for at in 0..40 {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut v = vec![DVec3::new(1.0, -2.0, 3.0); 37];
+                v[at % 37][at % 3] = bad;
+                assert!(!sum_is_finite(&v), "{bad} at {at}");
+            }
+            let mut v = vec![DVec3::ONE; 37];
+            v[at % 37].x = f64::INFINITY;
+            v[(at + 5) % 37].y = f64::NEG_INFINITY;
+            assert!(!sum_is_finite(&v), "opposite infinities at {at}");
+        }
     }
 
     #[test]
