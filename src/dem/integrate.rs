@@ -101,6 +101,66 @@ impl StepStart<'_> {
     }
 }
 
+/// The positions of the last neighbour-list build, against which the drift
+/// pass checks each chunk it wrote: a pass of its own was a fork–join and a
+/// second read of the new positions, most of the neighbour stage's time on
+/// the dense packing.
+pub struct VerletCheck<'a> {
+    /// Positions at the last build; `None` when the bodies are not those
+    /// of the build (bodies were added since), and a rebuild is due.
+    pub position_at_build: Option<&'a [DVec3]>,
+    /// Half the Verlet skin, m.
+    pub half_skin: f64,
+}
+
+impl<'a> VerletCheck<'a> {
+    /// The check of `n` bodies against the build at `position_at_build`
+    /// with Verlet skin `skin`.
+    pub fn new(position_at_build: &'a [DVec3], skin: f64, n: usize) -> Self {
+        VerletCheck {
+            position_at_build: (position_at_build.len() == n).then_some(position_at_build),
+            half_skin: 0.5 * skin,
+        }
+    }
+
+    /// Whether a body of the run `x`, the bodies from `base`, moved more
+    /// than half the skin since the last build (so that a pair may have
+    /// come within reach unlisted).
+    #[inline]
+    pub fn beyond_half_skin(&self, x: &[DVec3], base: usize) -> bool {
+        let Some(built) = self.position_at_build else {
+            return true;
+        };
+        let reach2 = self.half_skin * self.half_skin;
+        // every body, no early exit: a branch-free loop the compiler
+        // vectorizes (with `any`, the check cost the drift pass 20 %)
+        x.iter()
+            .zip(&built[base..base + x.len()])
+            .fold(false, |beyond, (p, q)| {
+                beyond | (p.distance_squared(*q) > reach2)
+            })
+    }
+}
+
+/// What the drift pass found.
+#[derive(Debug, Clone, Copy)]
+pub struct DriftCheck {
+    /// Every new position is certainly finite ([`sum_is_finite`]).
+    pub positions_finite: bool,
+    /// Some body is beyond half the skin ([`VerletCheck::beyond_half_skin`]).
+    pub beyond_half_skin: bool,
+}
+
+impl DriftCheck {
+    /// What two runs of bodies found together.
+    fn and(self, other: DriftCheck) -> DriftCheck {
+        DriftCheck {
+            positions_finite: self.positions_finite & other.positions_finite,
+            beyond_half_skin: self.beyond_half_skin | other.beyond_half_skin,
+        }
+    }
+}
+
 /// What the first half of a step writes.
 pub struct Drifted<'a> {
     /// x(t+dt).
@@ -162,16 +222,16 @@ impl Placement for AllFree {
     }
 }
 
-/// First half kick and drift of the bodies `placement` does not place;
-/// returns whether every new position is certainly finite
-/// ([`sum_is_finite`]).
+/// First half kick and drift of the bodies `placement` does not place,
+/// checking the new positions against `verlet` in the same pass.
 pub fn kick_drift(
     inp: &KickInputs,
     s: &StepStart,
     dt: f64,
     out: Drifted,
     placement: &impl Placement,
-) -> bool {
+    verlet: &VerletCheck,
+) -> DriftCheck {
     let local = inp.local_damping > 0.0;
     out.position
         .par_chunks_mut(CHUNK)
@@ -203,9 +263,18 @@ pub fn kick_drift(
                 w[k] = chunk.angular_velocity[k] + alpha * (0.5 * dt);
                 x[k] = chunk.position[k] + v[k] * dt;
             }
-            sum_is_finite(x)
+            DriftCheck {
+                positions_finite: sum_is_finite(x),
+                beyond_half_skin: verlet.beyond_half_skin(x, base),
+            }
         })
-        .reduce(|| true, |a, b| a & b)
+        .reduce(
+            || DriftCheck {
+                positions_finite: true,
+                beyond_half_skin: false,
+            },
+            DriftCheck::and,
+        )
 }
 
 /// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces, of
@@ -241,4 +310,67 @@ pub fn kick(
             sum_is_finite(v) & sum_is_finite(w)
         })
         .reduce(|| true, |a, b| a & b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drifts `n` resting bodies with body `moving` at `speed` along y for
+    /// one step of 1 ms, checked against a build where they all were.
+    fn drift(n: usize, moving: usize, speed: f64, skin: f64) -> DriftCheck {
+        let position: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+        let mut velocity = vec![DVec3::ZERO; n];
+        velocity[moving].y = speed;
+        let zeros = vec![DVec3::ZERO; n];
+        let ones = vec![1.0; n];
+        let inputs = KickInputs {
+            inv_mass: &ones,
+            inv_inertia: &ones,
+            gravity: DVec3::ZERO,
+            local_damping: 0.0,
+        };
+        let start = StepStart {
+            position: &position,
+            velocity: &velocity,
+            angular_velocity: &zeros,
+            force: &zeros,
+            torque: &zeros,
+        };
+        let (mut x, mut v, mut w) = (zeros.clone(), zeros.clone(), zeros.clone());
+        let out = Drifted {
+            position: &mut x,
+            velocity: &mut v,
+            angular_velocity: &mut w,
+        };
+        let verlet = VerletCheck::new(&position, skin, n);
+        kick_drift(&inputs, &start, 1e-3, out, &AllFree, &verlet)
+    }
+
+    #[test]
+    fn the_drift_pass_finds_a_body_beyond_half_the_skin_in_any_chunk() {
+        let n = 3 * CHUNK + 17;
+        for moving in [0, CHUNK - 1, CHUNK, 2 * CHUNK + 5, n - 1] {
+            // 1 mm in the step against a half skin of 0.5 mm, then 0.4 mm
+            let far = drift(n, moving, 1.0, 1e-3);
+            assert!(far.beyond_half_skin, "body {moving}");
+            assert!(far.positions_finite);
+            assert!(
+                !drift(n, moving, 0.4, 1e-3).beyond_half_skin,
+                "body {moving}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_check_against_another_set_of_bodies_always_calls_for_a_rebuild() {
+        let built = vec![DVec3::ZERO; 4];
+        let check = VerletCheck::new(&built, 1.0, 5);
+        assert!(check.beyond_half_skin(&[DVec3::ZERO; 5], 0));
+        let same = VerletCheck::new(&built, 1.0, 4);
+        assert!(!same.beyond_half_skin(&[DVec3::splat(0.25); 4], 0));
+        // strictly beyond: exactly half the skin away is still covered
+        assert!(!same.beyond_half_skin(&[DVec3::X * 0.5; 4], 0));
+        assert!(same.beyond_half_skin(&[DVec3::X * 0.5001; 4], 0));
+    }
 }

@@ -5,7 +5,8 @@ use std::time::{Duration, Instant};
 /// The stages of one step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
-    /// Verlet check and rebuild.
+    /// Neighbour-list rebuilds and the walls' Verlet check (the bodies'
+    /// displacement check runs in the drift pass, under [`Stage::Integrate`]).
     Neighbour,
     /// Sphere–sphere contacts and the per-body gather.
     Contacts,

@@ -23,7 +23,9 @@ use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
 use super::grid::{PairBuilder, Periodicity};
-use super::integrate::{kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, StepStart};
+use super::integrate::{
+    kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, StepStart, VerletCheck,
+};
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
 use super::timestep::{critical_time_step, damping_factor, Critical};
@@ -714,7 +716,8 @@ impl World {
             local_damping: self.active.local_damping,
         };
         let b = &self.bodies;
-        let positions_finite = self.timers.time(Stage::Integrate, || {
+        let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, n);
+        let drift = self.timers.time(Stage::Integrate, || {
             let start = StepStart {
                 position: &b.position,
                 velocity: &b.velocity,
@@ -728,11 +731,11 @@ impl World {
                 angular_velocity: &mut s.angular_velocity,
             };
             if self.clumps.is_empty() {
-                kick_drift(&kick_inputs, &start, dt, out, &AllFree)
+                kick_drift(&kick_inputs, &start, dt, out, &AllFree, &verlet)
             } else {
                 s.clumps.first_half(&self.clumps, &kick_inputs, dt);
                 let members = s.clumps.members(&self.clumps, &self.config.domain);
-                kick_drift(&kick_inputs, &start, dt, out, &members)
+                kick_drift(&kick_inputs, &start, dt, out, &members, &verlet)
             }
         });
         // walls are few; a copy of their moving parts restores them after a failed step
@@ -747,8 +750,8 @@ impl World {
             }
         });
         let result = self
-            .contact_stage(dt)
-            .and_then(|forces_finite| self.finish_step(dt, forces_finite, positions_finite));
+            .contact_stage(dt, Some(drift.beyond_half_skin))
+            .and_then(|forces_finite| self.finish_step(dt, forces_finite, drift.positions_finite));
         match result {
             Ok(()) => {
                 let s = &mut self.scratch;
@@ -778,10 +781,11 @@ impl World {
 
     /// Neighbour check and rebuild, then pair and wall contacts into scratch;
     /// returns whether every force and torque is certainly finite
-    /// ([`sum_is_finite`]).
-    fn contact_stage(&mut self, dt: f64) -> Result<bool, DemError> {
+    /// ([`sum_is_finite`]). `displaced` is the drift pass's
+    /// [`VerletCheck`] of the bodies, if it made one.
+    fn contact_stage(&mut self, dt: f64, displaced: Option<bool>) -> Result<bool, DemError> {
         let started = std::time::Instant::now();
-        let rebuild = self.rebuild_if_needed();
+        let rebuild = self.rebuild_if_needed(displaced);
         self.timers.add(Stage::Neighbour, started.elapsed());
         let rebuild = rebuild?;
         if rebuild {
@@ -949,17 +953,21 @@ impl World {
         }
     }
 
-    /// Rebuilds neighbour and wall candidate lists when anything moved more than skin/2.
-    fn rebuild_if_needed(&mut self) -> Result<bool, DemError> {
+    /// Rebuilds neighbour and wall candidate lists when anything moved more
+    /// than skin/2; whether a body did is `displaced` when the drift pass
+    /// found it, else looked up here.
+    fn rebuild_if_needed(&mut self, displaced: Option<bool>) -> Result<bool, DemError> {
         let half_skin = 0.5 * self.config.skin;
-        let s = &mut self.scratch;
         let moved = self.needs_rebuild
-            || s.position.len() != self.position_at_build.len()
-            || s.position
-                .par_iter()
-                .zip(&self.position_at_build)
-                .with_min_len(PAR_MIN)
-                .any(|(p, q)| p.distance_squared(*q) > half_skin * half_skin)
+            || displaced.unwrap_or_else(|| {
+                let position = &self.scratch.position;
+                let verlet =
+                    VerletCheck::new(&self.position_at_build, self.config.skin, position.len());
+                position
+                    .par_chunks(PAR_MIN)
+                    .enumerate()
+                    .any(|(c, x)| verlet.beyond_half_skin(x, c * PAR_MIN))
+            })
             || {
                 let reach = self.config.domain.size().length() + self.config.skin;
                 self.walls
@@ -969,6 +977,7 @@ impl World {
         if !moved {
             return Ok(false);
         }
+        let s = &mut self.scratch;
         let domain = self.config.domain;
         if domain.any_periodic() {
             s.position
@@ -1067,11 +1076,11 @@ impl World {
         s.angular_velocity.clone_from(&self.bodies.angular_velocity);
         s.force.resize(self.bodies.len(), DVec3::ZERO);
         s.torque.resize(self.bodies.len(), DVec3::ZERO);
-        self.rebuild_if_needed()?;
+        self.rebuild_if_needed(None)?;
         if make_bonds && self.active.bonds {
             self.create_bonds();
         }
-        let forces_finite = self.contact_stage(0.0)?;
+        let forces_finite = self.contact_stage(0.0, None)?;
         let s = &mut self.scratch;
         if let Some(i) = non_finite_unless(forces_finite, &[&s.force, &s.torque]) {
             return Err(self.blow_up(0, i, "initial contact force is not finite"));
