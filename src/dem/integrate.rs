@@ -133,7 +133,8 @@ impl<'a> VerletCheck<'a> {
         };
         let reach2 = self.half_skin * self.half_skin;
         // every body, no early exit: a branch-free loop the compiler
-        // vectorizes (with `any`, the check cost the drift pass 20 %)
+        // vectorizes (with `any` it added about 12 µs to a 1-thread step of
+        // the dense packing, as much as the separate pass had cost)
         x.iter()
             .zip(&built[base..base + x.len()])
             .fold(false, |beyond, (p, q)| {
