@@ -260,7 +260,8 @@ impl ChunkBuffers<'_> {
 
 /// Where a chunk's pairs are sorted into those that touch and those that do
 /// not. Its contents are never read before the chunk writes them, so each
-/// thread makes one, once ([`SIFT_SCRATCH`]).
+/// thread makes one, once ([`SIFT_SCRATCH`]); a chunk forks no parallel
+/// work, so no other chunk runs on its thread while it holds the scratch.
 struct SiftScratch {
     hits: Box<[u16; CHUNK]>,
     seps: Box<[DVec3; CHUNK]>,

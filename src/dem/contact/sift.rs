@@ -47,9 +47,10 @@ impl Sifted<'_> {
     }
 }
 
-/// Sorts the chunk's pairs `here` (at most [`CHUNK`]) into `out`; returns how many touch and how many do not. `out` is taken by
-/// value so that its slices live in registers, not behind a pointer that
-/// every store would make the compiler read again.
+/// Sorts the chunk's pairs `here` (at most [`CHUNK`]) into `out`; returns
+/// how many touch and how many do not. `out` is taken by value so that its
+/// slices live in registers, not behind a pointer that every store would
+/// make the compiler read again.
 #[inline(always)]
 pub fn sift<S: Simd>(
     simd: S,
