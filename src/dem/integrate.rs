@@ -108,9 +108,9 @@ impl StepStart<'_> {
 pub struct VerletCheck<'a> {
     /// Positions at the last build; `None` when the bodies are not those
     /// of the build (bodies were added since), and a rebuild is due.
-    pub position_at_build: Option<&'a [DVec3]>,
+    position_at_build: Option<&'a [DVec3]>,
     /// Half the Verlet skin, m.
-    pub half_skin: f64,
+    half_skin: f64,
 }
 
 impl<'a> VerletCheck<'a> {
