@@ -1,5 +1,6 @@
 //! The `ballast` command line.
 
+mod allocator;
 mod app;
 mod cli;
 mod render;
@@ -119,6 +120,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    allocator::fix_large_block_threshold();
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(args)) => cli::run::run(&args),
