@@ -1,14 +1,15 @@
 //! The process's allocator policy, set once at start-up.
 //!
 //! glibc serves a block of 128 KiB or more with its own mapping and returns
-//! it to the system when freed, but the first time such a block is freed it
-//! raises that threshold to the block's size (up to 32 MiB). A world's
-//! buffers and the scene's temporaries are that large, so after the first
-//! temporary is freed (the sphere list a scene was built from, a checkpoint
-//! file read into memory) every per-pair buffer of a settling packing comes
-//! from the heap instead, and each time one grows the old copy is left as a
-//! hole that stays resident for good: about 200 bytes per particle of the
-//! dense-packing benchmark after its settle, a quarter of the world itself.
+//! it to the system when freed, but whenever it frees such a block larger
+//! than the threshold it raises the threshold to that block's size (up to
+//! 32 MiB). A world's buffers and the scene's temporaries are that large, so
+//! once the first temporary is freed (the sphere list a scene was built
+//! from, a checkpoint file read into memory) the per-pair buffers of a
+//! settling packing up to that size come from the heap instead, and each
+//! time one grows the old copy is left as a hole that stays resident for
+//! good: about 200 bytes per particle of the dense-packing benchmark after
+//! its settle, a quarter of the world itself.
 //! A fixed threshold keeps large buffers in mappings of their own, so
 //! growing one remaps it and freeing one gives the memory back.
 
