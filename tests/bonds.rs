@@ -225,3 +225,33 @@ fn unbreakable_wall_bond_survives_stretching_past_the_skin() {
     assert!(highest > skin, "stretched past the skin");
     assert!(highest < 1.1 * reach, "held: {highest} m against {reach} m");
 }
+
+/// Withdrawing a wall ends the bonds to it, even one too strong to break
+/// and stretched past the skin (which a rebuild would otherwise keep): the
+/// sphere thrown off the floor then flies on at the speed it had after the
+/// step that withdrew it (within 1e-9; the world has no gravity).
+#[test]
+fn withdrawing_a_wall_ends_its_bonds() {
+    let (mut b, m) = bonded_world(1e12);
+    let r = 0.01;
+    b.sphere(SphereSpec {
+        velocity: DVec3::Z * 100.0,
+        ..SphereSpec::at_rest(r, m, DVec3::new(0.0, 0.0, r))
+    });
+    b.wall(floor());
+    let mut w = b.build().unwrap();
+    let skin = ballast::dem::WorldConfig::default().skin;
+    while w.bodies.position[0].z - r < skin {
+        w.step().unwrap();
+    }
+    assert_eq!(w.wall_bonds().count(), 1, "bonded past the skin");
+    w.withdraw_wall(0);
+    w.step().unwrap();
+    assert_eq!(w.wall_bonds().count(), 0, "the bond ended with its wall");
+    let v = w.bodies.velocity[0].z;
+    for _ in 0..1_000 {
+        w.step().unwrap();
+    }
+    let now = w.bodies.velocity[0].z;
+    assert!((now - v).abs() < 1e-9 * v.abs(), "{now} vs {v}");
+}

@@ -5,13 +5,16 @@
 //! named walls' columns of `history.csv` fill in once they are in the world
 //! (the floor carries the sphere's weight, 1 %).
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
 
 use ballast::io::checkpoint;
 use ballast::run::{self, progress::Silent, End, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};
 
-const SCENE: &str = r#"
+const SCENE: &str = concat!(
+    r#"
 [simulation]
 dt = 2e-6
 gravity = [0.0, 0.0, -9.81]
@@ -19,18 +22,9 @@ gravity = [0.0, 0.0, -9.81]
 [domain]
 min = [-1.0, -0.5, -0.1]
 max = [3.0, 0.5, 0.5]
-
-[[materials]]
-name = "basalt"
-density = 2750.0
-youngs_modulus = 50e9
-poisson = 0.2
-
-[[interactions]]
-between = ["basalt", "basalt"]
-friction = 0.5
-restitution = 0.5
-
+"#,
+    basalt_scene_materials!(),
+    r#"
 [[bodies]]
 shape = "sphere"
 material = "basalt"
@@ -65,7 +59,8 @@ until = { max_time = 0.25, min_time = 0.25 }
 
 [output]
 history_every = 1000
-"#;
+"#
+);
 
 #[test]
 fn a_stage_sets_friction_and_named_walls_are_recorded() {

@@ -3,9 +3,11 @@
 //! the tine reaches its depth, the report's tables and charts are written;
 //! the clump gradations' scenes build.
 
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use ballast::run::progress::Silent;
+use ballast::dem::World;
+use ballast::measure::history::Marks;
+use ballast::run::progress::{Progress, Silent};
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::study::{self, ShapeStudy};
 
@@ -25,6 +27,7 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
         out: dir.path().to_path_buf(),
         scale: 0.04,
         only: vec!["identical_spheres".into(), "assorted_spheres".into()],
+        resume: false,
     };
     let results = study::shapes(&options, &AtomicBool::new(false), &mut Silent).unwrap();
     assert_eq!(results.len(), 2);
@@ -145,6 +148,7 @@ fn scales_out_of_range_are_refused() {
             out: std::env::temp_dir().join("ballast_study_unused"),
             scale: 0.04,
             only: vec!["cubes".into()],
+            resume: false,
         },
         &AtomicBool::new(false),
         &mut Silent,
@@ -154,4 +158,97 @@ fn scales_out_of_range_are_refused() {
         e.contains("--only cubes") && e.contains("identical_spheres"),
         "{e}"
     );
+}
+
+/// Sets the stop flag (as Ctrl-C does) once the run is `steps` steps into
+/// the stage named `stage`.
+struct StopIn<'a> {
+    flag: &'a AtomicBool,
+    stage: &'static str,
+    steps: u64,
+    first: Option<u64>,
+}
+
+impl Progress for StopIn<'_> {
+    fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, label: &str) {
+        if label == self.stage {
+            let first = *self.first.get_or_insert(world.steps());
+            if world.steps() >= first + self.steps {
+                self.flag.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+    fn finish(&mut self) {}
+}
+
+/// A study cut off mid-stage refuses to start again over its results, and
+/// `resume` finishes it bitwise as the uninterrupted study does (positions
+/// and velocities after the last stage, exactly).
+#[test]
+fn a_cut_off_study_resumes_bitwise() {
+    let study = |out: &std::path::Path, resume: bool| ShapeStudy {
+        out: out.to_path_buf(),
+        scale: 0.04,
+        only: vec!["identical_spheres".into()],
+        resume,
+    };
+    let whole = tempfile::tempdir().unwrap();
+    study::shapes(
+        &study(whole.path(), false),
+        &AtomicBool::new(false),
+        &mut Silent,
+    )
+    .unwrap();
+
+    let cut = tempfile::tempdir().unwrap();
+    let flag = AtomicBool::new(false);
+    let mut stopper = StopIn {
+        flag: &flag,
+        stage: "compact",
+        steps: 20_000,
+        first: None,
+    };
+    let e = study::shapes(&study(cut.path(), false), &flag, &mut stopper).unwrap_err();
+    assert!(e.contains("interrupted") && e.contains("--resume"), "{e}");
+    let e = study::shapes(
+        &study(cut.path(), false),
+        &AtomicBool::new(false),
+        &mut Silent,
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("already holds results") && e.contains("--resume"),
+        "{e}"
+    );
+    study::shapes(
+        &study(cut.path(), true),
+        &AtomicBool::new(false),
+        &mut Silent,
+    )
+    .unwrap();
+
+    let last = |dir: &std::path::Path| {
+        let path = dir.join("identical_spheres/3_insert/03_insert.ckpt");
+        ballast::io::checkpoint::read(&path).unwrap().world
+    };
+    let (a, b) = (last(whole.path()), last(cut.path()));
+    assert_eq!(a.steps(), b.steps());
+    assert!(a.bodies.position == b.bodies.position, "positions differ");
+    assert!(a.bodies.velocity == b.bodies.velocity, "velocities differ");
+    let history = |dir: &std::path::Path| {
+        std::fs::read_to_string(dir.join("identical_spheres/2_compact/history.csv")).unwrap()
+    };
+    assert_eq!(
+        history(whole.path()),
+        history(cut.path()),
+        "the compact stage's history"
+    );
+
+    // a finished stage of another scene is not taken for this study's
+    let other = ShapeStudy {
+        scale: 0.05,
+        ..study(cut.path(), true)
+    };
+    let e = study::shapes(&other, &AtomicBool::new(false), &mut Silent).unwrap_err();
+    assert!(e.contains("written from another scene"), "{e}");
 }

@@ -27,16 +27,27 @@ pub enum Study {
         /// assorted_spheres, identical_irregular, assorted_irregular.
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// Continues a study that was cut off (Ctrl-C, a crash) in --out:
+        /// finished stages are kept, the one cut off goes on from its last
+        /// checkpoint, bitwise as if it had not stopped.
+        #[arg(long)]
+        resume: bool,
     },
 }
 
 /// Runs `ballast study ...`.
 pub fn run(study: &Study) -> ExitCode {
-    let Study::Shapes { scale, out, only } = study;
+    let Study::Shapes {
+        scale,
+        out,
+        only,
+        resume,
+    } = study;
     let options = ShapeStudy {
         out: out.clone(),
         scale: *scale,
         only: only.clone(),
+        resume: *resume,
     };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();

@@ -359,6 +359,12 @@ pub enum Motion {
     Servo(Servo),
     /// Rigid body with mass.
     RigidBody(RigidWall),
+    /// Taken out of the world (a stage lifted it off): it neither moves nor
+    /// touches anything from the next step on. It keeps its place in the
+    /// wall list, so the walls after it keep their indices (outputs and
+    /// stages refer to walls by index). Last of the variants, so that
+    /// checkpoints written before it existed still read.
+    Withdrawn,
 }
 
 /// The moving part of a wall's state, saved before a step so that a failed
@@ -463,6 +469,11 @@ impl Wall {
         let lever = (point - (self.pivot + self.pose.offset)).cross(normal) * body.free_rotation;
         let reduced = body.reduced_inertia(body.world_inertia(self.pose.rotation));
         translation + lever.dot(reduced.inverse() * lever)
+    }
+
+    /// Whether the wall has been taken out of the world ([`Motion::Withdrawn`]).
+    pub fn is_withdrawn(&self) -> bool {
+        matches!(self.motion, Motion::Withdrawn)
     }
 
     /// Current plane (point, normal) for a plane wall.
@@ -596,7 +607,7 @@ impl Wall {
             WallShape::Plane { .. } => 0.0,
         };
         match &self.motion {
-            Motion::Static | Motion::RigidBody(_) => 0.0,
+            Motion::Static | Motion::RigidBody(_) | Motion::Withdrawn => 0.0,
             Motion::Prescribed { path, .. } => path.max_speed(reach),
             Motion::Velocity { linear, angular } => linear.length() + angular.length() * reach,
             Motion::Servo(s) => s.max_speed,

@@ -479,6 +479,22 @@ impl World {
         };
     }
 
+    /// Takes wall `w` out of the world from the next step on: its contacts
+    /// and bonds end (the neighbour lists are built again without it), and it
+    /// stops moving where it is. It stays in `walls` as [`Motion::Withdrawn`],
+    /// so no other wall's index changes. The time step stays as it is: a wall
+    /// that leaves can only lower the wall speed bound.
+    pub fn withdraw_wall(&mut self, w: usize) {
+        let wall = &mut self.walls[w];
+        wall.motion = Motion::Withdrawn;
+        wall.velocity = DVec3::ZERO;
+        wall.angular_velocity = DVec3::ZERO;
+        wall.force = DVec3::ZERO;
+        wall.moment = DVec3::ZERO;
+        wall.stiffness = 0.0;
+        self.needs_rebuild = true;
+    }
+
     /// Adds bodies and walls after those the world has (what a stage adds:
     /// ballast, a sleeper, tines), checked as at build. Everything already
     /// there keeps its state, forces and contact histories; prescribed motions
@@ -1460,7 +1476,7 @@ fn first_non_finite(arrays: &[&[DVec3]]) -> Option<usize> {
 /// their velocity over the first half of a velocity Verlet step.
 fn move_wall_first_half(w: &mut Wall, t_new: f64, dt: f64, gravity: DVec3) {
     match &w.motion {
-        Motion::Static => return,
+        Motion::Static | Motion::Withdrawn => return,
         Motion::Prescribed {
             path,
             start_time,

@@ -84,7 +84,8 @@ pub fn contacts(world: &World) -> String {
 }
 
 /// Walls as surfaces: meshes as their triangles, planes as the square patch
-/// that covers the domain, with the wall index as cell data.
+/// that covers the domain, with the wall index as cell data (withdrawn walls
+/// left out).
 pub fn walls(world: &World) -> String {
     let domain = &world.config.domain;
     let centre = 0.5 * (domain.min + domain.max);
@@ -92,7 +93,12 @@ pub fn walls(world: &World) -> String {
     let mut pts = Vec::new();
     let mut polys: Vec<Vec<usize>> = Vec::new();
     let mut owner = Vec::new();
-    for (w, wall) in world.walls.iter().enumerate() {
+    let present = world
+        .walls
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| !w.is_withdrawn());
+    for (w, wall) in present {
         match &wall.shape {
             WallShape::Plane { .. } => {
                 let (p, n) = wall.plane().expect("a plane");

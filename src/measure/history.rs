@@ -7,7 +7,7 @@
 use super::sphere::MeasureSphere;
 use glam::DVec3;
 
-use crate::dem::World;
+use crate::dem::{Wall, World};
 use crate::io::csv::number;
 use crate::tamping::Phase;
 
@@ -55,7 +55,8 @@ pub struct History {
     /// Number of tines, when the scene has a tamping cycle (the phase, the
     /// sleeper and the tine columns).
     pub tines: Option<usize>,
-    /// Named walls; their columns are empty until they are in the world.
+    /// Named walls; their columns are empty while they are not in the world
+    /// (before their stage, and once withdrawn).
     pub walls: Vec<NamedWall>,
     /// Whether the sleeper may turn (its rotation columns).
     pub sleeper_turns: bool,
@@ -165,8 +166,9 @@ impl History {
             }
         }
         for named in &self.walls {
-            let values = (named.walls.end <= world.walls.len()).then(|| {
-                let walls = &world.walls[named.walls.clone()];
+            let walls = world.walls.get(named.walls.clone());
+            let present = walls.filter(|w| !w.iter().any(Wall::is_withdrawn));
+            let values = present.map(|walls| {
                 let d = walls[0].pose.offset;
                 let f: DVec3 = walls.iter().map(|w| w.force).sum();
                 [d.x, d.y, d.z, f.x, f.y, f.z]

@@ -2,7 +2,8 @@
 //! scene that wrote it (only `[output]` and `simulation.duration` may change);
 //! a run from the end of a stage needs the same scene up to that stage, and
 //! may change everything that only later stages use (their bodies, fills,
-//! walls and criteria, the tamping inputs, the tines, the measurement spheres).
+//! walls and criteria, which walls leave in them, the tamping inputs, the
+//! tines, the measurement spheres).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -37,6 +38,14 @@ pub fn same_until_stage(
         for list in ["bodies", "fills", "walls"] {
             if let Some(toml::Value::Array(items)) = t.get_mut(list) {
                 items.retain(|item| entered(item.get("stage")));
+            }
+        }
+        // a wall's leaving is part of the state once it has left, not before
+        if let Some(toml::Value::Array(walls)) = t.get_mut("walls") {
+            for wall in walls.iter_mut().filter_map(|w| w.as_table_mut()) {
+                if wall.get("leaves").is_some() && !entered(wall.get("leaves")) {
+                    wall.remove("leaves");
+                }
             }
         }
         if let Some(toml::Value::Array(items)) = t.get_mut("stages") {

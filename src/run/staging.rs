@@ -1,4 +1,4 @@
-//! Running a scene's stages: what a stage adds when it begins, how each step
+//! Running a scene's stages: what a stage takes out and adds when it begins, how each step
 //! of it is driven (traffic on the sleeper, the tamping cycle), where its
 //! steps are cut to read its criteria, when it ends, and `stages.csv`.
 
@@ -18,8 +18,9 @@ use crate::tamping::Tamping;
 /// Name of the table of finished stages in the output folder.
 pub const STAGES: &str = "stages.csv";
 
-/// Puts in what stage `state.index` adds (its walls, bodies and fills, the
-/// sleeper when it enters then, the tines in the tamp stage) and starts its
+/// Takes out the walls that leave as stage `state.index` begins, puts in
+/// what it adds (its walls, bodies and fills, the sleeper when it enters
+/// then, the tines in the tamp stage) and starts its
 /// clock; returns the tamping cycle when the stage is the tamp stage, and one
 /// line per clump template.
 pub fn enter(
@@ -28,6 +29,10 @@ pub fn enter(
     state: &mut StageState,
     world: &mut World,
 ) -> Result<(Option<Tamping>, Vec<String>), RunError> {
+    // what leaves goes first, so that what comes in is placed without it
+    for w in loaded.walls_leaving(state.index)? {
+        world.withdraw_wall(w);
+    }
     let (mut add, sleeper, templates) = loaded.stage_additions(state.index, world)?;
     let tamp = stage.kind == StageKind::Tamp;
     let own_walls = add.walls.len();

@@ -1,8 +1,6 @@
 //! Turns a checked-as-it-goes scene into a `World`: materials, interactions,
 //! walls, explicit bodies, then fills placed around everything before them.
 
-use std::ops::Range;
-
 use glam::DVec3;
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
@@ -34,8 +32,6 @@ use rand_chacha::ChaCha8Rng;
 pub struct Built {
     /// The world at step 0.
     pub world: World,
-    /// Engine walls each scene wall became (a box is up to six planes).
-    pub wall_ranges: Vec<Range<usize>>,
     /// Measurement spheres, in scene order.
     pub measures: Vec<MeasureSphere>,
     /// Things that are allowed but probably not meant.
@@ -69,14 +65,11 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     let stages = super::stage::plan(scene)?;
     let staged = !stages.is_empty();
     let mut walls = Vec::new();
-    let mut wall_ranges = Vec::new();
     for (i, spec) in scene.walls.iter().enumerate() {
         let key = KeyPath::root("walls").index(i);
-        let start = walls.len();
         if enters(&stages, &spec.stage) == 0 {
             walls.extend(wall(&key, spec, &names, source)?);
         }
-        wall_ranges.push(start..walls.len());
     }
     // staged, the sleeper enters in its stage and the tines in the tamp stage
     let mut sleeper_wall = None;
@@ -117,7 +110,6 @@ pub fn build(scene: &Scene, source: &SceneSource) -> Checked<Built> {
     let world = builder.build().map_err(|e| engine_error(e, scene))?;
     Ok(Built {
         world,
-        wall_ranges,
         measures,
         warnings,
         templates,
@@ -176,7 +168,8 @@ pub fn stage_additions(
         .zip(&world.bodies.radius)
         .map(|(&position, &radius)| Placed { position, radius })
         .collect();
-    let obstacles: Vec<Wall> = world.walls.iter().chain(&walls).cloned().collect();
+    let present = world.walls.iter().filter(|w| !w.is_withdrawn());
+    let obstacles: Vec<Wall> = present.chain(&walls).cloned().collect();
     let mut templates = Vec::new();
     let entering = Entering {
         scene,

@@ -3,6 +3,8 @@
 //! in scene order, then the sleeper when it enters then, then the tines in
 //! the tamp stage (a scene without stages: its walls, the sleeper, the tines).
 
+use std::ops::Range;
+
 use super::check::Checked;
 use super::error::Invalid;
 use super::key::KeyPath;
@@ -26,9 +28,8 @@ fn engine_walls(spec: &WallSpec) -> usize {
     }
 }
 
-/// The named walls of `scene` with their engine walls; checks the names
-/// (letters, digits and `_`, unique).
-pub fn named_walls(scene: &Scene) -> Checked<Vec<NamedWall>> {
+/// Engine walls each scene wall becomes, in scene order, over all stages.
+pub fn wall_ranges(scene: &Scene) -> Checked<Vec<Range<usize>>> {
     let stages = super::stage::plan(scene)?;
     let enters = |tag: &Option<String>| {
         tag.as_ref()
@@ -39,36 +40,14 @@ pub fn named_walls(scene: &Scene) -> Checked<Vec<NamedWall>> {
         .tamping
         .as_ref()
         .map_or(0, |t| 2 * t.tines.pairs.len());
-    let mut named: Vec<NamedWall> = Vec::new();
+    let mut ranges = vec![0..0; scene.walls.len()];
     let mut next = 0;
     for stage in 0..stages.len().max(1) {
         for (i, spec) in scene.walls.iter().enumerate() {
-            if enters(&spec.stage) != stage {
-                continue;
+            if enters(&spec.stage) == stage {
+                ranges[i] = next..next + engine_walls(spec);
+                next = ranges[i].end;
             }
-            let walls = next..next + engine_walls(spec);
-            next = walls.end;
-            let Some(name) = &spec.name else { continue };
-            let key = KeyPath::root("walls").index(i).key("name");
-            let good = |c: char| c.is_ascii_alphanumeric() || c == '_';
-            if name.is_empty() || !name.chars().all(good) {
-                return Err(Invalid::new(
-                    key,
-                    format!("\"{name}\""),
-                    "allowed: letters, digits and _ (it prefixes history.csv columns)",
-                ));
-            }
-            if named.iter().any(|n| n.name == *name) {
-                return Err(Invalid::new(
-                    key,
-                    format!("\"{name}\""),
-                    "wall names must be unique",
-                ));
-            }
-            named.push(NamedWall {
-                name: name.clone(),
-                walls,
-            });
         }
         if let Some(t) = &scene.tamping {
             if stages.is_empty() {
@@ -83,5 +62,55 @@ pub fn named_walls(scene: &Scene) -> Checked<Vec<NamedWall>> {
             }
         }
     }
+    Ok(ranges)
+}
+
+/// Engine walls of the scene walls that leave at the start of stage `stage`
+/// (0-based).
+pub fn leaving(scene: &Scene, stage: usize) -> Checked<Vec<usize>> {
+    let stages = super::stage::plan(scene)?;
+    let Some(name) = stages.get(stage).map(|s| &s.name) else {
+        return Ok(Vec::new());
+    };
+    let ranges = wall_ranges(scene)?;
+    Ok(scene
+        .walls
+        .iter()
+        .zip(ranges)
+        .filter(|(spec, _)| spec.leaves.as_ref() == Some(name))
+        .flat_map(|(_, walls)| walls)
+        .collect())
+}
+
+/// The named walls of `scene` with their engine walls, in engine order;
+/// checks the names (letters, digits and `_`, unique).
+pub fn named_walls(scene: &Scene) -> Checked<Vec<NamedWall>> {
+    let ranges = wall_ranges(scene)?;
+    let mut named: Vec<NamedWall> = Vec::new();
+    for (i, (spec, walls)) in scene.walls.iter().zip(ranges).enumerate() {
+        let Some(name) = &spec.name else { continue };
+        let key = KeyPath::root("walls").index(i).key("name");
+        let good = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        if name.is_empty() || !name.chars().all(good) {
+            return Err(Invalid::new(
+                key,
+                format!("\"{name}\""),
+                "allowed: letters, digits and _ (it prefixes history.csv columns)",
+            ));
+        }
+        if named.iter().any(|n| n.name == *name) {
+            return Err(Invalid::new(
+                key,
+                format!("\"{name}\""),
+                "wall names must be unique",
+            ));
+        }
+        named.push(NamedWall {
+            name: name.clone(),
+            walls,
+        });
+    }
+    // a stage's walls come after those of the stages before it
+    named.sort_by_key(|n| n.walls.start);
     Ok(named)
 }

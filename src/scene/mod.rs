@@ -133,6 +133,12 @@ impl LoadedScene {
         layout::named_walls(&self.scene).map_err(|e| self.locator.locate(e))
     }
 
+    /// Engine walls that leave the world as stage `index` begins (see
+    /// [`layout::leaving`]).
+    pub fn walls_leaving(&self, index: usize) -> Result<Vec<usize>, SceneError> {
+        layout::leaving(&self.scene, index).map_err(|e| self.locator.locate(e))
+    }
+
     /// What stage `index` adds to `world` when it begins (see
     /// [`build::stage_additions`]).
     pub fn stage_additions(

@@ -505,6 +505,10 @@ pub struct WallSpec {
     /// Stage it enters in (default: the first).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stage: Option<String>,
+    /// Stage at whose start it is taken out of the world (default: it stays
+    /// to the end), e.g. a load plate lifted off before a tine goes in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leaves: Option<String>,
 }
 
 /// `motion = { kind = ..., ... }` of a wall.

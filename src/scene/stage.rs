@@ -1,5 +1,6 @@
 //! The scene's `[[stages]]`: names, kinds, completion criteria and traffic,
-//! and which stage each tagged body, fill, wall and the sleeper enters in.
+//! which stage each tagged body, fill, wall and the sleeper enters in, and
+//! which stage a wall leaves in.
 
 use serde::{Deserialize, Serialize};
 
@@ -266,7 +267,8 @@ fn traffic(key: &KeyPath, spec: &TrafficSpec) -> Checked<Traffic> {
     })
 }
 
-/// Every `stage = "..."` names a stage; the sleeper is in before any load or
+/// Every `stage = "..."` names a stage, and every wall's `leaves = "..."`
+/// one after it enters; the sleeper is in before any load or
 /// tamp stage; exactly one tamp stage, last, when the scene has `[tamping]`.
 fn check_tags(scene: &Scene, stages: &[Stage]) -> Checked<()> {
     let index = |key: KeyPath, tag: &Option<String>| -> Checked<usize> {
@@ -290,7 +292,27 @@ fn check_tags(scene: &Scene, stages: &[Stage]) -> Checked<()> {
         index(KeyPath::root("fills").index(i).key("stage"), &f.stage)?;
     }
     for (i, w) in scene.walls.iter().enumerate() {
-        index(KeyPath::root("walls").index(i).key("stage"), &w.stage)?;
+        let key = KeyPath::root("walls").index(i);
+        let enters = index(key.key("stage"), &w.stage)?;
+        if w.leaves.is_some() && index(key.key("leaves"), &w.leaves)? <= enters {
+            let later: Vec<String> = stages[enters + 1..]
+                .iter()
+                .map(|s| format!("\"{}\"", s.name))
+                .collect();
+            let allowed = match later.is_empty() {
+                true => "allowed: none, as no stage comes after the one it enters in".to_string(),
+                false => format!(
+                    "allowed: a stage after the one it enters in, one of {}",
+                    later.join(", ")
+                ),
+            };
+            let name = w.leaves.as_deref().unwrap_or_default();
+            return Err(Invalid::new(
+                key.key("leaves"),
+                format!("\"{name}\""),
+                allowed,
+            ));
+        }
     }
     let tamps: Vec<usize> = (0..stages.len())
         .filter(|&i| stages[i].kind == StageKind::Tamp)

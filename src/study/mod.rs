@@ -22,6 +22,10 @@ pub struct ShapeStudy {
     pub scale: f64,
     /// Gradations to run, by name (all four when empty).
     pub only: Vec<String>,
+    /// Continue a study that was cut off in `out` (finished stages are kept,
+    /// the one cut off goes on from its last checkpoint); without it, a
+    /// folder that holds results is refused rather than written over.
+    pub resume: bool,
 }
 
 /// Runs the shape study and writes its report; returns what each gradation gave.
@@ -43,11 +47,27 @@ pub fn shapes(
             })
             .collect::<Result<_, _>>()?,
     };
+    if !study.resume {
+        let found: Vec<PathBuf> = chosen
+            .iter()
+            .flat_map(|g| shapes::earlier_results(&study.out.join(g.name)))
+            .collect();
+        if let Some(first) = found.first() {
+            return Err(format!(
+                "{} already holds results of a study run ({} stage folders, e.g. {}); continue it \
+                 with --resume, or run into another --out",
+                study.out.display(),
+                found.len(),
+                first.display()
+            ));
+        }
+    }
     std::fs::create_dir_all(&study.out)
         .map_err(|e| format!("cannot create {}: {e}", study.out.display()))?;
     let mut results = Vec::new();
     for g in chosen {
-        let run = shapes::run_gradation(g, &setup, &study.out.join(g.name), stop, progress)?;
+        let dir = study.out.join(g.name);
+        let run = shapes::run_gradation(g, &setup, &dir, study.resume, stop, progress)?;
         results.push(GradationResult::read(&run, &setup)?);
     }
     report::write(&study.out, &setup, study.scale, &results)?;

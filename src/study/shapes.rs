@@ -133,6 +133,9 @@ pub const CLEARANCE: f64 = 0.003;
 const FLOOR_CLEARANCE: f64 = 0.12;
 /// Shallowest insertion worth reporting, m (two diameters).
 const MIN_DEPTH: f64 = 0.08;
+/// Steps between a stage's checkpoints: a few minutes of a full-scale clump
+/// stage, so that `--resume` after a crash or a kill loses no more.
+const CHECKPOINT_EVERY: u64 = 200_000;
 
 impl Setup {
     /// The setup at `scale` (0 < scale ≤ 1).
@@ -286,6 +289,7 @@ until = {{ max_time = {insert_time}, min_time = {insert_time} }}
 
 [output]
 history_every = 200
+checkpoint_every = {checkpoint_every}
 "#,
         label = g.label,
         count = setup.count,
@@ -302,6 +306,7 @@ history_every = 200
         twist = TWIST,
         frequency = FREQUENCY,
         settle_max = fall + 2.0,
+        checkpoint_every = CHECKPOINT_EVERY,
     )
 }
 
@@ -337,11 +342,14 @@ impl GradationRun {
     }
 }
 
-/// Runs gradation `g` into `dir`, stage by stage.
+/// Runs gradation `g` into `dir`, stage by stage. Resuming, a stage that
+/// finished there is kept (its scene must be the one the study writes now)
+/// and one that was cut off goes on from its last checkpoint.
 pub fn run_gradation(
     g: &Gradation,
     setup: &Setup,
     dir: &Path,
+    resume: bool,
     stop: &AtomicBool,
     progress: &mut dyn Progress,
 ) -> Result<GradationRun, String> {
@@ -386,25 +394,58 @@ pub fn run_gradation(
         let text = scene_text(g, setup, place);
         std::fs::write(&scene_path, &text).map_err(|e| at(&scene_path, e))?;
         let loaded = load(&scene_path)?;
+        if resume && done.checkpoint(k).exists() {
+            kept(&done.checkpoint(k), &loaded)?;
+            continue;
+        }
+        let cut_off = done.stage_dir(k).join(run::CHECKPOINT);
+        let resume_from = (resume && cut_off.exists()).then_some(cut_off);
         let options = RunOptions {
             out: done.stage_dir(k),
             end: End::SceneDuration,
-            resume: None,
-            from: k.checked_sub(1).map(|before| done.checkpoint(before)),
+            from: match resume_from {
+                Some(_) => None,
+                None => k.checked_sub(1).map(|before| done.checkpoint(before)),
+            },
+            resume: resume_from,
             stage: Some(stage.to_string()),
+            // a fresh study refused a folder with results before it began
             overwrite: true,
         };
         let summary = run::run(&loaded, &options, stop, progress)
             .map_err(|e| format!("{} stage {stage}: {e}", g.name))?;
         if summary.outcome == Outcome::Interrupted {
             return Err(format!(
-                "interrupted in {} stage {stage}; its state is in {}",
+                "interrupted in {} stage {stage}; its state is in {}: continue with the same \
+                 options and --resume",
                 g.name,
                 summary.checkpoint.display()
             ));
         }
     }
     Ok(done)
+}
+
+/// Checks that the stage checkpoint at `path`, kept by a resumed study, was
+/// written from the scene the study runs now.
+fn kept(path: &Path, loaded: &LoadedScene) -> Result<(), String> {
+    let saved = checkpoint::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    match saved.scene == loaded.to_toml() {
+        true => Ok(()),
+        false => Err(format!(
+            "{}: written from another scene than this study's (another --scale, or another \
+             version of ballast); continue it with what wrote it, or run the study into another --out",
+            path.display()
+        )),
+    }
+}
+
+/// Stage folders of `dir` that hold results of an earlier run.
+pub fn earlier_results(dir: &Path) -> Vec<PathBuf> {
+    (0..STAGES.len())
+        .map(|k| dir.join(format!("{}_{}", k + 1, STAGES[k])))
+        .filter(|d| d.exists())
+        .collect()
 }
 
 /// The world saved in `path`.

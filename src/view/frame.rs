@@ -303,9 +303,9 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
-/// `lo..hi` grown to hold every mesh wall.
+/// `lo..hi` grown to hold every mesh wall in the world.
 fn mesh_bounds(world: &World, mut lo: Vec3, mut hi: Vec3) -> (Vec3, Vec3) {
-    for w in &world.walls {
+    for w in world.walls.iter().filter(|w| !w.is_withdrawn()) {
         if let WallShape::Mesh(m) = &w.shape {
             let (a, b) = m.world_bounds();
             lo = lo.min(a.as_vec3());
@@ -320,7 +320,7 @@ fn mesh_bounds(world: &World, mut lo: Vec3, mut hi: Vec3) -> (Vec3, Vec3) {
     }
 }
 
-/// Every wall as triangles: meshes at their pose, planes as a square
+/// Every wall in the world (none withdrawn) as triangles: meshes at their pose, planes as a square
 /// covering the bounds `lo..hi` where the plane crosses them.
 fn wall_triangles(world: &World, lo: DVec3, hi: DVec3) -> Vec<MeshVertex> {
     let mut out = Vec::new();
@@ -330,7 +330,7 @@ fn wall_triangles(world: &World, lo: DVec3, hi: DVec3) -> Vec<MeshVertex> {
         one_sided,
         colour: WALL,
     };
-    for w in &world.walls {
+    for w in world.walls.iter().filter(|w| !w.is_withdrawn()) {
         match &w.shape {
             WallShape::Mesh(_) => out.extend(mesh_triangles(w, WALL)),
             WallShape::Plane { .. } => {

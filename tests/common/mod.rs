@@ -133,3 +133,24 @@ pub fn phases(out: &std::path::Path) -> Vec<(String, String, f64, f64)> {
         })
         .collect()
 }
+
+/// Scene TOML: basalt (Table 4.1) and its interaction with itself, friction
+/// 0.5 and restitution 0.5. A macro, so that `concat!` can build a test's
+/// scene constant from it.
+#[macro_export]
+macro_rules! basalt_scene_materials {
+    () => {
+        r#"
+[[materials]]
+name = "basalt"
+density = 2750.0
+youngs_modulus = 50e9
+poisson = 0.2
+
+[[interactions]]
+between = ["basalt", "basalt"]
+friction = 0.5
+restitution = 0.5
+"#
+    };
+}

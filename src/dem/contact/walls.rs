@@ -131,6 +131,9 @@ impl WallStore {
                 for b in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let (x, reach) = (position[b], radius[b] + skin);
                     for (w, wall) in walls.iter().enumerate() {
+                        if wall.is_withdrawn() {
+                            continue;
+                        }
                         match &wall.shape {
                             WallShape::Plane { .. } => {
                                 let (p, nrm) = wall.plane().expect("plane");
@@ -205,7 +208,7 @@ impl WallStore {
 
     /// Adds the bonded slots of the old list that the new one lacks (a
     /// bond stretched beyond the skin), so a bond is never lost to a
-    /// rebuild; a mesh slot's candidates are then the triangles within the
+    /// rebuild (only to its wall's withdrawal); a mesh slot's candidates are then the triangles within the
     /// skin of the closest one.
     fn keep_bonded(
         &self,
@@ -224,7 +227,9 @@ impl WallStore {
             .slots
             .iter()
             .zip(&self.history)
-            .filter(|(s, h)| h.bonded && !listed((s.body, s.wall)))
+            .filter(|(s, h)| {
+                h.bonded && !listed((s.body, s.wall)) && !walls[s.wall as usize].is_withdrawn()
+            })
             .map(|(s, _)| *s)
             .collect();
         if lost.is_empty() {
