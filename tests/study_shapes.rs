@@ -75,6 +75,11 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
     let out = dir.path();
     let summary = std::fs::read_to_string(out.join("shapes.csv")).unwrap();
     assert_eq!(summary.lines().count(), 3, "a header and two gradations");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("6.0 diameters of 40 mm across, against 17.5 at full scale"),
+        "the reduced-scale caveat"
+    );
     for table in ["tine_force.csv", "force_distribution.csv", "report.md"] {
         assert!(
             std::fs::metadata(out.join(table)).unwrap().len() > 100,

@@ -236,6 +236,24 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     )
 }
 
+/// Why reduced-scale insertion forces do not compare with full scale: the
+/// particles keep their size while the container shrinks, so a fast tine's
+/// force chains reach the rigid floor and wall across fewer particles. A
+/// bed of 344 clumps jammed at 1.2 MN; it let the twisting tine in at a
+/// few kN only when pushed ten times slower (1 mm per twist instead of 11),
+/// and without the twist it jammed at that speed too.
+fn reduced_scale_caveat(setup: &Setup) -> String {
+    let across = |radius: f64| 2.0 * radius / 0.04;
+    format!(
+        "At this scale the particles keep their size: the container is {:.1} diameters of 40 mm \
+         across, against {:.1} at full scale, so the tine's force chains reach the floor and the \
+         wall across fewer particles, and the bed may jam at forces full scale does not see. \
+         Compare insertion forces at full scale only.",
+        across(setup.radius),
+        across(Setup::at(1.0).map_or(setup.radius, |s| s.radius))
+    )
+}
+
 fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let mut m = String::new();
     let _ = writeln!(m, "# Shape study (thesis chapter 4)\n");
@@ -300,8 +318,14 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     }
     let _ = writeln!(
         m,
-        "\nThesis: spheres resist much less, growing linearly with depth; clumps irregularly.\n\n\
-         ![tine force](tine_force.png)\n\n![contact forces](force_distribution.png)\n"
+        "\nThesis: spheres resist much less, growing linearly with depth; clumps irregularly.\n"
+    );
+    if scale < 1.0 {
+        let _ = writeln!(m, "{}\n", reduced_scale_caveat(setup));
+    }
+    let _ = writeln!(
+        m,
+        "![tine force](tine_force.png)\n\n![contact forces](force_distribution.png)\n"
     );
     let _ = writeln!(m, "## Wall time\n");
     let _ = writeln!(
