@@ -1,6 +1,7 @@
-//! Running a scene's stages: what a stage takes out and adds when it begins, how each step
-//! of it is driven (traffic on the sleeper, the tamping cycle), where its
-//! steps are cut to read its criteria, when it ends, and `stages.csv`.
+//! Running a scene's stages: what a stage takes out and adds when it
+//! begins, how each step of it is driven (traffic on the sleeper, the
+//! tamping cycle), where its steps are cut to read its criteria, when it
+//! ends, and `stages.csv`.
 
 use std::path::Path;
 
@@ -20,9 +21,9 @@ pub const STAGES: &str = "stages.csv";
 
 /// Takes out the walls that leave as stage `state.index` begins, puts in
 /// what it adds (its walls, bodies and fills, the sleeper when it enters
-/// then, the tines in the tamp stage) and starts its
-/// clock; returns the tamping cycle when the stage is the tamp stage, and one
-/// line per clump template.
+/// then, the tines in the tamp stage) and starts its clock; returns the
+/// tamping cycle when the stage is the tamp stage, and one line per clump
+/// template.
 pub fn enter(
     loaded: &LoadedScene,
     stage: &Stage,

@@ -268,8 +268,8 @@ fn traffic(key: &KeyPath, spec: &TrafficSpec) -> Checked<Traffic> {
 }
 
 /// Every `stage = "..."` names a stage, and every wall's `leaves = "..."`
-/// one after it enters; the sleeper is in before any load or
-/// tamp stage; exactly one tamp stage, last, when the scene has `[tamping]`.
+/// one after it enters; the sleeper is in before any load or tamp stage;
+/// exactly one tamp stage, last, when the scene has `[tamping]`.
 fn check_tags(scene: &Scene, stages: &[Stage]) -> Checked<()> {
     let index = |key: KeyPath, tag: &Option<String>| -> Checked<usize> {
         match tag {

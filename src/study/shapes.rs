@@ -332,7 +332,7 @@ pub struct GradationRun {
 impl GradationRun {
     /// Folder of stage `k`'s run.
     pub fn stage_dir(&self, k: usize) -> PathBuf {
-        self.dir.join(format!("{}_{}", k + 1, STAGES[k]))
+        stage_folder(&self.dir, k)
     }
 
     /// Checkpoint at the end of stage `k`.
@@ -440,10 +440,15 @@ fn kept(path: &Path, loaded: &LoadedScene) -> Result<(), String> {
     }
 }
 
-/// Stage folders of `dir` that hold results of an earlier run.
+/// Folder of stage `k`'s run in the gradation folder `dir`.
+fn stage_folder(dir: &Path, k: usize) -> PathBuf {
+    dir.join(format!("{}_{}", k + 1, STAGES[k]))
+}
+
+/// Stage folders of the gradation folder `dir` that an earlier run left.
 pub fn earlier_results(dir: &Path) -> Vec<PathBuf> {
     (0..STAGES.len())
-        .map(|k| dir.join(format!("{}_{}", k + 1, STAGES[k])))
+        .map(|k| stage_folder(dir, k))
         .filter(|d| d.exists())
         .collect()
 }

@@ -208,8 +208,8 @@ impl WallStore {
 
     /// Adds the bonded slots of the old list that the new one lacks (a
     /// bond stretched beyond the skin), so a bond is never lost to a
-    /// rebuild (only to its wall's withdrawal); a mesh slot's candidates are then the triangles within the
-    /// skin of the closest one.
+    /// rebuild (only to its wall's withdrawal); a mesh slot's candidates
+    /// are then the triangles within the skin of the closest one.
     fn keep_bonded(
         &self,
         slots: &mut Vec<WallSlot>,
