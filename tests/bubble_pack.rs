@@ -54,11 +54,33 @@ fn volume_and_surface_errors_shrink_with_detail() {
         }
         last = Some((r.volume_error, r.surface_error_mean, r.spheres));
     }
+    // deepest-first placement (PFC's bubble pack) filled 77 % here
     let (volume, _, _) = last.unwrap();
     assert!(
-        volume < 0.25,
+        volume < 0.15,
         "the detailed template fills {:.0} % of the stone",
         100.0 * (1.0 - volume)
+    );
+}
+
+#[test]
+fn the_study_template_fills_most_of_its_stone() {
+    // the shape study's detail on its identical stone: deepest-first
+    // placement filled 70 % with 32 spheres
+    let p = bubble_pack(
+        &stone("s01.stl"),
+        PackSpec {
+            min_radius_ratio: 0.4,
+            smoothness: 120.0,
+        },
+    )
+    .unwrap();
+    let r = p.report;
+    assert!(
+        r.volume_error < 0.23 && r.spheres <= 40,
+        "{} spheres fill {:.1} %",
+        r.spheres,
+        100.0 * (1.0 - r.volume_error)
     );
 }
 

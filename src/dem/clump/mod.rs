@@ -9,6 +9,7 @@ pub mod solid;
 pub mod step;
 pub mod surface;
 pub mod union;
+pub mod voxels;
 
 pub use pack::{bubble_pack, PackError, PackReport, PackSpec, Packing};
 pub use rigid::{ClumpMotion, ClumpSpec, Clumps, FREE};

@@ -1,22 +1,33 @@
 //! Bubble packing: a clump template of overlapping spheres inscribed in a
-//! closed solid, placed along its medial axis, with PFC's two detail controls.
+//! closed solid, with PFC's two detail controls.
 //!
-//! The solid is sampled on a voxel grid; each interior voxel centre knows its
-//! distance to the surface, the radius of the largest sphere centred there that
-//! stays inside. Spheres are placed greedily at the deepest voxel not yet
-//! covered, so the first is the largest inscribed sphere and later ones follow
-//! the medial axis outwards. Placing stops when the next sphere would be
-//! smaller than `min_radius_ratio` × the largest, or when every surface sample
-//! lies within the distance tolerance of the union, which `smoothness` sets.
+//! The solid is sampled on a voxel grid ([`super::voxels`]); each sphere is
+//! centred at an interior voxel with the radius of the largest sphere there
+//! that stays inside. Each next sphere is the one that adds the most volume
+//! not yet covered, so the first is the largest inscribed sphere. PFC's bubble
+//! pack takes the deepest voxel not yet covered instead, which spends spheres
+//! along the medial axis and leaves the corners empty. For stone s01 at the
+//! shape study's controls this fills 79 % of the volume with 39 spheres
+//! (inertia 30 % off), where deepest-first fills 70 % with 32 (39 % off) and
+//! 76 % with 43: the solid the engine simulates is closer to the stone per
+//! sphere. Placing stops when every surface sample lies within the distance
+//! tolerance `smoothness` sets, or when no sphere of at least
+//! `min_radius_ratio` × the largest would add `LEAST_GAIN` of the smallest
+//! such sphere's volume.
 
 use glam::{DMat3, DVec3};
 use thiserror::Error;
 
 use super::solid::Solid;
-use crate::dem::mesh::{closest_point_on_triangle, solid_angle};
+use super::voxels::{Coverage, VoxelGrid};
 
 /// Most voxels a packing samples the solid with.
 const MAX_VOXELS: usize = 400_000;
+
+/// A sphere is placed only while it adds at least this share of the volume
+/// of the smallest sphere allowed: one that adds less costs contacts and
+/// time steps for a sliver of the stone.
+const LEAST_GAIN: f64 = 0.5;
 
 /// Detail controls of a packing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,18 +77,6 @@ pub enum PackError {
     Smoothness(f64),
 }
 
-/// Distance from `p` to the surface and whether `p` is inside (winding number).
-fn depth(solid: &Solid, p: DVec3) -> Option<f64> {
-    let mut distance = f64::INFINITY;
-    let mut winding = 0.0;
-    for t in &solid.triangles {
-        let [a, b, c] = t.map(|i| solid.vertices[i as usize]);
-        distance = distance.min(closest_point_on_triangle(p, a, b, c).0.distance(p));
-        winding += solid_angle(p, a, b, c);
-    }
-    (winding > 2.0 * std::f64::consts::PI).then_some(distance)
-}
-
 /// Packs `solid` with spheres.
 pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> {
     if !(spec.min_radius_ratio > 0.0 && spec.min_radius_ratio <= 1.0) {
@@ -96,38 +95,22 @@ pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> 
     let r_max_bound = 0.5 * size.min_element();
     let wanted = 0.5 * spec.min_radius_ratio * r_max_bound;
     let affordable = (size.element_product() / MAX_VOXELS as f64).cbrt();
-    let h = wanted.max(affordable);
-    let n = (size / h).ceil().as_uvec3();
-    let mut interior: Vec<(DVec3, f64)> = Vec::new();
-    for k in 0..n.z {
-        for j in 0..n.y {
-            for i in 0..n.x {
-                let p = lo + (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * h;
-                if let Some(d) = depth(solid, p) {
-                    interior.push((p, d));
-                }
-            }
-        }
-    }
-    interior.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let r_max = interior.first().map(|v| v.1).unwrap_or(0.0);
+    let grid = VoxelGrid::sample(solid, lo, size, wanted.max(affordable));
+    let interior: Vec<(DVec3, f64)> = grid
+        .interior()
+        .map(|v| (grid.centre(v), grid.depth(v)))
+        .collect();
+    let r_max = interior.iter().map(|v| v.1).fold(0.0, f64::max);
     let r_min = spec.min_radius_ratio * r_max;
     let tolerance = (1.0 - spec.smoothness / 180.0) * 0.5 * r_max;
     let samples = surface_samples(solid);
     let mut gap = vec![f64::INFINITY; samples.len()];
-    let mut covered = vec![false; interior.len()];
     let mut spheres: Vec<(DVec3, f64)> = Vec::new();
-    for idx in 0..interior.len() {
-        if covered[idx] {
-            continue;
-        }
-        let (c, r) = interior[idx];
-        if r < r_min || gap.iter().all(|&g| g <= tolerance) {
-            break;
-        }
-        for (v, cov) in interior.iter().zip(covered.iter_mut()) {
-            *cov |= v.0.distance_squared(c) < r * r;
-        }
+    let smallest = 4.0 / 3.0 * std::f64::consts::PI * (r_min / grid.h).powi(3);
+    let mut coverage = Coverage::new(&grid, r_min, (LEAST_GAIN * smallest) as usize);
+    while gap.iter().any(|&g| g > tolerance) {
+        let Some(v) = coverage.best() else { break };
+        let (c, r) = (grid.centre(v), grid.depth(v));
         for (p, g) in samples.iter().zip(gap.iter_mut()) {
             *g = g.min(p.distance(c) - r);
         }
@@ -153,7 +136,7 @@ pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> 
         inertia_error: frobenius(i_union - i_solid) / frobenius(i_solid),
         surface_error_mean: gap.iter().sum::<f64>() / gap.len() as f64,
         surface_error_max: gap.iter().copied().fold(0.0, f64::max),
-        voxel: h,
+        voxel: grid.h,
     };
     Ok(Packing {
         spheres: spheres
