@@ -96,11 +96,7 @@ pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> 
     let wanted = 0.5 * spec.min_radius_ratio * r_max_bound;
     let affordable = (size.element_product() / MAX_VOXELS as f64).cbrt();
     let grid = VoxelGrid::sample(solid, lo, size, wanted.max(affordable));
-    let interior: Vec<(DVec3, f64)> = grid
-        .interior()
-        .map(|v| (grid.centre(v), grid.depth(v)))
-        .collect();
-    let r_max = interior.iter().map(|v| v.1).fold(0.0, f64::max);
+    let r_max = grid.interior().map(|v| grid.depth(v)).fold(0.0, f64::max);
     let r_min = spec.min_radius_ratio * r_max;
     let tolerance = (1.0 - spec.smoothness / 180.0) * 0.5 * r_max;
     let samples = surface_samples(solid);
@@ -119,12 +115,14 @@ pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> 
     // the union against the solid on the voxel sample
     let inside_union = |p: DVec3| spheres.iter().any(|(c, r)| p.distance_squared(*c) < r * r);
     let (mut v_union, mut i_union, mut i_solid) = (0usize, DMat3::ZERO, DMat3::ZERO);
-    for (p, _) in &interior {
-        let d = *p - mass.centroid;
+    let mut voxels = 0usize;
+    for p in grid.interior().map(|v| grid.centre(v)) {
+        voxels += 1;
+        let d = p - mass.centroid;
         let cell = DMat3::from_diagonal(DVec3::splat(d.length_squared()))
             - DMat3::from_cols(d * d.x, d * d.y, d * d.z);
         i_solid += cell;
-        if inside_union(*p) {
+        if inside_union(p) {
             v_union += 1;
             i_union += cell;
         }
@@ -132,7 +130,7 @@ pub fn bubble_pack(solid: &Solid, spec: PackSpec) -> Result<Packing, PackError> 
     let frobenius = |m: DMat3| m.to_cols_array().iter().map(|x| x * x).sum::<f64>().sqrt();
     let report = PackReport {
         spheres: spheres.len(),
-        volume_error: 1.0 - v_union as f64 / interior.len().max(1) as f64,
+        volume_error: 1.0 - v_union as f64 / voxels.max(1) as f64,
         inertia_error: frobenius(i_union - i_solid) / frobenius(i_solid),
         surface_error_mean: gap.iter().sum::<f64>() / gap.len() as f64,
         surface_error_max: gap.iter().copied().fold(0.0, f64::max),
