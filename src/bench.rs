@@ -34,6 +34,11 @@ pub struct BenchOptions {
     pub threads: Vec<usize>,
     /// Lattice jitter seed.
     pub seed: u64,
+    /// Copies of the periodic cell along x and along y (1: the issue's
+    /// 10 000 spheres). A larger bed of the same depth settles the same way,
+    /// so the memory it adds per sphere is the per-particle cost without the
+    /// program's fixed part (code, thread stacks).
+    pub tiles: usize,
     /// Checkpoint of the settled packing: read when it exists (and was settled
     /// the same way), written after settling when it does not, so repeated
     /// timings skip the settle.
@@ -48,6 +53,7 @@ impl Default for BenchOptions {
             repeats: 3,
             threads: vec![1, 2],
             seed: 1,
+            tiles: 1,
             settled: None,
         }
     }
@@ -89,7 +95,13 @@ pub fn initial_positions(seed: u64, lattice: [usize; 3]) -> Vec<DVec3> {
 
 /// The benchmark world at its initial state.
 pub fn dense_packing(seed: u64) -> World {
-    packing(seed, LATTICE, 0.0)
+    tiled_packing(seed, 1)
+}
+
+/// The benchmark's bed on `tiles` × `tiles` periodic cells, at its initial state.
+pub fn tiled_packing(seed: u64, tiles: usize) -> World {
+    let [nx, ny, nz] = LATTICE;
+    packing(seed, [nx * tiles, ny * tiles, nz], 0.0)
 }
 
 /// A packing like the benchmark's on a lattice of another size (periodic cell
@@ -262,8 +274,12 @@ pub enum BenchError {
 /// What a settled checkpoint records as its scene, so a file settled with
 /// another seed or step count is never timed by mistake.
 fn settled_label(opts: &BenchOptions) -> String {
+    let cells = match opts.tiles {
+        1 => String::new(),
+        t => format!(", {t} x {t} cells"),
+    };
     format!(
-        "ballast bench dense packing, seed {}, settled {} steps",
+        "ballast bench dense packing{cells}, seed {}, settled {} steps",
         opts.seed, opts.settle_steps
     )
 }
@@ -289,7 +305,7 @@ fn settled_packing(
         log(&format!("settled packing read from {}", path.display()));
         return Ok((saved.world, None));
     }
-    let mut world = dense_packing(opts.seed);
+    let mut world = tiled_packing(opts.seed, opts.tiles);
     let start = Instant::now();
     let chunk = 10_000;
     let mut done = 0;
@@ -604,8 +620,27 @@ mod tests {
             repeats: 1,
             threads: vec![1],
             seed: 1,
+            tiles: 1,
             settled: Some(settled.to_path_buf()),
         }
+    }
+
+    #[test]
+    fn tiles_repeat_the_cell_not_the_depth() {
+        let (one, four) = (dense_packing(1), tiled_packing(1, 2));
+        assert_eq!(four.bodies.len(), 4 * one.bodies.len());
+        let (a, b) = (one.config.domain.size(), four.config.domain.size());
+        assert_eq!([b.x, b.y, b.z], [2.0 * a.x, 2.0 * a.y, a.z]);
+        assert!((a.x - CELL).abs() < 1e-12, "one tile is the issue's cell");
+        let opts = |tiles| BenchOptions {
+            tiles,
+            ..BenchOptions::default()
+        };
+        assert_ne!(
+            settled_label(&opts(1)),
+            settled_label(&opts(2)),
+            "a settled checkpoint of one bed is never read as the other's"
+        );
     }
 
     #[test]

@@ -116,6 +116,12 @@ enum Command {
         /// after settling when it does not (repeated timings skip the settle).
         #[arg(long, conflicts_with_all = ["effects", "render", "export_lammps"])]
         settled: Option<PathBuf>,
+        /// Copies of the periodic cell along x and along y (1 to 8): the
+        /// same bed, tiles² times the spheres. Comparing the memory with
+        /// --tiles 1 gives what each added sphere costs.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=8),
+              conflicts_with_all = ["effects", "render", "export_lammps"])]
+        tiles: u8,
     },
 }
 
@@ -162,6 +168,7 @@ fn main() -> ExitCode {
             effects,
             render,
             settled,
+            tiles,
         }) => {
             if render {
                 return cli::render_bench::run(settle_steps, repeats);
@@ -198,6 +205,7 @@ fn main() -> ExitCode {
                 repeats,
                 threads,
                 settled,
+                tiles: tiles.into(),
                 ..Default::default()
             })
         }
