@@ -133,9 +133,10 @@ pub const CLEARANCE: f64 = 0.003;
 const FLOOR_CLEARANCE: f64 = 0.12;
 /// Shallowest insertion worth reporting, m (two diameters).
 const MIN_DEPTH: f64 = 0.08;
-/// Steps between a stage's checkpoints: a few minutes of a full-scale clump
-/// stage, so that `--resume` after a crash or a kill loses no more.
-const CHECKPOINT_EVERY: u64 = 200_000;
+/// Steps between a stage's checkpoints, so that `--resume` after a crash or
+/// a kill loses no more: 5 to 10 minutes of a full-scale clump stage on two
+/// cores (100 to 180 steps/s) between writes of its 52 MB file.
+const CHECKPOINT_EVERY: u64 = 50_000;
 
 impl Setup {
     /// The setup at `scale` (0 < scale ≤ 1).
