@@ -6,7 +6,7 @@ spheres), each in a fresh process, and the difference of the two processes'
 memory divided by the difference of their sphere counts is the cost per
 particle. What does not grow with the bed (the program's code mapped from
 its file, thread stacks, the allocator's own reserves) cancels out; at
-10 000 spheres that fixed part is a quarter of the process's resident
+10 000 spheres that fixed part is nearly a third of the process's resident
 memory above its start.
 
 Both runs settle for the same number of steps (default 200 000, as the
