@@ -259,6 +259,9 @@ pub enum BenchError {
     /// The settled checkpoint could not be read or written.
     #[error(transparent)]
     Checkpoint(#[from] crate::io::checkpoint::CheckpointError),
+    /// No cell to lay the bed on.
+    #[error("tiles is 0; the bed needs at least 1 x 1 periodic cells (allowed: 1 or more)")]
+    NoTiles,
     /// The settled checkpoint holds another packing.
     #[error("{path} holds '{found}', not '{expected}'; remove it or give another --settled path")]
     OtherPacking {
@@ -338,6 +341,9 @@ fn settled_packing(
 
 /// Runs the benchmark, reporting progress through `log`.
 pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport, BenchError> {
+    if opts.tiles == 0 {
+        return Err(BenchError::NoTiles);
+    }
     let baseline = Memory::now();
     let settle_threads = opts.threads.iter().copied().max().unwrap_or(1);
     let pool = |t: usize| {
@@ -641,6 +647,8 @@ mod tests {
             settled_label(&opts(2)),
             "a settled checkpoint of one bed is never read as the other's"
         );
+        let e = run(&opts(0), |_| {}).unwrap_err().to_string();
+        assert!(e.contains("tiles is 0") && e.contains("allowed: 1"), "{e}");
     }
 
     #[test]

@@ -135,7 +135,7 @@ const FLOOR_CLEARANCE: f64 = 0.12;
 const MIN_DEPTH: f64 = 0.08;
 /// Steps between a stage's checkpoints, so that `--resume` after a crash or
 /// a kill loses no more: 5 to 10 minutes of a full-scale clump stage on two
-/// cores (100 to 180 steps/s) between writes of its 52 MB file.
+/// cores (100 to 180 steps/s).
 const CHECKPOINT_EVERY: u64 = 50_000;
 
 impl Setup {
