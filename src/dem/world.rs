@@ -35,6 +35,11 @@ use super::wall::{Motion, Pose, RigidWall, Wall, WallMotionState};
 /// waking another thread costs more than the work.
 const PAR_MIN: usize = 4096;
 
+/// The gather skips the pairs that do not touch when fewer than one listed
+/// pair in this many touches (a falling or loose bed; a settled packing
+/// touches in about six of ten).
+const SPARSE_BELOW: usize = 4;
+
 /// How the time step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum TimeStep {
@@ -827,8 +832,8 @@ impl World {
             material: &bodies.material,
         };
         let period = Periodicity::of(&self.config.domain);
-        self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, view, period, &mut self.pairs, &mut s.pairs);
+        let touching = self.timers.time(Stage::Contacts, || {
+            pair_stage(&ctx, view, period, &mut self.pairs, &mut s.pairs)
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
@@ -841,9 +846,13 @@ impl World {
                 );
             });
         }
+        // skipping the pairs that do not touch costs a look at a flag each,
+        // and a mispredicted branch wherever touching and not mix
+        let sparse = touching < self.pairs.pairs.len() / SPARSE_BELOW;
         let forces_finite = self.timers.time(Stage::Contacts, || {
             gather(
                 &self.pairs,
+                sparse.then_some(&s.pairs.touching[..]),
                 &self.wall_contacts,
                 &bodies.radius,
                 &mut s.force,
@@ -1309,13 +1318,14 @@ struct LawContext<'a> {
     dt: f64,
 }
 
+/// Runs the pair stage into `new`; returns about how many pairs touch.
 fn pair_stage(
     ctx: &LawContext,
     bodies: BodyView,
     period: Periodicity,
     store: &mut PairStore,
     new: &mut PairState,
-) {
+) -> usize {
     let PairStore {
         pairs,
         state: old,
@@ -1342,9 +1352,9 @@ fn pair_stage(
         },
     };
     if ctx.active.bonds {
-        dispatch_bonded(ctx.laws, &ctx.active, stage);
+        dispatch_bonded(ctx.laws, &ctx.active, stage)
     } else {
-        dispatch(ctx.laws, &ctx.active, stage);
+        dispatch(ctx.laws, &ctx.active, stage)
     }
 }
 
@@ -1384,10 +1394,12 @@ fn wall_stage(
     }
 }
 
-/// Per-body sums of pair and wall contributions, in a fixed order; returns
-/// whether every force and torque is certainly finite ([`sum_is_finite`]).
+/// Per-body sums of pair and wall contributions, in a fixed order, reading
+/// only the pairs that touch when given this step's flags; returns whether
+/// every force and torque is certainly finite ([`sum_is_finite`]).
 fn gather(
     pairs: &PairStore,
+    touching: Option<&[bool]>,
     walls: &WallStore,
     radius: &[f64],
     force: &mut [DVec3],
@@ -1403,6 +1415,7 @@ fn gather(
             let (base, n) = (c * CHUNK, f.len());
             let sums = BodySums {
                 pairs: pairs.sums(base, n),
+                touching,
                 walls: (!walls.out.is_empty()).then(|| walls.sums(base, n)),
                 radius: &radius[base..base + n],
             };
@@ -1415,6 +1428,8 @@ fn gather(
 /// The pair and wall sums of a run of bodies.
 struct BodySums<'a> {
     pairs: PairSums<'a>,
+    /// This step's flag per pair, when the pair sums read only the pairs that touch.
+    touching: Option<&'a [bool]>,
     walls: Option<WallSums<'a>>,
     radius: &'a [f64],
 }
@@ -1425,10 +1440,26 @@ impl BodySums<'_> {
     /// target features.
     #[inline(always)]
     fn write<S: Simd>(&self, simd: S, force: &mut [DVec3], torque: &mut [DVec3]) {
+        // chosen once per run of bodies, so each choice compiles to a loop of its own
+        match self.touching {
+            None => self.write_counting(simd, force, torque, |_| true),
+            Some(touching) => self.write_counting(simd, force, torque, |p| touching[p]),
+        }
+    }
+
+    /// [`Self::write`], the pair sums over the pairs that `counts`.
+    #[inline(always)]
+    fn write_counting<S: Simd>(
+        &self,
+        simd: S,
+        force: &mut [DVec3],
+        torque: &mut [DVec3],
+        counts: impl Fn(usize) -> bool + Copy,
+    ) {
         let n = self.radius.len();
         let (force, torque) = (&mut force[..n], &mut torque[..n]);
         for k in 0..n {
-            let (fp, tp) = self.pairs.of(simd, k, self.radius[k]);
+            let (fp, tp) = self.pairs.of(simd, k, self.radius[k], counts);
             let (fw, tw) = match &self.walls {
                 Some(w) => w.of(k),
                 None => (DVec3::ZERO, DVec3::ZERO),

@@ -287,7 +287,9 @@ thread_local! {
         std::cell::RefCell::new(SiftScratch::new());
 }
 
-/// The pairs of one chunk, `base` the slot of its first.
+/// The pairs of one chunk, `base` the slot of its first; returns how many
+/// touch (the sift's count: as a bond can hold apart pairs, with bonds every
+/// pair is counted).
 #[inline(always)]
 fn chunk<L: NormalLaw, E: Effects>(
     inp: &PairInputs,
@@ -296,7 +298,7 @@ fn chunk<L: NormalLaw, E: Effects>(
     base: usize,
     mut buf: ChunkBuffers,
     scratch: &mut SiftScratch,
-) {
+) -> usize {
     let buf = &mut buf.same_length::<E>();
     let n = buf.out.len();
     let here = &pairs[base..base + n];
@@ -310,7 +312,7 @@ fn chunk<L: NormalLaw, E: Effects>(
                 None => buf.release::<E>(k, was[k]),
             }
         }
-        return;
+        return n;
     }
     // Sort out the pairs that touch first, without a branch on it (it goes
     // either way at random, and a mispredicted branch per pair cost more than
@@ -338,6 +340,7 @@ fn chunk<L: NormalLaw, E: Effects>(
     for (&k, &d) in hits[grouped..].iter().zip(&seps[grouped..]) {
         touching.one::<L, E>(k as usize, d, buf);
     }
+    n_hits
 }
 
 /// What evaluating the touching pairs of a chunk reads.
@@ -434,9 +437,10 @@ fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
 }
 
 impl KernelVisitor for PairStage<'_, '_> {
-    type Output = ();
+    /// About how many pairs touch ([`chunk`]'s counts summed).
+    type Output = usize;
 
-    fn visit<L: NormalLaw, E: Effects>(self) {
+    fn visit<L: NormalLaw, E: Effects>(self) -> usize {
         let inp = self.inputs;
         let h = self.history;
         let (pairs, old) = (h.pairs, h.old);
@@ -456,7 +460,7 @@ impl KernelVisitor for PairStage<'_, '_> {
             .zip(torque_chunks.into_par_iter())
             .zip(memory_chunks.into_par_iter())
             .enumerate()
-            .for_each(
+            .map(
                 |(c, ((((((out, touching), shear), rolling), bonded), torque), memory))| {
                     let buf = ChunkBuffers {
                         out,
@@ -468,10 +472,11 @@ impl KernelVisitor for PairStage<'_, '_> {
                         memory,
                     };
                     SIFT_SCRATCH.with_borrow_mut(|scratch| {
-                        chunk::<L, E>(inp, old, pairs, c * CHUNK, buf, scratch);
-                    });
+                        chunk::<L, E>(inp, old, pairs, c * CHUNK, buf, scratch)
+                    })
                 },
-            );
+            )
+            .sum()
     }
 }
 

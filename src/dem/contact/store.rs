@@ -269,7 +269,8 @@ pub struct PairSums<'a> {
 
 impl PairSums<'_> {
     /// Sum of pair forces and torques on the run's body `k` (radius `r`), in
-    /// pair order.
+    /// pair order, over the pairs `p` that `counts`: every pair, or (with
+    /// this step's touching flags) only those that touch.
     ///
     /// Each output is added as a four-lane vector (force, arm x) and a
     /// two-lane one (arm y, z), a pair where `k` is the second body with its
@@ -278,18 +279,34 @@ impl PairSums<'_> {
     /// component, in a third of the instructions. Why: the gather was a
     /// fifth of a step's samples on the dense packing, most of it loads and
     /// adds of single components.
+    ///
+    /// The outputs of a pair that does not touch are zeros, and a sum that
+    /// starts at +0 is never −0, so skipping them changes no bit. Why skip:
+    /// in a loose bed most listed pairs do not touch (2 % touched in the
+    /// shape study's falling column of clumps), and reading their 48-byte
+    /// outputs, the second bodies' scattered across the list, was a quarter
+    /// of its step. Where most touch, a look at each flag costs more than it
+    /// saves, so with `|_| true` it compiles away.
     #[inline(always)]
-    pub fn of<S: Simd>(&self, simd: S, k: usize, r: f64) -> (DVec3, DVec3) {
+    pub fn of<S: Simd>(
+        &self,
+        simd: S,
+        k: usize,
+        r: f64,
+        counts: impl Fn(usize) -> bool,
+    ) -> (DVec3, DVec3) {
         let first = self.first_start[k] as usize..self.first_start[k + 1] as usize;
         let second = &self.second[self.second_start[k] as usize..self.second_start[k + 1] as usize];
         let out: &[[f64; 6]] = bytemuck::cast_slice(self.out);
         let (mut head, mut tail) = (f64x4::splat(simd, 0.0), f64x2::splat(simd, 0.0));
-        for o in &out[first.clone()] {
-            head += f64x4::from_slice(simd, &o[..4]);
-            tail += f64x2::from_slice(simd, &o[4..]);
+        for (p, o) in first.clone().zip(&out[first.clone()]) {
+            if counts(p) {
+                head += f64x4::from_slice(simd, &o[..4]);
+                tail += f64x2::from_slice(simd, &o[4..]);
+            }
         }
         let flip = f64x4::from_slice(simd, &[-1.0, -1.0, -1.0, 1.0]);
-        for &p in second {
+        for &p in second.iter().filter(|&&p| counts(p as usize)) {
             let o = &out[p as usize];
             head += f64x4::from_slice(simd, &o[..4]) * flip;
             tail += f64x2::from_slice(simd, &o[4..]);
@@ -298,9 +315,13 @@ impl PairSums<'_> {
         let force = DVec3::new(head[0], head[1], head[2]);
         let mut torque = DVec3::new(head[3], tail[0], tail[1]) * r;
         if !self.rolling_out.is_empty() {
-            torque += self.rolling_out[first].iter().copied().sum::<DVec3>();
-            for &p in second {
-                torque -= self.rolling_out[p as usize];
+            let rolling = &self.rolling_out;
+            torque += first
+                .filter(|&p| counts(p))
+                .map(|p| rolling[p])
+                .sum::<DVec3>();
+            for &p in second.iter().filter(|&&p| counts(p as usize)) {
+                torque -= rolling[p as usize];
             }
         }
         (force, torque)
@@ -409,27 +430,35 @@ mod tests {
         // the gather index follows the merged list
         store.out[2].force = DVec3::X;
         let simd = fearless_simd::Fallback::new();
-        assert_eq!(store.sums(0, 4).of(simd, 3, 1.0).0, -DVec3::X);
-        assert_eq!(store.sums(0, 4).of(simd, 1, 1.0).0, DVec3::X);
+        assert_eq!(store.sums(0, 4).of(simd, 3, 1.0, |_| true).0, -DVec3::X);
+        assert_eq!(store.sums(0, 4).of(simd, 1, 1.0, |_| true).0, DVec3::X);
     }
 
-    /// What [`PairSums::of`] must give: forces and arms summed component by
-    /// component, in pair order.
+    /// What [`PairSums::of`] must give: forces, arms and rolling torques
+    /// summed component by component, in pair order, over every pair.
     fn component_sums(store: &PairStore, b: u32, r: f64) -> (DVec3, DVec3) {
-        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
-        for (pair, o) in store.pairs.iter().zip(&store.out) {
+        let (mut force, mut arm, mut rolling) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        for ((pair, o), t) in store.pairs.iter().zip(&store.out).zip(&store.rolling_out) {
             if pair[0] == b {
                 force += o.force;
                 arm += o.arm;
+                rolling += *t;
             }
         }
-        for (pair, o) in store.pairs.iter().zip(&store.out) {
+        let mut torque = arm;
+        for ((pair, o), _) in store.pairs.iter().zip(&store.out).zip(&store.rolling_out) {
             if pair[1] == b {
                 force -= o.force;
-                arm += o.arm;
+                torque += o.arm;
             }
         }
-        (force, arm * r)
+        torque = torque * r + rolling;
+        for (pair, t) in store.pairs.iter().zip(&store.rolling_out) {
+            if pair[1] == b {
+                torque -= *t;
+            }
+        }
+        (force, torque)
     }
 
     #[test]
@@ -441,32 +470,56 @@ mod tests {
             .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
             .collect();
         let mut store = PairStore::default();
+        let keep = Histories {
+            rolling: true,
+            ..KEEP
+        };
         store.rebuild(
             list.iter().copied(),
             n as usize,
-            KEEP,
+            keep,
             &mut PairState::default(),
         );
-        // magnitudes far apart (so the order of the adds shows) and signed zeros
-        let mut value = || match rng.random_range(0..4) {
+        // magnitudes far apart (so the order of the adds shows) and signed
+        // zeros; a pair that does not touch has zeros of either sign
+        let touching: Vec<bool> = list.iter().map(|_| rng.random_bool(0.5)).collect();
+        let mut value = |touches: bool| match rng.random_range(0..4) {
+            _ if !touches => [0.0, -0.0][rng.random_range(0..2)],
             0 => 0.0,
             1 => -0.0,
             2 => rng.random_range(-1.0..1.0) * 1e12,
             _ => rng.random_range(-1.0..1.0),
         };
-        for o in &mut store.out {
-            o.force = DVec3::new(value(), value(), value());
-            o.arm = DVec3::new(value(), value(), value());
+        let mut vector = |touches: bool| DVec3::new(value(touches), value(touches), value(touches));
+        for ((o, t), &touches) in store
+            .out
+            .iter_mut()
+            .zip(&mut store.rolling_out)
+            .zip(&touching)
+        {
+            (o.force, o.arm, *t) = (vector(touches), vector(touches), vector(touches));
         }
         let bits = |v: DVec3| v.to_array().map(f64::to_bits);
         for level in crate::dem::contact::lanes::levels() {
             let sums = store.sums(0, n as usize);
             for b in 0..n {
                 let r = 0.02 + 0.001 * f64::from(b);
-                let got = fearless_simd::dispatch!(level, simd => sums.of(simd, b as usize, r));
                 let want = component_sums(&store, b, r);
-                assert_eq!(bits(got.0), bits(want.0), "force on {b} at {level:?}");
-                assert_eq!(bits(got.1), bits(want.1), "torque on {b} at {level:?}");
+                let every =
+                    fearless_simd::dispatch!(level, simd => sums.of(simd, b as usize, r, |_| true));
+                let skipping = fearless_simd::dispatch!(level, simd => sums.of(simd, b as usize, r, |p| touching[p]));
+                for (got, how) in [(every, "every pair"), (skipping, "touching pairs")] {
+                    assert_eq!(
+                        bits(got.0),
+                        bits(want.0),
+                        "force on {b} at {level:?}, {how}"
+                    );
+                    assert_eq!(
+                        bits(got.1),
+                        bits(want.1),
+                        "torque on {b} at {level:?}, {how}"
+                    );
+                }
             }
         }
     }
