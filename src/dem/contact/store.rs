@@ -446,7 +446,7 @@ mod tests {
             }
         }
         let mut torque = arm;
-        for ((pair, o), _) in store.pairs.iter().zip(&store.out).zip(&store.rolling_out) {
+        for (pair, o) in store.pairs.iter().zip(&store.out) {
             if pair[1] == b {
                 force -= o.force;
                 torque += o.arm;
