@@ -208,7 +208,7 @@ pub struct BenchReport {
     pub settle_time: Option<Duration>,
     /// Coordination number after settling.
     pub coordination: f64,
-    /// Verlet pairs per particle after settling.
+    /// Listed pairs per particle after settling ([`World::neighbour_pairs`]).
     pub pairs_per_particle: f64,
     /// Solid fraction of the central slab (z in [0.2, 0.5] m) after settling.
     pub slab_fraction: f64,
@@ -536,7 +536,7 @@ impl std::fmt::Display for BenchReport {
         }
         writeln!(
             f,
-            "settled coordination number: {:.3} ({:.2} Verlet pairs per particle)",
+            "settled coordination number: {:.3} ({:.2} listed pairs per particle)",
             self.coordination, self.pairs_per_particle
         )?;
         writeln!(

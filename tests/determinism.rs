@@ -2,7 +2,9 @@
 //! and between an uninterrupted run and one snapshotted (serde) and restored
 //! halfway. The scene exercises friction, rolling resistance, damping, local
 //! damping, periodic axes, a floor the bottom layer is bonded to, a moving
-//! mesh and a rigid-body box that moves and turns.
+//! mesh and a rigid-body box that moves and turns; and again without bonds,
+//! where the contact stage reads the near list (`contact::near`), which a
+//! snapshot does not keep.
 
 mod common;
 use ballast::dem::clump::Solid;
@@ -13,7 +15,8 @@ use ballast::dem::{
 use common::*;
 use glam::DVec3;
 
-fn scene() -> World {
+/// The scene, its floor bonded to the bottom layer or not.
+fn scene(bonds: bool) -> World {
     let mut b = WorldBuilder::new(WorldConfig {
         domain: Domain::new(DVec3::ZERO, DVec3::new(0.3, 0.2, 0.6))
             .with_periodic([true, true, false]),
@@ -21,7 +24,7 @@ fn scene() -> World {
         effects: EffectSwitches {
             rolling_resistance: true,
             local_damping: 0.1,
-            bonds: true,
+            bonds,
             ..EffectSwitches::default()
         },
         ..WorldConfig::default()
@@ -125,12 +128,12 @@ fn snapshot(w: &World) -> Vec<u8> {
 }
 
 /// Runs in steps of 500 and returns the world and the contacts seen at each stop.
-fn run_with_threads(threads: usize, steps: u64) -> (World, usize) {
+fn run_with_threads(bonds: bool, threads: usize, steps: u64) -> (World, usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let mut w = scene();
+    let mut w = scene(bonds);
     let mut seen = 0;
     for _ in 0..steps / 500 {
         pool.install(|| w.run(500)).unwrap();
@@ -141,40 +144,44 @@ fn run_with_threads(threads: usize, steps: u64) -> (World, usize) {
 
 #[test]
 fn same_bits_for_one_and_two_threads() {
-    let (one, seen) = run_with_threads(1, 4000);
-    let (two, _) = run_with_threads(2, 4000);
-    eprintln!("contacts seen at 8 stops: {seen}");
-    assert!(
-        seen > 800,
-        "the scene must be busy: {seen} contacts at 8 stops"
-    );
-    assert!(
-        one.timers.rebuilds > 1,
-        "the neighbour list must have been rebuilt"
-    );
-    let bonds = (scene().wall_bonds().count(), one.wall_bonds().count());
-    eprintln!("sphere–floor bonds at build and at the end: {bonds:?}");
-    assert!(bonds.1 > 0, "the bottom layer is bonded: {bonds:?}");
-    let lid = &one.walls[1];
-    assert!(
-        lid.pose.offset.z.abs() > 0.01 && lid.pose.rotation.to_scaled_axis().length() > 0.01,
-        "the box moved and turned: {:?}",
-        lid.pose
-    );
-    assert_eq!(snapshot(&one), snapshot(&two));
+    for bonds in [true, false] {
+        let (one, seen) = run_with_threads(bonds, 1, 4000);
+        let (two, _) = run_with_threads(bonds, 2, 4000);
+        eprintln!("bonds {bonds}: contacts seen at 8 stops: {seen}");
+        assert!(
+            seen > 800,
+            "the scene must be busy: {seen} contacts at 8 stops"
+        );
+        assert!(
+            one.timers.rebuilds > 1,
+            "the neighbour list must have been rebuilt"
+        );
+        let made = (scene(bonds).wall_bonds().count(), one.wall_bonds().count());
+        eprintln!("sphere–floor bonds at build and at the end: {made:?}");
+        assert_eq!(made.1 > 0, bonds, "the bottom layer is bonded: {made:?}");
+        let lid = &one.walls[1];
+        assert!(
+            lid.pose.offset.z.abs() > 0.01 && lid.pose.rotation.to_scaled_axis().length() > 0.01,
+            "the box moved and turned: {:?}",
+            lid.pose
+        );
+        assert_eq!(snapshot(&one), snapshot(&two), "bonds {bonds}");
+    }
 }
 
 #[test]
 fn snapshot_and_restore_continue_bitwise() {
-    let mut straight = scene();
-    straight.run(3000).unwrap();
-    let mut first = scene();
-    first.run(1500).unwrap();
-    let bytes = snapshot(&first);
-    drop(first);
-    let (mut resumed, _): (World, usize) =
-        bincode::serde::decode_from_slice(&bytes, bincode::config::standard()).unwrap();
-    resumed.run(1500).unwrap();
-    assert_eq!(resumed.steps(), straight.steps());
-    assert_eq!(snapshot(&resumed), snapshot(&straight));
+    for bonds in [true, false] {
+        let mut straight = scene(bonds);
+        straight.run(3000).unwrap();
+        let mut first = scene(bonds);
+        first.run(1500).unwrap();
+        let bytes = snapshot(&first);
+        drop(first);
+        let (mut resumed, _): (World, usize) =
+            bincode::serde::decode_from_slice(&bytes, bincode::config::standard()).unwrap();
+        resumed.run(1500).unwrap();
+        assert_eq!(resumed.steps(), straight.steps());
+        assert_eq!(snapshot(&resumed), snapshot(&straight), "bonds {bonds}");
+    }
 }

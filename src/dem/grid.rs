@@ -180,6 +180,12 @@ impl PairBuilder {
         self.pieces[..self.chunks].iter().flatten().copied()
     }
 
+    /// The pairs of the last build in their per-chunk pieces, each sorted
+    /// by (i, j) and every piece's before the next's.
+    pub fn pieces(&self) -> &[Vec<[u32; 2]>] {
+        &self.pieces[..self.chunks]
+    }
+
     /// Drops the pairs of the last build that `keep` rejects.
     pub fn retain(&mut self, keep: impl Fn(&[u32; 2]) -> bool) {
         for piece in &mut self.pieces[..self.chunks] {

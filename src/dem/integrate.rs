@@ -101,34 +101,45 @@ impl StepStart<'_> {
     }
 }
 
-/// The positions of the last neighbour-list build, against which the drift
-/// pass checks each chunk it wrote: a pass of its own was a fork–join and a
-/// second read of the new positions, most of the neighbour stage's time on
-/// the dense packing.
+/// The positions of the last neighbour-list build and of the last
+/// filtering of the near list, against which the drift pass checks each
+/// chunk it wrote: a pass of its own was a fork–join and a second read of
+/// the new positions, most of the neighbour stage's time on the dense
+/// packing.
 pub struct VerletCheck<'a> {
-    /// Positions at the last build; `None` when the bodies are not those
-    /// of the build (bodies were added since), and a rebuild is due.
-    position_at_build: Option<&'a [DVec3]>,
-    /// Half the Verlet skin, m.
+    /// The Verlet list's build.
+    verlet: ListCheck<'a>,
+    /// The near list's filtering (`contact::near`); `None` in a world that
+    /// keeps none.
+    near: Option<ListCheck<'a>>,
+}
+
+/// Positions a pair list was made at, and how far a body may move from
+/// them before the list may miss a pair.
+#[derive(Clone, Copy)]
+struct ListCheck<'a> {
+    /// Positions when the list was made; `None` when the bodies are not
+    /// those of that time (bodies were added since, or a snapshot was read
+    /// that does not keep them), and the list is due again.
+    made_at: Option<&'a [DVec3]>,
+    /// Half the list's skin, m.
     half_skin: f64,
 }
 
-impl<'a> VerletCheck<'a> {
-    /// The check of `n` bodies against the build at `position_at_build`
-    /// with Verlet skin `skin`.
-    pub fn new(position_at_build: &'a [DVec3], skin: f64, n: usize) -> Self {
-        VerletCheck {
-            position_at_build: (position_at_build.len() == n).then_some(position_at_build),
+impl<'a> ListCheck<'a> {
+    fn new(made_at: &'a [DVec3], skin: f64, n: usize) -> Self {
+        ListCheck {
+            made_at: (made_at.len() == n).then_some(made_at),
             half_skin: 0.5 * skin,
         }
     }
 
     /// Whether a body of the run `x`, the bodies from `base`, moved more
-    /// than half the skin since the last build (so that a pair may have
+    /// than half the skin since the list was made (so that a pair may have
     /// come within reach unlisted).
     #[inline]
-    pub fn beyond_half_skin(&self, x: &[DVec3], base: usize) -> bool {
-        let Some(built) = self.position_at_build else {
+    fn beyond_half_skin(&self, x: &[DVec3], base: usize) -> bool {
+        let Some(made_at) = self.made_at else {
             return true;
         };
         let reach2 = self.half_skin * self.half_skin;
@@ -136,10 +147,57 @@ impl<'a> VerletCheck<'a> {
         // vectorizes (with `any` it added about 12 µs to a 1-thread step of
         // the dense packing, as much as the separate pass had cost)
         x.iter()
-            .zip(&built[base..base + x.len()])
+            .zip(&made_at[base..base + x.len()])
             .fold(false, |beyond, (p, q)| {
                 beyond | (p.distance_squared(*q) > reach2)
             })
+    }
+}
+
+impl<'a> VerletCheck<'a> {
+    /// The check of `n` bodies against the build at `position_at_build`
+    /// with Verlet skin `skin`, and against the filtering at `near.0` with
+    /// near skin `near.1` where the world keeps a near list.
+    pub fn new(
+        position_at_build: &'a [DVec3],
+        skin: f64,
+        near: Option<(&'a [DVec3], f64)>,
+        n: usize,
+    ) -> Self {
+        VerletCheck {
+            verlet: ListCheck::new(position_at_build, skin, n),
+            near: near.map(|(at, skin)| ListCheck::new(at, skin, n)),
+        }
+    }
+
+    /// How far the bodies of the run `x`, the bodies from `base`, moved
+    /// since the lists were made.
+    #[inline]
+    pub fn moved(&self, x: &[DVec3], base: usize) -> Moved {
+        Moved {
+            beyond_half_skin: self.verlet.beyond_half_skin(x, base),
+            beyond_half_near_skin: self.near.is_some_and(|near| near.beyond_half_skin(x, base)),
+        }
+    }
+}
+
+/// Whether some body moved beyond what a pair list covers.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Moved {
+    /// Beyond half the Verlet skin since the last build: the grid is due.
+    pub beyond_half_skin: bool,
+    /// Beyond half the near skin since the last filtering: the near list
+    /// is due.
+    pub beyond_half_near_skin: bool,
+}
+
+impl Moved {
+    /// What two runs of bodies found together.
+    pub fn or(self, other: Moved) -> Moved {
+        Moved {
+            beyond_half_skin: self.beyond_half_skin | other.beyond_half_skin,
+            beyond_half_near_skin: self.beyond_half_near_skin | other.beyond_half_near_skin,
+        }
     }
 }
 
@@ -148,8 +206,8 @@ impl<'a> VerletCheck<'a> {
 pub struct DriftCheck {
     /// Every new position is certainly finite ([`sum_is_finite`]).
     pub positions_finite: bool,
-    /// Some body is beyond half the skin ([`VerletCheck::beyond_half_skin`]).
-    pub beyond_half_skin: bool,
+    /// How far bodies moved since the lists were made ([`VerletCheck::moved`]).
+    pub moved: Moved,
 }
 
 impl DriftCheck {
@@ -157,7 +215,7 @@ impl DriftCheck {
     fn and(self, other: DriftCheck) -> DriftCheck {
         DriftCheck {
             positions_finite: self.positions_finite & other.positions_finite,
-            beyond_half_skin: self.beyond_half_skin | other.beyond_half_skin,
+            moved: self.moved.or(other.moved),
         }
     }
 }
@@ -266,13 +324,13 @@ pub fn kick_drift(
             }
             DriftCheck {
                 positions_finite: sum_is_finite(x),
-                beyond_half_skin: verlet.beyond_half_skin(x, base),
+                moved: verlet.moved(x, base),
             }
         })
         .reduce(
             || DriftCheck {
                 positions_finite: true,
-                beyond_half_skin: false,
+                moved: Moved::default(),
             },
             DriftCheck::and,
         )
@@ -318,7 +376,8 @@ mod tests {
     use super::*;
 
     /// Drifts `n` resting bodies with body `moving` at `speed` along y for
-    /// one step of 1 ms, checked against a build where they all were.
+    /// one step of 1 ms, checked against a build where they all were with
+    /// Verlet skin `skin`, and a near list filtered there with a quarter of it.
     fn drift(n: usize, moving: usize, speed: f64, skin: f64) -> DriftCheck {
         let position: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
         let mut velocity = vec![DVec3::ZERO; n];
@@ -344,34 +403,44 @@ mod tests {
             velocity: &mut v,
             angular_velocity: &mut w,
         };
-        let verlet = VerletCheck::new(&position, skin, n);
+        let verlet = VerletCheck::new(&position, skin, Some((&position, 0.25 * skin)), n);
         kick_drift(&inputs, &start, 1e-3, out, &AllFree, &verlet)
     }
 
     #[test]
-    fn the_drift_pass_finds_a_body_beyond_half_the_skin_in_any_chunk() {
+    fn the_drift_pass_finds_a_body_beyond_half_of_either_skin_in_any_chunk() {
         let n = 3 * CHUNK + 17;
         for moving in [0, CHUNK - 1, CHUNK, 2 * CHUNK + 5, n - 1] {
-            // 1 mm in the step against a half skin of 0.5 mm, then 0.4 mm
+            // half skins of 0.5 mm (Verlet) and 0.125 mm (near): 1 mm in
+            // the step is beyond both, 0.4 mm beyond the near one only,
+            // 0.1 mm beyond neither
             let far = drift(n, moving, 1.0, 1e-3);
-            assert!(far.beyond_half_skin, "body {moving}");
+            assert!(far.moved.beyond_half_skin, "body {moving}");
+            assert!(far.moved.beyond_half_near_skin, "body {moving}");
             assert!(far.positions_finite);
-            assert!(
-                !drift(n, moving, 0.4, 1e-3).beyond_half_skin,
-                "body {moving}"
-            );
+            let between = drift(n, moving, 0.4, 1e-3).moved;
+            assert!(!between.beyond_half_skin, "body {moving}");
+            assert!(between.beyond_half_near_skin, "body {moving}");
+            assert_eq!(drift(n, moving, 0.1, 1e-3).moved, Moved::default());
         }
     }
 
     #[test]
-    fn a_check_against_another_set_of_bodies_always_calls_for_a_rebuild() {
+    fn a_check_against_another_set_of_bodies_always_calls_for_the_list_again() {
         let built = vec![DVec3::ZERO; 4];
-        let check = VerletCheck::new(&built, 1.0, 5);
-        assert!(check.beyond_half_skin(&[DVec3::ZERO; 5], 0));
-        let same = VerletCheck::new(&built, 1.0, 4);
-        assert!(!same.beyond_half_skin(&[DVec3::splat(0.25); 4], 0));
+        let (four, five) = (vec![DVec3::ZERO; 4], vec![DVec3::ZERO; 5]);
+        let check = VerletCheck::new(&built, 1.0, None, 5).moved(&five, 0);
+        assert!(check.beyond_half_skin && !check.beyond_half_near_skin);
+        // a snapshot read keeps no filtering positions
+        let unfiltered = VerletCheck::new(&built, 1.0, Some((&[], 0.25)), 4).moved(&four, 0);
+        assert!(!unfiltered.beyond_half_skin && unfiltered.beyond_half_near_skin);
+        let same = VerletCheck::new(&built, 1.0, Some((&built, 0.25)), 4);
+        assert_eq!(same.moved(&[DVec3::X * 0.1; 4], 0), Moved::default());
         // strictly beyond: exactly half the skin away is still covered
-        assert!(!same.beyond_half_skin(&[DVec3::X * 0.5; 4], 0));
-        assert!(same.beyond_half_skin(&[DVec3::X * 0.5001; 4], 0));
+        let half = same.moved(&[DVec3::X * 0.5; 4], 0);
+        assert!(!half.beyond_half_skin && half.beyond_half_near_skin);
+        assert!(same.moved(&[DVec3::X * 0.5001; 4], 0).beyond_half_skin);
+        assert!(!same.moved(&[DVec3::X * 0.125; 4], 0).beyond_half_near_skin);
+        assert!(same.moved(&[DVec3::X * 0.1251; 4], 0).beyond_half_near_skin);
     }
 }

@@ -16,6 +16,7 @@ use super::clump::step::ClumpScratch;
 use super::clump::surface::ClumpSurfaces;
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
+use super::contact::near::{near_skin, PairLists};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairState, PairStore, PairSums};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore, WallSums};
@@ -24,7 +25,7 @@ use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
 use super::grid::{PairBuilder, Periodicity};
 use super::integrate::{
-    kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, StepStart, VerletCheck,
+    kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, Moved, StepStart, VerletCheck,
 };
 use super::material::{Interaction, LawKind, Material, PairParams};
 use super::timers::{Stage, StageTimers};
@@ -229,7 +230,7 @@ impl WorldBuilder {
             critical,
             time: 0.0,
             steps: 0,
-            pairs: PairStore::default(),
+            pairs: PairLists::default(),
             wall_contacts: WallStore::default(),
             position_at_build: Vec::new(),
             needs_rebuild: true,
@@ -312,7 +313,6 @@ struct Scratch {
     pairs: PairState,
     wall_history: Vec<WallHistory>,
     wall_state: Vec<WallMotionState>,
-    pair_builder: PairBuilder,
     clumps: ClumpScratch,
 }
 
@@ -339,7 +339,7 @@ pub struct World {
     critical: Critical,
     time: f64,
     steps: u64,
-    pairs: PairStore,
+    pairs: PairLists,
     wall_contacts: WallStore,
     position_at_build: Vec<DVec3>,
     needs_rebuild: bool,
@@ -398,7 +398,7 @@ impl World {
     /// δ̇/2 part is rescaled too; it is small where the forces are balanced,
     /// and the one-step prediction error it leaves is of order δ̇ dt.
     fn rescale_rate_memories(&mut self, ratio: f64) {
-        for m in &mut self.pairs.state.rate_memory {
+        for m in &mut self.pairs.store.state.rate_memory {
             *m *= ratio;
         }
         for h in &mut self.wall_contacts.history {
@@ -421,11 +421,15 @@ impl World {
         }
         self.config.effects = switches;
         self.active = ActiveEffects::resolve(&switches, &self.table);
+        // bonds are made from the whole Verlet list, so the near list goes
+        if self.near_skin().is_none() && !self.pairs.widen() {
+            self.needs_rebuild = true;
+        }
         let keep = self.active.histories();
-        let n = self.pairs.pairs.len();
-        self.pairs.state.resize(n, keep);
+        let n = self.pairs.store.pairs.len();
+        self.pairs.store.state.resize(n, keep);
         resize_tight(
-            &mut self.pairs.rolling_out,
+            &mut self.pairs.store.rolling_out,
             if keep.rolling { n } else { 0 },
             DVec3::ZERO,
         );
@@ -581,10 +585,11 @@ impl World {
         let period = Periodicity::of(&self.config.domain);
         let b = &self.bodies;
         self.pairs
+            .store
             .pairs
             .iter()
-            .zip(&self.pairs.out)
-            .zip(&self.pairs.state.touching)
+            .zip(&self.pairs.store.out)
+            .zip(&self.pairs.store.state.touching)
             .filter(|(_, &t)| t)
             .map(move |(([i, j], o), _)| {
                 let (i, j) = (*i as usize, *j as usize);
@@ -606,11 +611,12 @@ impl World {
 
     /// Intact contact bonds: (first, second, force on first).
     pub fn bonds(&self) -> impl Iterator<Item = (usize, usize, DVec3)> + '_ {
-        let st = &self.pairs.state;
+        let st = &self.pairs.store.state;
         self.pairs
+            .store
             .pairs
             .iter()
-            .zip(&self.pairs.out)
+            .zip(&self.pairs.store.out)
             .zip(&st.bonded)
             .filter(|(_, &b)| b)
             .map(|(([i, j], o), _)| (*i as usize, *j as usize, o.force))
@@ -628,14 +634,16 @@ impl World {
             .map(|((s, _), o)| (s.body as usize, s.wall as usize, o.force))
     }
 
-    /// Number of pairs in the Verlet neighbour list.
+    /// Number of pairs the contact stage looks at each step: the near pairs
+    /// of the Verlet list (`contact::near`), or all of it in a world with
+    /// bonds.
     pub fn neighbour_pairs(&self) -> usize {
-        self.pairs.pairs.len()
+        self.pairs.store.pairs.len()
     }
 
     /// Number of touching contacts (pairs plus sphere–wall contacts).
     pub fn contact_count(&self) -> usize {
-        self.pairs.touching()
+        self.pairs.store.touching()
             + self
                 .wall_contacts
                 .out
@@ -670,7 +678,6 @@ impl World {
                 * v3
             + s.pairs.heap_bytes()
             + s.wall_history.capacity() * std::mem::size_of::<WallHistory>()
-            + s.pair_builder.heap_bytes()
     }
 
     /// Kinetic, gravitational and elastic (normal springs) energy.
@@ -687,7 +694,7 @@ impl World {
         let n_mat = self.materials.len();
         let spring = MixedLaw::elastic_energy;
         let mut elastic = 0.0;
-        for [i, j] in &self.pairs.pairs {
+        for [i, j] in &self.pairs.store.pairs {
             let (i, j) = (*i as usize, *j as usize);
             let d = period.min_image(b.position[j] - b.position[i]).length();
             let reach = b.radius[i] + b.radius[j];
@@ -720,6 +727,7 @@ impl World {
         self.timers.begin_step();
         let n = self.bodies.len();
         let dt = self.dt;
+        let near = self.near_skin();
         let s = &mut self.scratch;
         for v in [
             &mut s.position,
@@ -737,7 +745,8 @@ impl World {
             local_damping: self.active.local_damping,
         };
         let b = &self.bodies;
-        let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, n);
+        let near = near.map(|skin| (self.pairs.position_at_filter(), skin));
+        let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, near, n);
         let drift = self.timers.time(Stage::Integrate, || {
             let start = StepStart {
                 position: &b.position,
@@ -771,7 +780,7 @@ impl World {
             }
         });
         let result = self
-            .contact_stage(dt, Some(drift.beyond_half_skin))
+            .contact_stage(dt, Some(drift.moved))
             .and_then(|forces_finite| self.finish_step(dt, forces_finite, drift.positions_finite));
         match result {
             Ok(()) => {
@@ -782,7 +791,7 @@ impl World {
                 std::mem::swap(&mut b.angular_velocity, &mut s.angular_velocity);
                 std::mem::swap(&mut b.force, &mut s.force);
                 std::mem::swap(&mut b.torque, &mut s.torque);
-                std::mem::swap(&mut self.pairs.state, &mut s.pairs);
+                std::mem::swap(&mut self.pairs.store.state, &mut s.pairs);
                 std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
                 std::mem::swap(&mut self.clumps.motion, &mut s.clumps.motion);
                 self.time = t_new;
@@ -794,7 +803,7 @@ impl World {
                     w.restore_motion(saved);
                 }
                 self.needs_rebuild = true;
-                self.pairs.clear_outputs();
+                self.pairs.store.clear_outputs();
                 Err(e)
             }
         }
@@ -804,7 +813,7 @@ impl World {
     /// returns whether every force and torque is certainly finite
     /// ([`sum_is_finite`]). `displaced` is the drift pass's
     /// [`VerletCheck`] of the bodies, if it made one.
-    fn contact_stage(&mut self, dt: f64, displaced: Option<bool>) -> Result<bool, DemError> {
+    fn contact_stage(&mut self, dt: f64, displaced: Option<Moved>) -> Result<bool, DemError> {
         let started = std::time::Instant::now();
         let rebuild = self.rebuild_if_needed(displaced);
         self.timers.add(Stage::Neighbour, started.elapsed());
@@ -833,7 +842,7 @@ impl World {
         };
         let period = Periodicity::of(&self.config.domain);
         let touching = self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, view, period, &mut self.pairs, &mut s.pairs)
+            pair_stage(&ctx, view, period, &mut self.pairs.store, &mut s.pairs)
         });
         if !self.walls.is_empty() {
             self.timers.time(Stage::Walls, || {
@@ -848,10 +857,10 @@ impl World {
         }
         // skipping the pairs that do not touch costs a look at a flag each,
         // and a mispredicted branch wherever touching and not mix
-        let sparse = touching < self.pairs.pairs.len() / SPARSE_BELOW;
+        let sparse = touching < self.pairs.store.pairs.len() / SPARSE_BELOW;
         let forces_finite = self.timers.time(Stage::Contacts, || {
             gather(
-                &self.pairs,
+                &self.pairs.store,
                 sparse.then_some(&s.pairs.touching[..]),
                 &self.wall_contacts,
                 &bodies.radius,
@@ -978,30 +987,73 @@ impl World {
         }
     }
 
+    /// The near skin ([`near_skin`]) of this world, m; `None` where the
+    /// contact stage keeps the whole Verlet list.
+    fn near_skin(&self) -> Option<f64> {
+        near_skin(self.config.skin, self.active.bonds)
+    }
+
     /// Rebuilds neighbour and wall candidate lists when anything moved more
-    /// than skin/2; whether a body did is `displaced` when the drift pass
-    /// found it, else looked up here.
-    fn rebuild_if_needed(&mut self, displaced: Option<bool>) -> Result<bool, DemError> {
+    /// than skin/2, and filters the near list again when a body moved more
+    /// than half the near skin; whether a body did is `displaced` when the
+    /// drift pass found it, else looked up here. Returns whether the lists
+    /// were rebuilt.
+    fn rebuild_if_needed(&mut self, displaced: Option<Moved>) -> Result<bool, DemError> {
         let half_skin = 0.5 * self.config.skin;
-        let moved = self.needs_rebuild
-            || displaced.unwrap_or_else(|| {
-                let position = &self.scratch.position;
-                let verlet =
-                    VerletCheck::new(&self.position_at_build, self.config.skin, position.len());
-                position
-                    .par_chunks(PAR_MIN)
-                    .enumerate()
-                    .any(|(c, x)| verlet.beyond_half_skin(x, c * PAR_MIN))
-            })
-            || {
-                let reach = self.config.domain.size().length() + self.config.skin;
-                self.walls
-                    .iter()
-                    .any(|w| w.moved_since_build(reach) > half_skin)
-            };
-        if !moved {
+        let near_skin = self.near_skin();
+        let moved = displaced.unwrap_or_else(|| {
+            let position = &self.scratch.position;
+            let near = near_skin.map(|skin| (self.pairs.position_at_filter(), skin));
+            let verlet = VerletCheck::new(
+                &self.position_at_build,
+                self.config.skin,
+                near,
+                position.len(),
+            );
+            position
+                .par_chunks(PAR_MIN)
+                .enumerate()
+                .map(|(c, x)| verlet.moved(x, c * PAR_MIN))
+                .reduce(Moved::default, Moved::or)
+        });
+        let rebuild = self.needs_rebuild || moved.beyond_half_skin || {
+            let reach = self.config.domain.size().length() + self.config.skin;
+            self.walls
+                .iter()
+                .any(|w| w.moved_since_build(reach) > half_skin)
+        };
+        if rebuild {
+            self.rebuild()?;
+        }
+        let Some(near_skin) = near_skin else {
+            return Ok(rebuild);
+        };
+        if !(rebuild || moved.beyond_half_near_skin) {
             return Ok(false);
         }
+        let lists = &mut self.pairs;
+        if !lists.verlet_current {
+            // read from a snapshot: the list is the one built where the
+            // bodies were at the last build
+            let inputs = ListInputs::of(&self.bodies, &self.config, &self.clumps);
+            verlet_list(&mut lists.verlet, &self.position_at_build, inputs)?;
+            lists.verlet_current = true;
+        }
+        let s = &mut self.scratch;
+        lists.list_near(
+            (&s.position, &self.bodies.radius),
+            (Periodicity::of(&self.config.domain), near_skin),
+            self.active.histories(),
+            &mut s.pairs,
+        );
+        Ok(rebuild)
+    }
+
+    /// Builds the neighbour and wall candidate lists at this step's
+    /// positions (wrapped into the domain first); the contact store takes
+    /// the whole Verlet list where the world keeps no near list.
+    fn rebuild(&mut self) -> Result<(), DemError> {
+        let keeps_near_list = self.near_skin().is_some();
         let s = &mut self.scratch;
         let domain = self.config.domain;
         if domain.any_periodic() {
@@ -1010,22 +1062,14 @@ impl World {
                 .with_min_len(PAR_MIN)
                 .for_each(|p| *p = domain.wrap(*p));
         }
-        s.pair_builder
-            .build(&s.position, &self.bodies.radius, &domain, self.config.skin)?;
-        if !self.clumps.is_empty() {
-            // members of one clump never touch each other
-            let owner = &self.clumps.owner;
-            s.pair_builder.retain(|[i, j]| {
-                let o = owner[*i as usize];
-                o == FREE || o != owner[*j as usize]
-            });
+        let lists = &mut self.pairs;
+        lists.verlet_current = false;
+        let inputs = ListInputs::of(&self.bodies, &self.config, &self.clumps);
+        verlet_list(&mut lists.verlet, &s.position, inputs)?;
+        lists.verlet_current = true;
+        if !keeps_near_list {
+            lists.list_all(self.bodies.len(), self.active.histories(), &mut s.pairs);
         }
-        self.pairs.rebuild(
-            s.pair_builder.pairs(),
-            self.bodies.len(),
-            self.active.histories(),
-            &mut s.pairs,
-        );
         self.wall_contacts.rebuild(
             &s.position,
             &self.bodies.radius,
@@ -1037,7 +1081,7 @@ impl World {
             w.pose_at_build = w.pose;
         }
         self.needs_rebuild = false;
-        Ok(true)
+        Ok(())
     }
 
     /// Bonds every listed pair whose interaction has a bond and whose gap is
@@ -1046,8 +1090,8 @@ impl World {
     fn create_bonds(&mut self) {
         let period = Periodicity::of(&self.config.domain);
         let (b, n_mat) = (&self.bodies, self.materials.len());
-        let state = &mut self.pairs.state;
-        for (p, [i, j]) in self.pairs.pairs.iter().enumerate() {
+        let state = &mut self.pairs.store.state;
+        for (p, [i, j]) in self.pairs.store.pairs.iter().enumerate() {
             let (i, j) = (*i as usize, *j as usize);
             let params =
                 self.table[b.material[i] as usize * n_mat + b.material[j] as usize].as_ref();
@@ -1116,7 +1160,7 @@ impl World {
         std::mem::swap(&mut self.bodies.position, &mut s.position);
         std::mem::swap(&mut self.bodies.force, &mut s.force);
         std::mem::swap(&mut self.bodies.torque, &mut s.torque);
-        std::mem::swap(&mut self.pairs.state, &mut s.pairs);
+        std::mem::swap(&mut self.pairs.store.state, &mut s.pairs);
         std::mem::swap(&mut self.wall_contacts.history, &mut s.wall_history);
         self.clumps.gather(&self.bodies.force, &self.bodies.torque);
         Ok(())
@@ -1394,6 +1438,46 @@ fn wall_stage(
     }
 }
 
+/// What the Verlet list is built from besides positions.
+struct ListInputs<'a> {
+    radius: &'a [f64],
+    domain: &'a Domain,
+    skin: f64,
+    /// Clump of each body ([`FREE`] for a free sphere).
+    owner: &'a [u32],
+}
+
+impl<'a> ListInputs<'a> {
+    /// A world's, from its parts (so that its scratch can be borrowed besides).
+    fn of(bodies: &'a Bodies, config: &'a WorldConfig, clumps: &'a Clumps) -> Self {
+        ListInputs {
+            radius: &bodies.radius,
+            domain: &config.domain,
+            skin: config.skin,
+            owner: &clumps.owner,
+        }
+    }
+}
+
+/// Builds the Verlet list of the bodies at `position` into `builder`, less
+/// pairs of one clump's members.
+fn verlet_list(
+    builder: &mut PairBuilder,
+    position: &[DVec3],
+    inputs: ListInputs,
+) -> Result<(), DemError> {
+    builder.build(position, inputs.radius, inputs.domain, inputs.skin)?;
+    if !inputs.owner.is_empty() {
+        // members of one clump never touch each other
+        let owner = inputs.owner;
+        builder.retain(|[i, j]| {
+            let o = owner[*i as usize];
+            o == FREE || o != owner[*j as usize]
+        });
+    }
+    Ok(())
+}
+
 /// Per-body sums of pair and wall contributions, in a fixed order, reading
 /// only the pairs that touch when given this step's flags; returns whether
 /// every force and torque is certainly finite ([`sum_is_finite`]).
@@ -1578,6 +1662,78 @@ fn kick_rigid_wall(w: &mut Wall, body: &RigidWall, dt: f64, gravity: DVec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_near_list_holds_every_touching_pair_and_is_filtered_between_builds() {
+        // a periodic gas of 216 spheres of 10 mm, 4 mm apart, at up to
+        // 2 m/s: they collide all the time, and move a near half skin
+        // (0.625 mm) every 60 steps or so
+        let mut b = WorldBuilder::new(WorldConfig {
+            gravity: DVec3::ZERO,
+            domain: Domain::new(DVec3::ZERO, DVec3::splat(0.144)).with_periodic([true; 3]),
+            ..WorldConfig::default()
+        });
+        let m = b.material(Material {
+            name: "basalt".into(),
+            density: 2750.0,
+            youngs_modulus: 50e9,
+            poisson: 0.2,
+        });
+        b.interaction(m, m, Interaction::hertz(0.6, 0.5));
+        let mut k = 0u64;
+        for i in 0..6 {
+            for j in 0..6 {
+                for l in 0..6 {
+                    k += 1;
+                    let u = |s: u64| ((k * s) % 1000) as f64 / 500.0 - 1.0;
+                    b.sphere(SphereSpec {
+                        velocity: DVec3::new(u(7919), u(104729), u(1299709)) * 1.15,
+                        ..SphereSpec::at_rest(
+                            0.01,
+                            m,
+                            DVec3::new(i as f64, j as f64, l as f64) * 0.024 + 0.012,
+                        )
+                    });
+                }
+            }
+        }
+        let mut w = b.build().expect("a valid world");
+        assert_eq!(w.near_skin(), Some(0.00125));
+        let (mut filters, mut shorter, mut touches) = (0, 0, 0);
+        let period = Periodicity::of(&w.config.domain);
+        for _ in 0..3000 {
+            w.step().expect("a stable step");
+            let (x, store) = (&w.bodies.position, &w.pairs.store);
+            filters += usize::from(w.pairs.position_at_filter() == &x[..]);
+            shorter += usize::from(store.pairs.len() < w.pairs.verlet.pairs().count());
+            for i in 0..x.len() {
+                for j in i + 1..x.len() {
+                    if period.min_image(x[j] - x[i]).length() >= 0.02 {
+                        continue;
+                    }
+                    touches += 1;
+                    let listed = store.pairs.binary_search(&[i as u32, j as u32]);
+                    assert!(
+                        listed.is_ok_and(|p| store.state.touching[p]),
+                        "step {}: pair ({i}, {j}) touches unlisted",
+                        w.steps()
+                    );
+                }
+            }
+        }
+        let rebuilds = w.timers.rebuilds as usize;
+        eprintln!("{touches} touches, {rebuilds} builds, {filters} filterings, {shorter} steps with a shorter list");
+        assert!(touches > 3000, "the gas collides: {touches} touches");
+        assert!(rebuilds >= 3, "{rebuilds} builds");
+        assert!(
+            filters > 3 * rebuilds,
+            "{filters} filterings, {rebuilds} builds"
+        );
+        assert_eq!(
+            shorter, 3000,
+            "the near list is shorter than the Verlet list"
+        );
+    }
 
     #[test]
     fn a_chunk_sum_flags_every_non_finite_value_and_the_search_clears_an_overflow() {

@@ -6,6 +6,7 @@ pub mod hertz;
 pub mod lanes;
 pub mod law;
 pub mod linear;
+pub mod near;
 pub mod pairs;
 pub mod restitution;
 pub mod rolling;

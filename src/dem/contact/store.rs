@@ -80,6 +80,20 @@ impl PairState {
         self.rate_memory.clear();
     }
 
+    /// Copies pair `k`'s state in `from` into pair `p`, in the buffers both keep.
+    fn copy_pair(&mut self, p: usize, from: &PairState, k: usize) {
+        fn copy<T: Copy>(to: &mut [T], p: usize, from: &[T], k: usize) {
+            if let (Some(t), Some(f)) = (to.get_mut(p), from.get(k)) {
+                *t = *f;
+            }
+        }
+        self.touching[p] = from.touching[k];
+        copy(&mut self.shear, p, &from.shear, k);
+        copy(&mut self.rolling, p, &from.rolling, k);
+        copy(&mut self.bonded, p, &from.bonded, k);
+        copy(&mut self.rate_memory, p, &from.rate_memory, k);
+    }
+
     /// Heap bytes held (capacity).
     pub fn heap_bytes(&self) -> usize {
         self.touching.capacity()
@@ -149,6 +163,41 @@ impl PairStore {
         }
     }
 
+    /// This store as a store listing `wider` would be (`wider` sorted by
+    /// (first, second) and holding every pair listed here): the pairs
+    /// listed here keep their state and outputs, the others get zeros, which
+    /// is what they hold where they do not touch. A snapshot keeps the near
+    /// list's store in the Verlet list's form this way (`contact::near`).
+    pub fn widened(&self, wider: impl Iterator<Item = [u32; 2]> + Clone) -> PairStore {
+        let n = wider.clone().count();
+        let keep = self.state.histories();
+        let mut wide = PairStore::default();
+        wide.state.resize(n, keep);
+        wide.out = vec![PairOutput::default(); n];
+        wide.rolling_out = vec![DVec3::ZERO; if keep.rolling { n } else { 0 }];
+        let (old, new) = (&self.state, &mut wide.state);
+        let mut k = 0;
+        for (p, pair) in wider.clone().enumerate() {
+            if self.pairs.get(k) != Some(&pair) {
+                continue;
+            }
+            new.copy_pair(p, old, k);
+            wide.out[p] = self.out[k];
+            if keep.rolling {
+                wide.rolling_out[p] = self.rolling_out[k];
+            }
+            k += 1;
+        }
+        assert_eq!(
+            k,
+            self.pairs.len(),
+            "the wider list holds every pair listed here"
+        );
+        wide.pairs = wider.collect();
+        wide.index(self.first_start.len().saturating_sub(1));
+        wide
+    }
+
     /// [`Self::rebuild`] once the new list is complete.
     fn adopt(
         &mut self,
@@ -168,19 +217,7 @@ impl PairStore {
                 k += 1;
             }
             if k < self.pairs.len() && self.pairs[k] == pair && old.touching.get(k) == Some(&true) {
-                fresh.touching[p] = true;
-                if let (Some(s), Some(o)) = (fresh.shear.get_mut(p), old.shear.get(k)) {
-                    *s = *o;
-                }
-                if let (Some(s), Some(o)) = (fresh.rolling.get_mut(p), old.rolling.get(k)) {
-                    *s = *o;
-                }
-                if let (Some(s), Some(o)) = (fresh.bonded.get_mut(p), old.bonded.get(k)) {
-                    *s = *o;
-                }
-                if let (Some(s), Some(o)) = (fresh.rate_memory.get_mut(p), old.rate_memory.get(k)) {
-                    *s = *o;
-                }
+                fresh.copy_pair(p, old, k);
             }
         }
         // carried-over contacts get their outputs back at the next evaluation
