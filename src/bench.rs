@@ -208,7 +208,7 @@ pub struct BenchReport {
     pub settle_time: Option<Duration>,
     /// Coordination number after settling.
     pub coordination: f64,
-    /// Listed pairs per particle after settling ([`World::neighbour_pairs`]).
+    /// Listed pairs per particle at the end of a timed run ([`World::neighbour_pairs`]).
     pub pairs_per_particle: f64,
     /// Solid fraction of the central slab (z in [0.2, 0.5] m) after settling.
     pub slab_fraction: f64,
@@ -356,13 +356,15 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     let n = world.bodies.len();
     let settled = Memory::now();
     let coordination = coordination_number(&world);
-    let pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
     log(&format!(
         "settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"
     ));
     let mut timings = Vec::new();
     let mut heap_bytes = world.heap_bytes();
+    // as a timed run lists them: a world read from a checkpoint lists the
+    // whole Verlet list until its first step filters it
+    let mut pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
     let mut two_worlds_anonymous = None;
     for &threads in &opts.threads {
         let mut rates = Vec::new();
@@ -382,6 +384,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             rates.push(rate);
             stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
             heap_bytes = w.heap_bytes();
+            pairs_per_particle = w.neighbour_pairs() as f64 / n as f64;
             two_worlds_anonymous = two_worlds_anonymous.max(resident("RssAnon:"));
         }
         let mut sorted = rates.clone();
