@@ -254,6 +254,49 @@ mod tests {
     }
 
     #[test]
+    fn a_near_listed_store_is_saved_and_widened_as_the_whole_verlet_list_would_be() {
+        let (x, r) = line(&[0.1, 0.9, -0.2, 0.5]);
+        let domain = Domain::new(DVec3::splat(-10.0), DVec3::new(20.0, 10.0, 10.0));
+        let mut whole = PairLists::default();
+        whole.verlet.build(&x, &r, &domain, 1.0).expect("build");
+        whole.verlet_current = true;
+        let keep = Histories {
+            shear: true,
+            rolling: true,
+            bonds: false,
+            damping: true,
+        };
+        let mut spare = PairState::default();
+        whole.list_all(x.len(), keep, &mut spare);
+        let mut near = whole.clone();
+        near.list_near((&x, &r), (Periodicity::of(&domain), 0.5), keep, &mut spare);
+        // what a step leaves on the touching pair (2, 3): the third Verlet
+        // pair, the second near one
+        for (lists, p) in [(&mut whole, 2), (&mut near, 1)] {
+            let store = &mut lists.store;
+            assert_eq!(store.pairs[p], [2, 3]);
+            store.state.touching[p] = true;
+            store.state.shear[p] = DVec3::new(1e-6, -2e-6, 0.0);
+            store.state.rolling[p] = DVec3::Y * 3e-3;
+            store.state.rate_memory[p] = -0.25;
+            store.out[p].force = DVec3::new(-40.0, 1.5, 0.0);
+            store.rolling_out[p] = DVec3::Z * 0.5;
+        }
+        let bytes = |lists: &PairLists| {
+            bincode::serde::encode_to_vec(lists, bincode::config::standard()).expect("encode")
+        };
+        assert_eq!(near.store.pairs.len(), 2);
+        assert_eq!(bytes(&near), bytes(&whole));
+        let (read, _): (PairLists, usize) =
+            bincode::serde::decode_from_slice(&bytes(&near), bincode::config::standard())
+                .expect("decode");
+        assert_eq!(read.store, whole.store);
+        assert!(!read.verlet_current && read.position_at_filter().is_empty());
+        assert!(near.widen());
+        assert_eq!(near.store, whole.store);
+    }
+
+    #[test]
     fn bonds_and_a_zero_skin_keep_the_whole_verlet_list() {
         assert_eq!(near_skin(0.004, false), Some(0.001));
         assert_eq!(near_skin(0.004, true), None);
