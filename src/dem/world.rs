@@ -16,14 +16,14 @@ use super::clump::step::ClumpScratch;
 use super::clump::surface::ClumpSurfaces;
 use super::contact::law::{dispatch, dispatch_bonded, BodyView, LawSet, PairTable};
 use super::contact::law::{MixedLaw, NormalLaw};
-use super::contact::near::{near_skin, PairLists};
+use super::contact::near::{near_skin, PairLists, VerletInputs};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairState, PairStore, PairSums};
 use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore, WallSums};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
-use super::grid::{PairBuilder, Periodicity};
+use super::grid::Periodicity;
 use super::integrate::{
     kick, kick_drift, sum_is_finite, AllFree, Drifted, KickInputs, Moved, StepStart, VerletCheck,
 };
@@ -1032,12 +1032,11 @@ impl World {
             return Ok(false);
         }
         let lists = &mut self.pairs;
-        if !lists.verlet_current {
+        if !lists.verlet_current() {
             // read from a snapshot: the list is the one built where the
             // bodies were at the last build
-            let inputs = ListInputs::of(&self.bodies, &self.config, &self.clumps);
-            verlet_list(&mut lists.verlet, &self.position_at_build, inputs)?;
-            lists.verlet_current = true;
+            let inputs = verlet_inputs(&self.bodies, &self.config, &self.clumps);
+            lists.build_verlet(&self.position_at_build, inputs)?;
         }
         let s = &mut self.scratch;
         lists.list_near(
@@ -1063,10 +1062,8 @@ impl World {
                 .for_each(|p| *p = domain.wrap(*p));
         }
         let lists = &mut self.pairs;
-        lists.verlet_current = false;
-        let inputs = ListInputs::of(&self.bodies, &self.config, &self.clumps);
-        verlet_list(&mut lists.verlet, &s.position, inputs)?;
-        lists.verlet_current = true;
+        let inputs = verlet_inputs(&self.bodies, &self.config, &self.clumps);
+        lists.build_verlet(&s.position, inputs)?;
         if !keeps_near_list {
             lists.list_all(self.bodies.len(), self.active.histories(), &mut s.pairs);
         }
@@ -1438,44 +1435,19 @@ fn wall_stage(
     }
 }
 
-/// What the Verlet list is built from besides positions.
-struct ListInputs<'a> {
-    radius: &'a [f64],
-    domain: &'a Domain,
-    skin: f64,
-    /// Clump of each body ([`FREE`] for a free sphere).
-    owner: &'a [u32],
-}
-
-impl<'a> ListInputs<'a> {
-    /// A world's, from its parts (so that its scratch can be borrowed besides).
-    fn of(bodies: &'a Bodies, config: &'a WorldConfig, clumps: &'a Clumps) -> Self {
-        ListInputs {
-            radius: &bodies.radius,
-            domain: &config.domain,
-            skin: config.skin,
-            owner: &clumps.owner,
-        }
+/// What a world's Verlet list is built from besides positions, taken from
+/// its parts (so that its scratch and lists can be borrowed besides).
+fn verlet_inputs<'a>(
+    bodies: &'a Bodies,
+    config: &'a WorldConfig,
+    clumps: &'a Clumps,
+) -> VerletInputs<'a> {
+    VerletInputs {
+        radius: &bodies.radius,
+        domain: &config.domain,
+        skin: config.skin,
+        owner: (!clumps.is_empty()).then_some(&clumps.owner[..]),
     }
-}
-
-/// Builds the Verlet list of the bodies at `position` into `builder`, less
-/// pairs of one clump's members.
-fn verlet_list(
-    builder: &mut PairBuilder,
-    position: &[DVec3],
-    inputs: ListInputs,
-) -> Result<(), DemError> {
-    builder.build(position, inputs.radius, inputs.domain, inputs.skin)?;
-    if !inputs.owner.is_empty() {
-        // members of one clump never touch each other
-        let owner = inputs.owner;
-        builder.retain(|[i, j]| {
-            let o = owner[*i as usize];
-            o == FREE || o != owner[*j as usize]
-        });
-    }
-    Ok(())
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order, reading

@@ -29,6 +29,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::store::{Histories, PairState, PairStore};
+use crate::dem::clump::rigid::FREE;
+use crate::dem::domain::Domain;
+use crate::dem::error::DemError;
 use crate::dem::grid::{PairBuilder, Periodicity};
 
 /// The near skin as a fraction of the Verlet skin: a quarter filters the
@@ -119,7 +122,7 @@ pub struct PairLists {
     pub verlet: PairBuilder,
     /// Whether `verlet` holds the list of the last build: not in a world
     /// just read from a snapshot, nor after a build that failed.
-    pub verlet_current: bool,
+    verlet_current: bool,
     /// Which of the Verlet list's pairs are near.
     near: NearFilter,
     /// Whether `store` lists the near pairs of `verlet` (else the pairs of
@@ -127,7 +130,39 @@ pub struct PairLists {
     near_listed: bool,
 }
 
+/// What a Verlet list is built from besides positions.
+pub struct VerletInputs<'a> {
+    /// Radius per sphere, m.
+    pub radius: &'a [f64],
+    /// The domain (periodic axes).
+    pub domain: &'a Domain,
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// Clump of each sphere ([`FREE`] for a free one), in a world with clumps.
+    pub owner: Option<&'a [u32]>,
+}
+
 impl PairLists {
+    /// Builds the Verlet list of the spheres at `position`, less pairs of
+    /// one clump's members, who never touch each other.
+    pub fn build_verlet(
+        &mut self,
+        position: &[DVec3],
+        inputs: VerletInputs,
+    ) -> Result<(), DemError> {
+        self.verlet_current = false;
+        self.verlet
+            .build(position, inputs.radius, inputs.domain, inputs.skin)?;
+        if let Some(owner) = inputs.owner {
+            self.verlet.retain(|[i, j]| {
+                let o = owner[*i as usize];
+                o == FREE || o != owner[*j as usize]
+            });
+        }
+        self.verlet_current = true;
+        Ok(())
+    }
+
     /// Lists the whole Verlet list in the store, carrying states over
     /// ([`PairStore::rebuild`]; `keep` and `spare` as there).
     pub fn list_all(&mut self, n_bodies: usize, keep: Histories, spare: &mut PairState) {
@@ -166,6 +201,12 @@ impl PairLists {
             self.near_listed = false;
         }
         true
+    }
+
+    /// Whether the Verlet list of the last build is at hand ([`Self::build_verlet`]
+    /// makes it again where not).
+    pub fn verlet_current(&self) -> bool {
+        self.verlet_current
     }
 
     /// Positions at the last filtering of the near list (empty before it).
@@ -258,8 +299,13 @@ mod tests {
         let (x, r) = line(&[0.1, 0.9, -0.2, 0.5]);
         let domain = Domain::new(DVec3::splat(-10.0), DVec3::new(20.0, 10.0, 10.0));
         let mut whole = PairLists::default();
-        whole.verlet.build(&x, &r, &domain, 1.0).expect("build");
-        whole.verlet_current = true;
+        let inputs = VerletInputs {
+            radius: &r,
+            domain: &domain,
+            skin: 1.0,
+            owner: None,
+        };
+        whole.build_verlet(&x, inputs).expect("build");
         let keep = Histories {
             shear: true,
             rolling: true,
