@@ -420,12 +420,28 @@ impl World {
             });
         }
         self.config.effects = switches;
-        self.active = ActiveEffects::resolve(&switches, &self.table);
+        self.resolve_effects();
+        Ok(())
+    }
+
+    /// Resolves the effects the step runs against the switches and the laws
+    /// in use ([`ActiveEffects::resolve`]), from the next step on, when they
+    /// changed: histories of effects switched on start from zero; those of
+    /// effects switched off are dropped, and with friction off the
+    /// tangential springs that other histories keep (bonded worlds, walls)
+    /// go back to zero length, as a zero cap would have left them.
+    pub(crate) fn resolve_effects(&mut self) {
+        let active = ActiveEffects::resolve(&self.config.effects, &self.table);
+        if active == self.active {
+            return;
+        }
+        let friction_off = self.active.friction && !active.friction;
+        self.active = active;
         // bonds are made from the whole Verlet list, so the near list goes
         if self.near_skin().is_none() && !self.pairs.widen() {
             self.needs_rebuild = true;
         }
-        let keep = self.active.histories();
+        let keep = active.histories();
         let n = self.pairs.store.pairs.len();
         self.pairs.store.state.resize(n, keep);
         resize_tight(
@@ -433,7 +449,12 @@ impl World {
             if keep.rolling { n } else { 0 },
             DVec3::ZERO,
         );
-        Ok(())
+        if friction_off {
+            self.pairs.store.state.release_springs();
+            for h in &mut self.wall_contacts.history {
+                h.release_springs();
+            }
+        }
     }
 
     /// Coulomb friction between materials `a` and `b` (none without an interaction).
@@ -445,10 +466,20 @@ impl World {
     }
 
     /// Sets the Coulomb friction between materials `a` and `b` from the next
-    /// step on (what a compaction stage does with μ = 0). The kernels stay
-    /// those the world was built with: a world built frictionless stays so,
-    /// and a frictional one keeps its tangential springs, which slide at the
-    /// new cap. A pair without an interaction is left as it is.
+    /// step on (what a compaction stage does with μ = 0). A pair without an
+    /// interaction is left as it is. The kernels follow the laws, as at the
+    /// build ([`ActiveEffects::resolve`]): with every μ zero the world runs
+    /// the frictionless kernel, with its springs at zero length; a μ above
+    /// zero brings the frictional one back, springs starting from zero.
+    /// While some μ stays above zero the springs are kept and slide at the
+    /// new cap.
+    ///
+    /// Why not keep the frictional kernel at μ = 0: its springs, capped at
+    /// zero force, all stay at zero length, so it computes the same forces,
+    /// but every contact falls off its four-lane path (a zero cap is off
+    /// the common case) and is done twice, the second time one by one. In
+    /// the shape study's compaction under the lid, its contact stage took a
+    /// fifth longer.
     pub fn set_friction(&mut self, a: usize, b: usize, friction: f64) -> Result<(), DemError> {
         let n = self.materials.len();
         if a >= n || b >= n {
@@ -472,6 +503,7 @@ impl World {
                 p.friction = friction;
             }
         }
+        self.resolve_effects();
         Ok(())
     }
 
@@ -1515,13 +1547,10 @@ impl BodySums<'_> {
         let n = self.radius.len();
         let (force, torque) = (&mut force[..n], &mut torque[..n]);
         for k in 0..n {
-            let (fp, tp) = self.pairs.of(simd, k, self.radius[k], counts);
-            let (fw, tw) = match &self.walls {
-                Some(w) => w.of(k),
-                None => (DVec3::ZERO, DVec3::ZERO),
-            };
-            force[k] = fp + fw;
-            torque[k] = tp + tw;
+            (force[k], torque[k]) = self.pairs.of(simd, k, self.radius[k], counts);
+        }
+        if let Some(walls) = &self.walls {
+            walls.add_to(force, torque);
         }
     }
 }
@@ -1634,6 +1663,7 @@ fn kick_rigid_wall(w: &mut Wall, body: &RigidWall, dt: f64, gravity: DVec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dem::wall::WallShape;
 
     #[test]
     fn the_near_list_holds_every_touching_pair_and_is_filtered_between_builds() {
@@ -1705,6 +1735,124 @@ mod tests {
             shorter, 3000,
             "the near list is shorter than the Verlet list"
         );
+    }
+
+    /// Four columns of two spheres of 10 mm on a floor, each sphere
+    /// spinning its own way, their surfaces at up to 0.2 m/s: after a few
+    /// hundred steps both the pairs' and the floor's tangential springs are
+    /// stretched.
+    fn spinning_columns(friction: f64) -> World {
+        let mut b = WorldBuilder::new(WorldConfig {
+            domain: Domain::new(DVec3::splat(-0.1), DVec3::splat(0.1)),
+            ..WorldConfig::default()
+        });
+        let m = b.material(Material {
+            name: "basalt".into(),
+            density: 2750.0,
+            youngs_modulus: 50e9,
+            poisson: 0.2,
+        });
+        b.interaction(m, m, Interaction::hertz(friction, 0.5));
+        for k in 0..8 {
+            let (column, level) = ((k / 2) as f64, (k % 2) as f64);
+            b.sphere(SphereSpec {
+                angular_velocity: DVec3::new(
+                    10.0 - 3.0 * k as f64,
+                    5.0 * k as f64 - 15.0,
+                    k as f64,
+                ),
+                ..SphereSpec::at_rest(
+                    0.01,
+                    m,
+                    DVec3::new(
+                        column * 0.03,
+                        0.0,
+                        0.01 + level * 0.02 - (1.0 + level) * 1e-7,
+                    ),
+                )
+            });
+        }
+        b.wall(Wall::new(
+            WallShape::Plane {
+                point: DVec3::ZERO,
+                normal: DVec3::Z,
+            },
+            m,
+        ));
+        b.build().expect("a valid world")
+    }
+
+    fn floor_springs_stretched(w: &World) -> bool {
+        w.wall_contacts
+            .history
+            .iter()
+            .any(|h| h.shear.iter().any(|s| *s != DVec3::ZERO))
+    }
+
+    #[test]
+    fn at_zero_friction_the_frictionless_kernel_runs_as_the_frictional_one_capped_at_zero() {
+        let mut w = spinning_columns(0.5);
+        for _ in 0..300 {
+            w.step().expect("a stable step");
+        }
+        assert!(w.active.friction);
+        assert!(w.pairs.store.state.shear.iter().any(|s| *s != DVec3::ZERO));
+        assert!(floor_springs_stretched(&w));
+        // the frictional kernel with μ = 0, as set_friction left it before
+        // it resolved the effects
+        let mut capped = w.clone();
+        capped.table[0].as_mut().expect("basalt on basalt").friction = 0.0;
+        w.set_friction(0, 0, 0.0).expect("a valid friction");
+        assert!(!w.active.friction, "the frictionless kernel runs");
+        assert!(w.pairs.store.state.shear.is_empty(), "no pair springs kept");
+        assert!(!floor_springs_stretched(&w), "the floor's springs let go");
+        let same = |a: &World, b: &World| {
+            a.bodies.position == b.bodies.position
+                && a.bodies.velocity == b.bodies.velocity
+                && a.bodies.angular_velocity == b.bodies.angular_velocity
+        };
+        for _ in 0..300 {
+            w.step().expect("a stable step");
+            capped.step().expect("a stable step");
+            assert!(same(&w, &capped), "step {}", w.steps());
+        }
+        // friction back: the springs start from zero length in both, the
+        // capped ones because a zero cap left them there
+        w.set_friction(0, 0, 0.5).expect("a valid friction");
+        capped.set_friction(0, 0, 0.5).expect("a valid friction");
+        assert!(w.active.friction);
+        for _ in 0..300 {
+            w.step().expect("a stable step");
+            capped.step().expect("a stable step");
+            assert!(same(&w, &capped), "step {}", w.steps());
+        }
+        assert!(
+            floor_springs_stretched(&w),
+            "the floor's springs hold again"
+        );
+    }
+
+    #[test]
+    fn a_checkpoint_of_the_frictional_kernel_at_zero_friction_reads_back_frictionless() {
+        use crate::io::checkpoint::{decode, encode, Checkpoint};
+        let mut w = spinning_columns(0.5);
+        for _ in 0..300 {
+            w.step().expect("a stable step");
+        }
+        w.table[0].as_mut().expect("basalt on basalt").friction = 0.0;
+        let saved = Checkpoint {
+            program: String::new(),
+            scene: String::new(),
+            world: w,
+            cycle: None,
+            stage: None,
+        };
+        let read = decode(&encode(&saved), std::path::Path::new("old.ckpt"))
+            .expect("a valid checkpoint")
+            .world;
+        assert!(!read.active.friction);
+        assert!(read.pairs.store.state.shear.is_empty());
+        assert!(!floor_springs_stretched(&read));
     }
 
     #[test]

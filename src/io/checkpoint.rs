@@ -148,10 +148,15 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> 
     if crc32fast::hash(payload) != crc {
         return Err(CheckpointError::Corrupt { path });
     }
-    postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
-        path,
-        message: e.to_string(),
-    })
+    let mut checkpoint: Checkpoint =
+        postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+            path,
+            message: e.to_string(),
+        })?;
+    // a checkpoint written before the kernels followed a stage's μ = 0 kept
+    // the frictional one: the world runs the kernel its laws call for
+    checkpoint.world.resolve_effects();
+    Ok(checkpoint)
 }
 
 /// Writes `checkpoint` to `path` atomically (temporary file, sync, rename).

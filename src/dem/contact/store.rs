@@ -71,6 +71,16 @@ impl PairState {
         resize_tight(&mut self.rate_memory, if keep.damping { n } else { 0 }, 0.0);
     }
 
+    /// Zeroes the tangential springs of the pairs a bond does not hold
+    /// (friction switched off; a bond's own shear stays).
+    pub fn release_springs(&mut self) {
+        for (p, shear) in self.shear.iter_mut().enumerate() {
+            if !self.bonded.get(p).copied().unwrap_or(false) {
+                *shear = DVec3::ZERO;
+            }
+        }
+    }
+
     /// Empties the buffers, keeping their allocations.
     fn clear(&mut self) {
         self.touching.clear();

@@ -57,6 +57,15 @@ pub struct WallHistory {
     pub bonded: bool,
 }
 
+impl WallHistory {
+    /// Zeroes the contacts' tangential springs (friction switched off); a
+    /// bond keeps its own shear.
+    pub fn release_springs(&mut self) {
+        let bond = usize::from(self.bonded);
+        self.shear[bond..].fill(DVec3::ZERO);
+    }
+}
+
 /// What one slot did this step.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct WallOutput {
@@ -94,20 +103,35 @@ pub struct WallStore {
 
 /// The wall slots of a run of bodies, cut to the run (as `store::PairSums`).
 pub struct WallSums<'a> {
-    body_start: &'a [u32],
+    /// The run's first body.
+    base: usize,
+    slots: &'a [WallSlot],
     out: &'a [WallOutput],
 }
 
 impl WallSums<'_> {
-    /// Sum of wall forces and torques on the run's body `k`.
+    /// Adds to each of the run's bodies that has wall slots the sum of their
+    /// forces and torques, in slot order, into `force` and `torque` (indexed
+    /// from the run's first body), which hold its pair sums: the same
+    /// additions, in the same order, as adding the wall sum body by body.
+    ///
+    /// Why it walks the slots rather than the bodies: few bodies lie near a
+    /// wall, so the slots are far fewer than the bodies, whose ranges, most
+    /// of them empty, cost a look each (in the shape study's column of
+    /// 167 700 member spheres, a few % of the contact stage).
     #[inline]
-    pub fn of(&self, k: usize) -> (DVec3, DVec3) {
-        let range = self.body_start[k] as usize..self.body_start[k + 1] as usize;
-        self.out[range]
-            .iter()
-            .fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| {
+    pub fn add_to(&self, force: &mut [DVec3], torque: &mut [DVec3]) {
+        let mut outs = self.out;
+        for run in self.slots.chunk_by(|a, b| a.body == b.body) {
+            let (this, rest) = outs.split_at(run.len());
+            outs = rest;
+            let (f, t) = this.iter().fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| {
                 (f + o.force, t + o.torque)
-            })
+            });
+            let k = run[0].body as usize - self.base;
+            force[k] += f;
+            torque[k] += t;
+        }
     }
 }
 
@@ -283,9 +307,11 @@ impl WallStore {
     /// The wall sums of the `n` bodies from `base`.
     #[inline]
     pub fn sums(&self, base: usize, n: usize) -> WallSums<'_> {
+        let slots = self.body_start[base] as usize..self.body_start[base + n] as usize;
         WallSums {
-            body_start: &self.body_start[base..=base + n],
-            out: &self.out,
+            base,
+            slots: &self.slots[slots.clone()],
+            out: &self.out[slots],
         }
     }
 
