@@ -1483,8 +1483,10 @@ fn verlet_inputs<'a>(
 }
 
 /// Per-body sums of pair and wall contributions, in a fixed order, reading
-/// only the pairs that touch when given this step's flags; returns whether
-/// every force and torque is certainly finite ([`sum_is_finite`]).
+/// only the pairs that touch when given this step's flags (walking them,
+/// [`PairStore::sums_of_touching`], unless rolling torques are summed too);
+/// returns whether every force and torque is certainly finite
+/// ([`sum_is_finite`]).
 fn gather(
     pairs: &PairStore,
     touching: Option<&[bool]>,
@@ -1494,6 +1496,24 @@ fn gather(
     torque: &mut [DVec3],
 ) -> bool {
     const CHUNK: usize = 1024;
+    if let Some(touching) = touching.filter(|_| pairs.rolling_out.is_empty()) {
+        pairs.sums_of_touching(touching, force, torque);
+        return force
+            .par_chunks_mut(CHUNK)
+            .zip(torque.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, (f, t))| {
+                let base = c * CHUNK;
+                for (t, r) in t.iter_mut().zip(&radius[base..]) {
+                    *t *= *r;
+                }
+                if !walls.out.is_empty() {
+                    walls.sums(base, f.len()).add_to(f, t);
+                }
+                sum_is_finite(f) & sum_is_finite(t)
+            })
+            .reduce(|| true, |a, b| a & b);
+    }
     let level = Level::new();
     force
         .par_chunks_mut(CHUNK)

@@ -11,6 +11,7 @@
 use bytemuck::{Pod, Zeroable};
 use fearless_simd::{f64x2, f64x4, Simd, SimdBase};
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::dem::buffers::{reserve_tight, resize_tight};
@@ -282,6 +283,50 @@ impl PairStore {
         }
     }
 
+    /// Every body's pair force and summed arm (its pair torque before the
+    /// factor of its radius) from the pairs `touching` marks, into `force`
+    /// and `arm`: bit for bit what [`PairSums::of`] sums, in its order (a
+    /// body's pairs as the first body in pair order, then those as the
+    /// second in pair order, its second-body list's order). For a store
+    /// without rolling torques, which [`PairSums::of`] sums apart.
+    ///
+    /// Why it walks the pairs rather than the bodies: where few pairs touch,
+    /// looking up each body's two ranges and its pairs' flags, with a
+    /// branch mispredicted at nearly every body, costs more than the sums.
+    /// In the shape study's column of 167 700 member spheres, under a
+    /// tenth of which touch anything, it was a fifth of a step.
+    pub fn sums_of_touching(&self, touching: &[bool], force: &mut [DVec3], arm: &mut [DVec3]) {
+        const BODIES_PER_TASK: usize = 4096;
+        debug_assert!(
+            self.rolling_out.is_empty(),
+            "rolling torques are summed apart"
+        );
+        // as the first body: each run of bodies holds its own run of pairs
+        force
+            .par_chunks_mut(BODIES_PER_TASK)
+            .zip(arm.par_chunks_mut(BODIES_PER_TASK))
+            .enumerate()
+            .for_each(|(c, (f, a))| {
+                let base = c * BODIES_PER_TASK;
+                f.fill(DVec3::ZERO);
+                a.fill(DVec3::ZERO);
+                let run =
+                    self.first_start[base] as usize..self.first_start[base + f.len()] as usize;
+                for p in run.filter(|&p| touching[p]) {
+                    let (k, o) = (self.pairs[p][0] as usize - base, &self.out[p]);
+                    f[k] += o.force;
+                    a[k] += o.arm;
+                }
+            });
+        // as the second body: one pass in pair order (the touching pairs
+        // are few, and a body's would be scattered across the list)
+        for p in (0..self.pairs.len()).filter(|&p| touching[p]) {
+            let (k, o) = (self.pairs[p][1] as usize, &self.out[p]);
+            force[k] -= o.force;
+            arm[k] += o.arm;
+        }
+    }
+
     /// Zeroes every output (after a failed step, whose outputs are not state).
     pub fn clear_outputs(&mut self) {
         self.out.fill(PairOutput::default());
@@ -484,12 +529,11 @@ mod tests {
     /// What [`PairSums::of`] must give: forces, arms and rolling torques
     /// summed component by component, in pair order, over every pair.
     fn component_sums(store: &PairStore, b: u32, r: f64) -> (DVec3, DVec3) {
-        let (mut force, mut arm, mut rolling) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
-        for ((pair, o), t) in store.pairs.iter().zip(&store.out).zip(&store.rolling_out) {
+        let (mut force, mut arm) = (DVec3::ZERO, DVec3::ZERO);
+        for (pair, o) in store.pairs.iter().zip(&store.out) {
             if pair[0] == b {
                 force += o.force;
                 arm += o.arm;
-                rolling += *t;
             }
         }
         let mut torque = arm;
@@ -499,7 +543,17 @@ mod tests {
                 torque += o.arm;
             }
         }
-        torque = torque * r + rolling;
+        torque *= r;
+        if store.rolling_out.is_empty() {
+            return (force, torque);
+        }
+        let mut rolling = DVec3::ZERO;
+        for (pair, t) in store.pairs.iter().zip(&store.rolling_out) {
+            if pair[0] == b {
+                rolling += *t;
+            }
+        }
+        torque += rolling;
         for (pair, t) in store.pairs.iter().zip(&store.rolling_out) {
             if pair[1] == b {
                 torque -= *t;
@@ -508,27 +562,21 @@ mod tests {
         (force, torque)
     }
 
-    #[test]
-    fn the_vector_sums_give_the_component_sums_bit_for_bit_on_every_level() {
+    /// A store of the pairs `list` among `n` bodies, each touching at
+    /// random, with random outputs where it touches (magnitudes far apart,
+    /// so that the order of the adds shows, and signed zeros) and zeros of
+    /// either sign where not, and rolling torques if `rolling`.
+    fn random_store(list: &[[u32; 2]], n: u32, rolling: bool, seed: u64) -> (PairStore, Vec<bool>) {
         use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let n = 12u32;
-        let list: Vec<[u32; 2]> = (0..n)
-            .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
-            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut store = PairStore::default();
-        let keep = Histories {
-            rolling: true,
-            ..KEEP
-        };
+        let keep = Histories { rolling, ..KEEP };
         store.rebuild(
             list.iter().copied(),
             n as usize,
             keep,
             &mut PairState::default(),
         );
-        // magnitudes far apart (so the order of the adds shows) and signed
-        // zeros; a pair that does not touch has zeros of either sign
         let touching: Vec<bool> = list.iter().map(|_| rng.random_bool(0.5)).collect();
         let mut value = |touches: bool| match rng.random_range(0..4) {
             _ if !touches => [0.0, -0.0][rng.random_range(0..2)],
@@ -538,15 +586,26 @@ mod tests {
             _ => rng.random_range(-1.0..1.0),
         };
         let mut vector = |touches: bool| DVec3::new(value(touches), value(touches), value(touches));
-        for ((o, t), &touches) in store
-            .out
-            .iter_mut()
-            .zip(&mut store.rolling_out)
-            .zip(&touching)
-        {
-            (o.force, o.arm, *t) = (vector(touches), vector(touches), vector(touches));
+        for (p, &touches) in touching.iter().enumerate() {
+            (store.out[p].force, store.out[p].arm) = (vector(touches), vector(touches));
+            if rolling {
+                store.rolling_out[p] = vector(touches);
+            }
         }
-        let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+        (store, touching)
+    }
+
+    fn bits(v: DVec3) -> [u64; 3] {
+        v.to_array().map(f64::to_bits)
+    }
+
+    #[test]
+    fn the_vector_sums_give_the_component_sums_bit_for_bit_on_every_level() {
+        let n = 12u32;
+        let list: Vec<[u32; 2]> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
+            .collect();
+        let (store, touching) = random_store(&list, n, true, 7);
         for level in crate::dem::contact::lanes::levels() {
             let sums = store.sums(0, n as usize);
             for b in 0..n {
@@ -567,6 +626,35 @@ mod tests {
                         "torque on {b} at {level:?}, {how}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn the_touching_pairs_walked_give_the_component_sums_bit_for_bit() {
+        // more bodies than a task's run of 4096, pairs of near neighbours
+        // and of bodies far apart, in different runs
+        let n = 4200u32;
+        let mut list: Vec<[u32; 2]> = (0..n)
+            .flat_map(|i| (i + 1..n.min(i + 3)).map(move |j| [i, j]))
+            .collect();
+        list.extend(
+            (0..n)
+                .step_by(7)
+                .map(|i| [i, (i * 31 + 4000) % n])
+                .filter(|[i, j]| j > &(i + 2)),
+        );
+        list.sort();
+        for seed in 0..3 {
+            let (store, touching) = random_store(&list, n, false, seed);
+            let (mut force, mut arm) = (vec![DVec3::NAN; n as usize], vec![DVec3::NAN; n as usize]);
+            store.sums_of_touching(&touching, &mut force, &mut arm);
+            for b in 0..n {
+                let r = 0.02 + 1e-5 * f64::from(b);
+                let want = component_sums(&store, b, r);
+                let k = b as usize;
+                assert_eq!(bits(force[k]), bits(want.0), "force on {b}, seed {seed}");
+                assert_eq!(bits(arm[k] * r), bits(want.1), "torque on {b}, seed {seed}");
             }
         }
     }

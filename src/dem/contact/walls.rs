@@ -118,7 +118,7 @@ impl WallSums<'_> {
     /// Why it walks the slots rather than the bodies: few bodies lie near a
     /// wall, so the slots are far fewer than the bodies, whose ranges, most
     /// of them empty, cost a look each (in the shape study's column of
-    /// 167 700 member spheres, a few % of the contact stage).
+    /// 167 700 member spheres, about 1 % of a step).
     #[inline]
     pub fn add_to(&self, force: &mut [DVec3], torque: &mut [DVec3]) {
         let mut outs = self.out;
