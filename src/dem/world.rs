@@ -1685,23 +1685,33 @@ mod tests {
     use super::*;
     use crate::dem::wall::WallShape;
 
-    #[test]
-    fn the_near_list_holds_every_touching_pair_and_is_filtered_between_builds() {
-        // a periodic gas of 216 spheres of 10 mm, 4 mm apart, at up to
-        // 2 m/s: they collide all the time, and move a near half skin
-        // (0.625 mm) every 60 steps or so
-        let mut b = WorldBuilder::new(WorldConfig {
-            gravity: DVec3::ZERO,
-            domain: Domain::new(DVec3::ZERO, DVec3::splat(0.144)).with_periodic([true; 3]),
-            ..WorldConfig::default()
-        });
+    /// A builder of `config` with basalt, its Hertz contacts of friction
+    /// `friction` and restitution 0.5.
+    fn basalt(config: WorldConfig, friction: f64) -> (WorldBuilder, usize) {
+        let mut b = WorldBuilder::new(config);
         let m = b.material(Material {
             name: "basalt".into(),
             density: 2750.0,
             youngs_modulus: 50e9,
             poisson: 0.2,
         });
-        b.interaction(m, m, Interaction::hertz(0.6, 0.5));
+        b.interaction(m, m, Interaction::hertz(friction, 0.5));
+        (b, m)
+    }
+
+    #[test]
+    fn the_near_list_holds_every_touching_pair_and_is_filtered_between_builds() {
+        // a periodic gas of 216 spheres of 10 mm, 4 mm apart, at up to
+        // 2 m/s: they collide all the time, and move a near half skin
+        // (0.625 mm) every 60 steps or so
+        let (mut b, m) = basalt(
+            WorldConfig {
+                gravity: DVec3::ZERO,
+                domain: Domain::new(DVec3::ZERO, DVec3::splat(0.144)).with_periodic([true; 3]),
+                ..WorldConfig::default()
+            },
+            0.6,
+        );
         let mut k = 0u64;
         for i in 0..6 {
             for j in 0..6 {
@@ -1762,17 +1772,13 @@ mod tests {
     /// hundred steps both the pairs' and the floor's tangential springs are
     /// stretched.
     fn spinning_columns(friction: f64) -> World {
-        let mut b = WorldBuilder::new(WorldConfig {
-            domain: Domain::new(DVec3::splat(-0.1), DVec3::splat(0.1)),
-            ..WorldConfig::default()
-        });
-        let m = b.material(Material {
-            name: "basalt".into(),
-            density: 2750.0,
-            youngs_modulus: 50e9,
-            poisson: 0.2,
-        });
-        b.interaction(m, m, Interaction::hertz(friction, 0.5));
+        let (mut b, m) = basalt(
+            WorldConfig {
+                domain: Domain::new(DVec3::splat(-0.1), DVec3::splat(0.1)),
+                ..WorldConfig::default()
+            },
+            friction,
+        );
         for k in 0..8 {
             let (column, level) = ((k / 2) as f64, (k % 2) as f64);
             b.sphere(SphereSpec {
