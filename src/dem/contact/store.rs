@@ -293,8 +293,8 @@ impl PairStore {
     /// Why it walks the pairs rather than the bodies: where few pairs touch,
     /// looking up each body's two ranges and its pairs' flags, with a
     /// branch mispredicted at nearly every body, costs more than the sums.
-    /// In the shape study's column of 167 700 member spheres, under a
-    /// tenth of which touch anything, it was a fifth of a step.
+    /// In the shape study's column of 167 700 member spheres, a seventh of
+    /// which touch anything, it was a fifth of a step.
     pub fn sums_of_touching(&self, touching: &[bool], force: &mut [DVec3], arm: &mut [DVec3]) {
         const BODIES_PER_TASK: usize = 4096;
         debug_assert!(
