@@ -19,7 +19,7 @@ use super::contact::law::{MixedLaw, NormalLaw};
 use super::contact::near::{near_skin, PairLists, VerletInputs};
 use super::contact::pairs::{PairHistory, PairInputs, PairStage};
 use super::contact::store::{PairState, PairStore, PairSums};
-use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore, WallSums};
+use super::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
 use super::domain::Domain;
 use super::effects::{ActiveEffects, EffectSwitches};
 use super::error::DemError;
@@ -1496,23 +1496,9 @@ fn gather(
     torque: &mut [DVec3],
 ) -> bool {
     const CHUNK: usize = 1024;
-    if let Some(touching) = touching.filter(|_| pairs.rolling_out.is_empty()) {
+    let walked = touching.filter(|_| pairs.rolling_out.is_empty());
+    if let Some(touching) = walked {
         pairs.sums_of_touching(touching, force, torque);
-        return force
-            .par_chunks_mut(CHUNK)
-            .zip(torque.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, (f, t))| {
-                let base = c * CHUNK;
-                for (t, r) in t.iter_mut().zip(&radius[base..]) {
-                    *t *= *r;
-                }
-                if !walls.out.is_empty() {
-                    walls.sums(base, f.len()).add_to(f, t);
-                }
-                sum_is_finite(f) & sum_is_finite(t)
-            })
-            .reduce(|| true, |a, b| a & b);
     }
     let level = Level::new();
     force
@@ -1521,24 +1507,33 @@ fn gather(
         .enumerate()
         .map(|(c, (f, t))| {
             let (base, n) = (c * CHUNK, f.len());
-            let sums = BodySums {
-                pairs: pairs.sums(base, n),
-                touching,
-                walls: (!walls.out.is_empty()).then(|| walls.sums(base, n)),
-                radius: &radius[base..base + n],
-            };
-            fearless_simd::dispatch!(level, simd => sums.write(simd, f, t));
+            let radius = &radius[base..base + n];
+            if walked.is_some() {
+                // the walk left each body's pair torque before its radius factor
+                for (t, r) in t.iter_mut().zip(radius) {
+                    *t *= *r;
+                }
+            } else {
+                let sums = BodySums {
+                    pairs: pairs.sums(base, n),
+                    touching,
+                    radius,
+                };
+                fearless_simd::dispatch!(level, simd => sums.write(simd, f, t));
+            }
+            if !walls.out.is_empty() {
+                walls.sums(base, n).add_to(f, t);
+            }
             sum_is_finite(f) & sum_is_finite(t)
         })
         .reduce(|| true, |a, b| a & b)
 }
 
-/// The pair and wall sums of a run of bodies.
+/// The pair sums of a run of bodies.
 struct BodySums<'a> {
     pairs: PairSums<'a>,
     /// This step's flag per pair, when the pair sums read only the pairs that touch.
     touching: Option<&'a [bool]>,
-    walls: Option<WallSums<'a>>,
     radius: &'a [f64],
 }
 
@@ -1568,9 +1563,6 @@ impl BodySums<'_> {
         let (force, torque) = (&mut force[..n], &mut torque[..n]);
         for k in 0..n {
             (force[k], torque[k]) = self.pairs.of(simd, k, self.radius[k], counts);
-        }
-        if let Some(walls) = &self.walls {
-            walls.add_to(force, torque);
         }
     }
 }
