@@ -159,18 +159,19 @@ impl Clumps {
     }
 
     /// Force and torque (about the centre of mass) of clump `c`'s members,
-    /// summed in member order, with the clump turned by `q`.
+    /// summed in member order, with member `p`'s arm from the centre of
+    /// mass `arm(p)`.
     pub fn member_sum(
         &self,
         c: usize,
-        q: DQuat,
+        arm: impl Fn(usize) -> DVec3,
         force: &[DVec3],
         torque: &[DVec3],
     ) -> (DVec3, DVec3) {
         let (mut f, mut t) = (DVec3::ZERO, DVec3::ZERO);
         for p in self.members(c) {
             f += force[p];
-            t += (q * self.offset[p]).cross(force[p]) + torque[p];
+            t += arm(p).cross(force[p]) + torque[p];
         }
         (f, t)
     }
@@ -180,7 +181,8 @@ impl Clumps {
     pub fn gather(&mut self, force: &[DVec3], torque: &[DVec3]) {
         for c in 0..self.len() {
             let q = self.motion.orientation[c];
-            (self.motion.force[c], self.motion.torque[c]) = self.member_sum(c, q, force, torque);
+            let arm = |p: usize| q * self.offset[p];
+            (self.motion.force[c], self.motion.torque[c]) = self.member_sum(c, arm, force, torque);
         }
     }
 }

@@ -18,6 +18,8 @@ use crate::dem::integrate::{KickInputs, Placement};
 /// Clumps per parallel work item: a clump's five rotations cost about as
 /// much as a dozen sphere kicks.
 const CLUMPS_PER_TASK: usize = 64;
+/// Spheres per parallel work item of the arms' pass.
+const ARMS_PER_TASK: usize = 1024;
 
 /// A step's working state for the clumps; never part of the saved state.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -27,6 +29,11 @@ pub struct ClumpScratch {
     pub motion: ClumpMotion,
     /// Per clump: world angular velocity.
     spin: Vec<DVec3>,
+    /// Per sphere: a member's offset turned by its clump's orientation
+    /// after this step's first half, its arm from the clump's centre (zero
+    /// for a free sphere). The placement, the spin and the member sums all
+    /// use it, so it is turned once a step rather than three times.
+    arm: Vec<DVec3>,
 }
 
 impl ClumpScratch {
@@ -63,6 +70,26 @@ impl ClumpScratch {
                 *x = old.position[c] + v_half * dt;
                 *w = spin(*q, *l, clumps.inertia[c]);
             });
+        self.turn_arms(clumps);
+    }
+
+    /// Each member's arm by its clump's new orientation.
+    fn turn_arms(&mut self, clumps: &Clumps) {
+        let orientation = &self.motion.orientation;
+        self.arm.resize(clumps.owner.len(), DVec3::ZERO);
+        self.arm
+            .par_chunks_mut(ARMS_PER_TASK)
+            .enumerate()
+            .for_each(|(c, arms)| {
+                let base = c * ARMS_PER_TASK;
+                let owner = &clumps.owner[base..base + arms.len()];
+                let offset = &clumps.offset[base..base + arms.len()];
+                for ((arm, &o), &offset) in arms.iter_mut().zip(owner).zip(offset) {
+                    if o != FREE {
+                        *arm = orientation[o as usize] * offset;
+                    }
+                }
+            });
     }
 
     /// Second half of a step for the clumps themselves: each sums its
@@ -83,6 +110,7 @@ impl ClumpScratch {
             torque: clump_torque,
             ..
         } = &mut self.motion;
+        let arm = &self.arm;
         let n = clumps.len();
         clump_force.resize(n, DVec3::ZERO);
         clump_torque.resize(n, DVec3::ZERO);
@@ -96,7 +124,7 @@ impl ClumpScratch {
             .with_min_len(CLUMPS_PER_TASK)
             .for_each(|(c, ((((v, l), f), t), w))| {
                 let q = orientation[c];
-                (*f, *t) = clumps.member_sum(c, q, force, torque);
+                (*f, *t) = clumps.member_sum(c, |p| arm[p], force, torque);
                 (*v, *l) = clumps.half_kick(c, (*f, *t), (*v, *l, q), loads, dt);
                 *w = spin(q, *l, clumps.inertia[c]);
             });
@@ -109,6 +137,7 @@ impl ClumpScratch {
             clumps,
             motion: &self.motion,
             spin: &self.spin,
+            arm: &self.arm,
             size: domain.size(),
             periodic: domain.periodic,
         }
@@ -120,6 +149,7 @@ pub struct Members<'a> {
     clumps: &'a Clumps,
     motion: &'a ClumpMotion,
     spin: &'a [DVec3],
+    arm: &'a [DVec3],
     size: DVec3,
     periodic: [bool; 3],
 }
@@ -130,10 +160,7 @@ impl Members<'_> {
     #[inline(always)]
     fn arm(&self, i: usize) -> Option<(usize, DVec3)> {
         let o = self.clumps.owner[i];
-        (o != FREE).then(|| {
-            let o = o as usize;
-            (o, self.motion.orientation[o] * self.clumps.offset[i])
-        })
+        (o != FREE).then(|| (o as usize, self.arm[i]))
     }
 }
 
