@@ -1,6 +1,7 @@
 //! Fills reach their count or solid fraction with no overlap beyond 1e-9 m,
 //! inside their region, reproducibly for a seed; an impossible fill says why.
 
+use ballast::dem::clump::rigid::FREE;
 use ballast::dem::World;
 use ballast::scene::{LoadedScene, SceneSource};
 
@@ -35,12 +36,17 @@ fn build(periodic: &str, fill: &str, sets: &[&str]) -> Result<World, String> {
     .map_err(|e| e.to_string())
 }
 
-/// Largest overlap between any two bodies (minimum image), m.
+/// Largest overlap between any two spheres that are not members of one
+/// clump (minimum image), m.
 fn worst_overlap(w: &World) -> f64 {
     let b = &w.bodies;
+    let clump = |i: usize| w.clumps.owner.get(i).copied().filter(|&o| o != FREE);
     let mut worst = f64::NEG_INFINITY;
     for i in 0..b.len() {
         for j in i + 1..b.len() {
+            if clump(i).is_some() && clump(i) == clump(j) {
+                continue;
+            }
             let d = w
                 .config
                 .domain
@@ -179,22 +185,7 @@ fn a_clump_fill_of_library_stones_on_a_sieve_curve_has_no_overlaps() {
     assert_eq!(w.clumps.len(), 30);
     assert_eq!(built.templates.len(), 3, "{:?}", built.templates);
     // members of different clumps never overlap
-    let b = &w.bodies;
-    let owner = &w.clumps.owner;
-    for i in 0..b.len() {
-        for j in i + 1..b.len() {
-            if owner[i] != owner[j] {
-                let gap = (b.position[j] - b.position[i]).length() - b.radius[i] - b.radius[j];
-                assert!(
-                    gap >= -1e-9,
-                    "clumps {} and {} overlap by {}",
-                    owner[i],
-                    owner[j],
-                    -gap
-                );
-            }
-        }
-    }
+    assert!(worst_overlap(w) <= 1e-9, "overlap {}", worst_overlap(w));
     // the sizes follow the curve: masses span more than the 2.5× of the stones' own sizes
     let (lo, hi) = w
         .clumps
@@ -217,4 +208,52 @@ fn a_clump_fill_of_library_stones_on_a_sieve_curve_has_no_overlaps() {
         e.contains("fills[0].gradation.name = \"arema_99\"") && e.contains("arema_24"),
         "{e}"
     );
+}
+
+/// A stone fills about a fifth of its bounding ball, so that a fill whose
+/// stones take 0.2 of the box could not be placed ball by ball: its equal
+/// balls would need more of the box than any packing of equal balls gives
+/// (0.74). Placed member by member, it is.
+#[test]
+fn a_clump_fill_is_checked_member_by_member_so_it_packs_past_its_bounding_balls() {
+    let fill = r#"shape = "clump"
+stones = ["../stones/s01.stl"]
+scale = 0.001
+min_radius_ratio = 0.4
+smoothness = 120.0
+region = { kind = "box", min = [0.0, 0.0, 0.0], max = [0.3, 0.3, 0.3] }
+gradation = { kind = "fixed", diameter = 0.0352 }
+solid_fraction = 0.2"#;
+    let text = format!(
+        "{}\n[[fills]]\nmaterial = \"basalt\"\n{fill}\n",
+        HEAD.replace("PERIODIC", "false, false, false")
+    );
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let w = LoadedScene::load(SceneSource::from_text("fill.toml", &text, &dir), &[])
+        .unwrap()
+        .build()
+        .unwrap()
+        .world;
+    let stones: f64 = (0..w.clumps.len()).map(|k| w.clumps.mass[k]).sum::<f64>() / 2750.0;
+    assert!(stones >= 0.2 * 0.027, "stone volume {stones} m³");
+    let bounds: f64 = (0..w.clumps.len())
+        .map(|k| {
+            let c = w.clumps.motion.position[k];
+            let reach = (0..w.bodies.len())
+                .filter(|&i| w.clumps.owner[i] == k as u32)
+                .map(|i| (w.bodies.position[i] - c).length() + w.bodies.radius[i])
+                .fold(0.0, f64::max);
+            4.0 / 3.0 * std::f64::consts::PI * reach.powi(3)
+        })
+        .sum();
+    assert!(
+        bounds > 0.75 * 0.027,
+        "the bounding balls take {bounds} m³ of the box's 0.027"
+    );
+    assert!(worst_overlap(&w) <= 1e-9, "overlap {}", worst_overlap(&w));
+    let inside = (0..w.bodies.len()).all(|i| {
+        let (p, r) = (w.bodies.position[i], w.bodies.radius[i]);
+        (0..3).all(|a| p[a] - r >= -1e-12 && p[a] + r <= 0.3 + 1e-12)
+    });
+    assert!(inside, "a member reaches outside the region");
 }

@@ -1,10 +1,14 @@
 //! Turns a checked-as-it-goes scene into a `World`: materials, interactions,
 //! walls, explicit bodies, then fills placed around everything before them.
 
-use glam::DVec3;
+use std::rc::Rc;
+
+use glam::{DQuat, DVec3};
 
 use super::check::{self, absent, direction, finite, non_negative, positive, required, Checked};
-use super::clump::{clump_body, pack_spec, random_rotation, Placement, TemplateCache};
+use super::clump::{
+    clump_body, pack_spec, random_rotation, Placement, StoneTemplate, TemplateCache,
+};
 use super::error::Invalid;
 use super::fill::{self, Placed};
 use super::key::KeyPath;
@@ -266,8 +270,11 @@ impl Entering<'_> {
                 absent(key.key("scale"), &f.scale, sphere)?;
                 absent(key.key("min_radius_ratio"), &f.min_radius_ratio, sphere)?;
                 absent(key.key("smoothness"), &f.smoothness, sphere)?;
-                let sphere = [std::f64::consts::PI / 6.0];
-                for (p, _, _) in fill::place(&key, f, &around, seed, &sphere, |_, d| 0.5 * d)? {
+                for s in fill::place(&key, f, &around, seed, &mut fill::Spheres)? {
+                    let p = Placed {
+                        position: s.position,
+                        radius: 0.5 * s.size,
+                    };
                     placed.push((p, material, velocity, DVec3::ZERO));
                 }
                 continue;
@@ -448,28 +455,66 @@ fn clump_fill(
             t.template.description
         ));
     }
-    // stones in turn, each enlarged so that it passes exactly its drawn sieve size
-    let factors: Vec<f64> = stones
-        .iter()
-        .map(|t| t.template.volume() / t.sieve_size.powi(3))
-        .collect();
-    let reach = |k: usize, d: f64| stones[k].template.bounding_radius * d / stones[k].sieve_size;
     let density = entering.scene.materials[material].density;
     let velocity = DVec3::from_array(f.velocity);
-    let mut turn = ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15);
+    let mut bodies = Stones {
+        factors: stones
+            .iter()
+            .map(|t| t.template.volume() / t.sieve_size.powi(3))
+            .collect(),
+        stones: &stones,
+        turn: ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15),
+    };
     let mut clumps = Vec::new();
-    for (p, d, k) in fill::place(key, f, around, seed, &factors, reach)? {
-        let t = &stones[k];
+    for c in fill::place(key, f, around, seed, &mut bodies)? {
+        let t = &stones[c.kind];
         let at = Placement {
-            position: p.position,
-            orientation: random_rotation(&mut turn),
+            position: c.position,
+            orientation: c.pose,
             velocity,
             angular_velocity: DVec3::ZERO,
         };
-        let factor = d / t.sieve_size;
-        clumps.push(t.template.clump(factor, density, material, at));
+        clumps.push(
+            t.template
+                .clump(c.size / t.sieve_size, density, material, at),
+        );
     }
     Ok(clumps)
+}
+
+/// A clump fill's stones, used in turn, each enlarged so that it passes
+/// exactly its drawn sieve size, and turned at random.
+struct Stones<'a> {
+    /// V / sieve size³ of each stone.
+    factors: Vec<f64>,
+    stones: &'a [Rc<StoneTemplate>],
+    /// Draws the orientations.
+    turn: ChaCha8Rng,
+}
+
+impl fill::Bodies for Stones<'_> {
+    type Pose = DQuat;
+
+    fn volume_factors(&self) -> &[f64] {
+        &self.factors
+    }
+
+    fn reach(&self, kind: usize, d: f64) -> f64 {
+        let t = &self.stones[kind];
+        t.template.bounding_radius * d / t.sieve_size
+    }
+
+    fn largest_sphere(&self, kind: usize, d: f64) -> f64 {
+        let t = &self.stones[kind];
+        t.template.largest_member() * d / t.sieve_size
+    }
+
+    fn pose(&mut self, kind: usize, d: f64, spheres: &mut Vec<Placed>) -> DQuat {
+        let t = &self.stones[kind];
+        let turn = random_rotation(&mut self.turn);
+        spheres.extend(t.template.spheres(d / t.sieve_size, turn));
+        turn
+    }
 }
 
 fn world_config(scene: &Scene) -> Checked<WorldConfig> {

@@ -11,6 +11,7 @@ use rand::Rng;
 
 use super::check::{self, absent, finite, orientation, Checked};
 use super::error::Invalid;
+use super::fill::Placed;
 use super::key::KeyPath;
 use super::model::BodySpec;
 use super::source::SceneSource;
@@ -120,6 +121,22 @@ impl ClumpTemplate {
     /// Volume of the solid, m³.
     pub fn volume(&self) -> f64 {
         self.volume
+    }
+
+    /// Radius of its largest member, m.
+    pub fn largest_member(&self) -> f64 {
+        self.members.iter().map(|m| m.1).fold(0.0, f64::max)
+    }
+
+    /// Its members, `factor` times as large, placed relative to the centre
+    /// of mass of the clump that `clump` makes turned by `turn`: where that
+    /// clump's members will be.
+    pub fn spheres(&self, factor: f64, turn: DQuat) -> impl Iterator<Item = Placed> + '_ {
+        let orientation = turn * self.axes;
+        self.members.iter().map(move |(o, r)| Placed {
+            position: orientation * (*o * factor),
+            radius: r * factor,
+        })
     }
 
     /// A clump of this template enlarged by `factor`, placed as `at` says.

@@ -2,9 +2,13 @@
 //! up to a solid fraction, reproducibly for a seed.
 //!
 //! Random sequential insertion, largest bodies first: each body is tried at
-//! uniformly random centres until it touches nothing (bodies, walls, the region
-//! boundary). Such packings stop near a solid fraction of 0.3 for equal spheres
-//! (more with a wide gradation); denser beds come from letting them settle.
+//! uniformly random centres (a clump also in a fresh random orientation) until
+//! none of its spheres touches anything (bodies, walls) and its bounding ball
+//! lies in the region. Such packings stop near a solid fraction of 0.3 for
+//! equal spheres (more with a wide gradation); denser beds come from letting
+//! them settle. Clumps are checked member by member, not by their bounding
+//! balls: a ballast stone fills only about a fifth of its ball, so balls
+//! would stop its fill near 0.06, and the stones would then fall far.
 
 use std::collections::HashMap;
 
@@ -233,20 +237,74 @@ pub struct Obstacles<'a> {
     pub domain: &'a Domain,
 }
 
+/// The kinds of body a fill places, as the spheres its overlap checks see.
+pub trait Bodies {
+    /// What places a body besides its centre (a clump's orientation).
+    type Pose;
+    /// V / d³ of each kind, for a body of size d (π/6 for spheres): the fill
+    /// draws the kinds in turn.
+    fn volume_factors(&self) -> &[f64];
+    /// Radius of the ball about its centre that holds a body of kind `kind`
+    /// and size `d` (diameter, or sieve size), m.
+    fn reach(&self, kind: usize, d: f64) -> f64;
+    /// Radius of its largest sphere, m.
+    fn largest_sphere(&self, kind: usize, d: f64) -> f64;
+    /// Draws a pose for such a body and writes its spheres, placed relative
+    /// to its centre, into `spheres`.
+    fn pose(&mut self, kind: usize, d: f64, spheres: &mut Vec<Placed>) -> Self::Pose;
+}
+
+/// Spheres: one kind, size the diameter.
+pub struct Spheres;
+
+/// V / d³ of a sphere.
+const SPHERE_FACTORS: [f64; 1] = [std::f64::consts::PI / 6.0];
+
+impl Bodies for Spheres {
+    type Pose = ();
+
+    fn volume_factors(&self) -> &[f64] {
+        &SPHERE_FACTORS
+    }
+
+    fn reach(&self, _: usize, d: f64) -> f64 {
+        0.5 * d
+    }
+
+    fn largest_sphere(&self, _: usize, d: f64) -> f64 {
+        0.5 * d
+    }
+
+    fn pose(&mut self, _: usize, d: f64, spheres: &mut Vec<Placed>) {
+        spheres.push(Placed {
+            position: DVec3::ZERO,
+            radius: 0.5 * d,
+        });
+    }
+}
+
+/// A body a fill placed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fitted<P> {
+    /// Centre, m.
+    pub position: DVec3,
+    /// Drawn size (diameter, or sieve size), m.
+    pub size: f64,
+    /// Kind (index into `Bodies::volume_factors`).
+    pub kind: usize,
+    /// Its pose.
+    pub pose: P,
+}
+
 /// Places the bodies of fill `spec` (at key `key`) clear of `around`, drawing
-/// from `seed`. The fill has one kind of body per entry of
-/// `volume_factors` (V / d³ of a body of size d: π/6 for spheres), drawn in
-/// turn; a body of kind `k` and drawn size `d` (diameter, or sieve size) needs
-/// a free ball of radius `reach(k, d)`. Returns each placed ball with its size
-/// and kind, largest first.
-pub fn place(
+/// from `seed`, and returns them largest first.
+pub fn place<B: Bodies>(
     key: &KeyPath,
     spec: &FillSpec,
     around: &Obstacles,
     seed: u64,
-    volume_factors: &[f64],
-    reach: impl Fn(usize, f64) -> f64,
-) -> Checked<Vec<(Placed, f64, usize)>> {
+    bodies: &mut B,
+) -> Checked<Vec<Fitted<B::Pose>>> {
     let (existing, walls, domain) = (around.bodies, around.walls, around.domain);
     let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
     let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
@@ -255,8 +313,9 @@ pub fn place(
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut sampler = gradation.sampler();
+    let volume_factors = bodies.volume_factors().to_vec();
     let mut diameters: Vec<(f64, usize)> = Vec::new();
-    let sphere = std::f64::consts::PI / 6.0;
+    let sphere = SPHERE_FACTORS[0];
     let mut draw = |n: usize, rng: &mut ChaCha8Rng| {
         let kind = n % volume_factors.len();
         (sampler.next(rng, volume_factors[kind] / sphere), kind)
@@ -289,23 +348,29 @@ pub fn place(
     }
     // largest first: small bodies fill the gaps big ones leave, not the reverse
     diameters.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let reaches: Vec<f64> = diameters.iter().map(|(d, k)| reach(*k, *d)).collect();
     let largest = existing
         .iter()
         .map(|p| p.radius)
-        .chain(reaches.iter().copied())
+        .chain(diameters.iter().map(|&(d, k)| bodies.largest_sphere(k, d)))
         .fold(0.0, f64::max)
         * 2.0;
     let mut grid = Occupancy::new(largest, *domain, existing);
     let mut placed = Vec::with_capacity(diameters.len());
+    let mut spheres = Vec::new();
     for (n, &(d, kind)) in diameters.iter().enumerate() {
-        let r = reaches[n];
+        let r = bodies.reach(kind, d);
         let spot = (0..spec.max_attempts).find_map(|_| {
             let p = region.sample(r, domain.periodic, &mut rng)?;
             let p = domain.wrap(p);
-            (grid.is_free(p, r) && walls.iter().all(|w| w.distance_to(p) >= r)).then_some(p)
+            spheres.clear();
+            let pose = bodies.pose(kind, d, &mut spheres);
+            let free = spheres.iter().all(|s| {
+                let c = p + s.position;
+                grid.is_free(c, s.radius) && walls.iter().all(|w| w.distance_to(c) >= s.radius)
+            });
+            free.then_some((p, pose))
         });
-        let Some(p) = spot else {
+        let Some((p, pose)) = spot else {
             return Err(Invalid::at(
                 key.clone(),
                 format!(
@@ -318,12 +383,18 @@ pub fn place(
                 ),
             ));
         };
-        let s = Placed {
+        for s in &spheres {
+            grid.insert(Placed {
+                position: p + s.position,
+                radius: s.radius,
+            });
+        }
+        placed.push(Fitted {
             position: p,
-            radius: r,
-        };
-        grid.insert(s);
-        placed.push((s, d, kind));
+            size: d,
+            kind,
+            pose,
+        });
     }
     Ok(placed)
 }

@@ -162,13 +162,12 @@ impl Setup {
         })
     }
 
-    /// Height of the fill region, m: loose enough for the placement to find
-    /// room (clumps take more, their members' bounds being larger than their volume).
-    fn fill_height(&self, shape: Shape) -> f64 {
-        let loose = match shape {
-            Shape::Spheres => 0.25,
-            Shape::Clumps(_) => 0.06,
-        };
+    /// Height of the fill region, m: loose enough for random placement to
+    /// find room (it jams near 0.34 of 41.6 mm spheres' volume for the s01
+    /// clumps, checked member by member), no taller, as the fall from the top
+    /// is most of what settling costs.
+    fn fill_height(&self) -> f64 {
+        let loose = 0.25;
         let volume = self.count as f64 * std::f64::consts::PI / 6.0 * 0.0416f64.powi(3);
         volume / (loose * std::f64::consts::PI * (self.radius - 0.01).powi(2))
     }
@@ -188,7 +187,7 @@ pub struct Placing {
 
 /// The scene text of `g` at `setup`; `place` puts the lid and the tine.
 pub fn scene_text(g: &Gradation, setup: &Setup, place: Placing) -> String {
-    let fill_top = setup.fill_height(g.shape);
+    let fill_top = setup.fill_height();
     let r = setup.radius;
     let wall_top = fill_top + 0.1;
     let fall = (2.0 * fill_top / 9.81).sqrt();
