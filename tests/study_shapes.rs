@@ -35,13 +35,16 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
     for r in &results {
         let name = r.run.gradation.name;
         assert_eq!((r.bodies, r.spheres), (setup.count, setup.count), "{name}");
+        assert!(r.is_complete(), "{name}: {:?} s", r.wall_seconds);
+        let compacted = r.compacted.as_ref().unwrap();
+        let insertion = r.insertion.as_ref().unwrap();
         assert!(
-            r.compacted.bed_height < r.settled.bed_height,
+            compacted.bed_height < r.settled.bed_height,
             "{name}: the lid presses the bed down ({} → {} m)",
             r.settled.bed_height,
-            r.compacted.bed_height
+            compacted.bed_height
         );
-        for m in [&r.settled, &r.compacted] {
+        for m in [&r.settled, compacted] {
             assert!(
                 (0.45..0.7).contains(&m.solid.stone) && m.coordination > 2.0,
                 "{name}: a granular bed ({} solid, coordination {})",
@@ -50,14 +53,14 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
             );
         }
         // pushed at 0.5 m/s for as long as its depth takes: the last row is there
-        let depth = r.insertion.last().unwrap().0;
+        let depth = insertion.last().unwrap().0;
         let planned = r.sim_seconds[2] * study::shapes::INSERT_SPEED - study::shapes::CLEARANCE;
         assert!(
             (depth - planned).abs() < 0.01 * planned,
             "{name}: {depth} of {planned} m"
         );
         assert!(
-            r.insertion.iter().any(|p| p.2 > 0.0),
+            insertion.iter().any(|p| p.2 > 0.0),
             "{name}: the bed resists"
         );
         assert!(r.wall_seconds.iter().all(|&s| s > 0.0));
@@ -186,9 +189,10 @@ impl Progress for StopIn<'_> {
     fn finish(&mut self) {}
 }
 
-/// A study cut off mid-stage refuses to start again over its results, and
-/// `resume` finishes it bitwise as the uninterrupted study does (positions
-/// and velocities after the last stage, exactly).
+/// A study cut off mid-stage reports the stages that finished, refuses to
+/// start again over its results, and `resume` finishes it bitwise as the
+/// uninterrupted study does (positions and velocities after the last stage,
+/// exactly).
 #[test]
 fn a_cut_off_study_resumes_bitwise() {
     let study = |out: &std::path::Path, resume: bool| ShapeStudy {
@@ -215,6 +219,21 @@ fn a_cut_off_study_resumes_bitwise() {
     };
     let e = study::shapes(&study(cut.path(), false), &flag, &mut stopper).unwrap_err();
     assert!(e.contains("interrupted") && e.contains("--resume"), "{e}");
+    assert!(e.contains("the report in"), "{e}");
+    let report = || std::fs::read_to_string(cut.path().join("report.md")).unwrap();
+    assert!(
+        report().contains("**Not finished yet:** identical spheres (compact, insert)"),
+        "{}",
+        report()
+    );
+    let summary = std::fs::read_to_string(cut.path().join("shapes.csv")).unwrap();
+    let row: Vec<&str> = summary.lines().nth(1).unwrap().split(',').collect();
+    let settled: f64 = row[4].parse().unwrap();
+    assert!(
+        (0.45..0.7).contains(&settled),
+        "settled solid fraction {settled}"
+    );
+    assert_eq!(row[5], "", "no compacted solid fraction yet: {summary}");
     let e = study::shapes(
         &study(cut.path(), false),
         &AtomicBool::new(false),
@@ -231,6 +250,7 @@ fn a_cut_off_study_resumes_bitwise() {
         &mut Silent,
     )
     .unwrap();
+    assert!(!report().contains("Not finished"), "{}", report());
 
     let last = |dir: &std::path::Path| {
         let path = dir.join("identical_spheres/3_insert/03_insert.ckpt");

@@ -59,16 +59,16 @@ pub fn run(study: &Study) -> ExitCode {
     match ballast::study::shapes(&options, &stop, &mut progress) {
         Ok(results) => {
             for r in &results {
+                let compacted = r.compacted.as_ref();
+                let walls: Vec<String> = r.wall_seconds.iter().map(|w| format!("{w:.0}")).collect();
                 println!(
-                    "{}: solid fraction {:.2} % → {:.2} %, coordination {:.2} → {:.2}, wall time {:.0} / {:.0} / {:.0} s",
+                    "{}: solid fraction {:.2} % → {}, coordination {:.2} → {}, wall time {} s",
                     r.run.gradation.name,
                     100.0 * r.settled.solid.stone,
-                    100.0 * r.compacted.solid.stone,
+                    compacted.map_or("—".into(), |c| format!("{:.2} %", 100.0 * c.solid.stone)),
                     r.settled.coordination,
-                    r.compacted.coordination,
-                    r.wall_seconds[0],
-                    r.wall_seconds[1],
-                    r.wall_seconds[2]
+                    compacted.map_or("—".into(), |c| format!("{:.2}", c.coordination)),
+                    walls.join(" / ")
                 );
             }
             println!("report: {}", out.join("report.md").display());

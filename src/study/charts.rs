@@ -39,19 +39,24 @@ fn error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("cannot draw {}: {e}", path.display())
 }
 
+/// A row of [`ranges`]: its label, where it starts and, once known, where it ends.
+pub type Span = (String, f64, Option<f64>);
+
 /// A range between two values per row (as the thesis' figures 4.7–4.9 show
-/// settled → compacted), with labelled vertical reference lines.
+/// settled → compacted; a row whose end is not known yet shows its start),
+/// with labelled vertical reference lines.
 pub fn ranges(
     path: &Path,
     title: &str,
     x_desc: &str,
-    rows: &[(String, f64, f64)],
+    rows: &[Span],
     references: &[(String, f64)],
 ) -> Result<(), String> {
     register_font();
     let values = rows
         .iter()
-        .flat_map(|r| [r.1, r.2])
+        .flat_map(|r| [Some(r.1), r.2])
+        .flatten()
         .chain(references.iter().map(|r| r.1));
     let x = padded(values);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
@@ -84,17 +89,21 @@ pub fn ranges(
     for (i, (_, from, to)) in rows.iter().enumerate() {
         let y = i as f64;
         let colour = COLOURS[i % COLOURS.len()];
+        if let Some(to) = *to {
+            chart
+                .draw_series([Rectangle::new(
+                    [(from.min(to), y - 0.25), (from.max(to), y + 0.25)],
+                    colour.mix(0.6).filled(),
+                )])
+                .map_err(|e| error(path, e))?;
+        }
+        let ends = [Some((*from, colour)), to.map(|to| (to, BLACK))];
         chart
-            .draw_series([Rectangle::new(
-                [(from.min(*to), y - 0.25), (from.max(*to), y + 0.25)],
-                colour.mix(0.6).filled(),
-            )])
-            .map_err(|e| error(path, e))?;
-        chart
-            .draw_series([
-                Circle::new((*from, y), 6, colour.filled()),
-                Circle::new((*to, y), 6, BLACK.filled()),
-            ])
+            .draw_series(
+                ends.into_iter()
+                    .flatten()
+                    .map(|(x, c)| Circle::new((x, y), 6, c.filled())),
+            )
             .map_err(|e| error(path, e))?;
     }
     for (label, value) in references {

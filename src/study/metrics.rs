@@ -68,7 +68,9 @@ impl StateMetrics {
     }
 }
 
-/// Everything the report needs about one gradation.
+/// Everything the report needs about one gradation, as far as its stages
+/// finished (a full-scale clump gradation runs for days, so a report of the
+/// stages done so far is worth having).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GradationResult {
     /// Where it ran.
@@ -81,47 +83,63 @@ pub struct GradationResult {
     pub dt: f64,
     /// After settling.
     pub settled: StateMetrics,
-    /// After compaction.
-    pub compacted: StateMetrics,
-    /// Insertion: depth below the compacted surface (m), vertical force on the
-    /// tine (N, upward positive), and that force averaged over one twist period.
-    pub insertion: Vec<(f64, f64, f64)>,
-    /// Wall-clock seconds of each stage.
-    pub wall_seconds: [f64; 3],
-    /// Simulated seconds of each stage.
-    pub sim_seconds: [f64; 3],
+    /// After compaction, once it finished.
+    pub compacted: Option<StateMetrics>,
+    /// Insertion, once it finished: depth below the compacted surface (m),
+    /// vertical force on the tine (N, upward positive), and that force
+    /// averaged over one twist period.
+    pub insertion: Option<Vec<(f64, f64, f64)>>,
+    /// Wall-clock seconds of each stage that finished, in order.
+    pub wall_seconds: Vec<f64>,
+    /// Simulated seconds of each stage that finished, in order.
+    pub sim_seconds: Vec<f64>,
 }
 
 impl GradationResult {
-    /// Reads what `run` left.
-    pub fn read(run: &GradationRun, setup: &Setup) -> Result<GradationResult, String> {
-        let mut wall_seconds = [0.0; 3];
-        let mut sim_seconds = [0.0; 3];
+    /// Reads what `run` left: the stages that finished, in order; None
+    /// before settling finished.
+    pub fn read(run: &GradationRun, setup: &Setup) -> Result<Option<GradationResult>, String> {
+        let mut wall_seconds = Vec::new();
+        let mut sim_seconds = Vec::new();
         let mut worlds = Vec::new();
         for (k, name) in STAGES.iter().enumerate() {
             let path = run.checkpoint(k);
+            if !path.exists() {
+                break;
+            }
             let c = checkpoint::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             let record = c
                 .stage
                 .as_ref()
                 .and_then(|s| s.records.iter().rev().find(|r| r.name == *name))
                 .ok_or_else(|| format!("{}: no record of stage {name}", path.display()))?;
-            wall_seconds[k] = record.wall_seconds;
-            sim_seconds[k] = record.end.1 - record.start.1;
+            wall_seconds.push(record.wall_seconds);
+            sim_seconds.push(record.end.1 - record.start.1);
             worlds.push(c.world);
         }
-        let insertion = insertion(&run.stage_dir(2).join("history.csv"), worlds[2].dt())?;
-        Ok(GradationResult {
+        let Some(settled) = worlds.first() else {
+            return Ok(None);
+        };
+        let insertion = match worlds.get(2) {
+            Some(w) => Some(insertion(&run.stage_dir(2).join("history.csv"), w.dt())?),
+            None => None,
+        };
+        Ok(Some(GradationResult {
             run: run.clone(),
-            bodies: worlds[0].body_count(),
-            spheres: worlds[0].bodies.len(),
-            dt: worlds[0].dt(),
-            settled: StateMetrics::of(&worlds[0], setup),
-            compacted: StateMetrics::of(&worlds[1], setup),
+            bodies: settled.body_count(),
+            spheres: settled.bodies.len(),
+            dt: settled.dt(),
+            settled: StateMetrics::of(settled, setup),
+            compacted: worlds.get(1).map(|w| StateMetrics::of(w, setup)),
             insertion,
             wall_seconds,
             sim_seconds,
-        })
+        }))
+    }
+
+    /// Whether every stage finished.
+    pub fn is_complete(&self) -> bool {
+        self.wall_seconds.len() == STAGES.len()
     }
 }
 

@@ -7,11 +7,11 @@ mod report;
 pub mod shapes;
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::run::Progress;
 pub use metrics::GradationResult;
-pub use shapes::{Gradation, Setup, GRADATIONS};
+pub use shapes::{Gradation, GradationRun, Setup, GRADATIONS};
 
 /// Options of `ballast study shapes`.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,7 +28,9 @@ pub struct ShapeStudy {
     pub resume: bool,
 }
 
-/// Runs the shape study and writes its report; returns what each gradation gave.
+/// Runs the shape study and writes its report; returns what each gradation
+/// gave. A study cut off (Ctrl-C, an error) still writes the report of the
+/// stages that finished before it says why it stopped.
 pub fn shapes(
     study: &ShapeStudy,
     stop: &AtomicBool,
@@ -64,12 +66,42 @@ pub fn shapes(
     }
     std::fs::create_dir_all(&study.out)
         .map_err(|e| format!("cannot create {}: {e}", study.out.display()))?;
-    let mut results = Vec::new();
-    for g in chosen {
-        let dir = study.out.join(g.name);
-        let run = shapes::run_gradation(g, &setup, &dir, study.resume, stop, progress)?;
-        results.push(GradationResult::read(&run, &setup)?);
+    let runs: Vec<GradationRun> = chosen
+        .iter()
+        .map(|g| GradationRun {
+            gradation: **g,
+            dir: study.out.join(g.name),
+        })
+        .collect();
+    let mut ran = 0;
+    let mut cut_off = None;
+    for r in &runs {
+        ran += 1;
+        let done =
+            shapes::run_gradation(&r.gradation, &setup, &r.dir, study.resume, stop, progress);
+        if let Err(why) = done {
+            // only an interrupted run vouches for what it leaves: the stages
+            // before it were run or checked against this study's scenes
+            if !stop.load(Ordering::Relaxed) {
+                return Err(why);
+            }
+            cut_off = Some(why);
+            break;
+        }
     }
-    report::write(&study.out, &setup, study.scale, &results)?;
-    Ok(results)
+    let mut results = Vec::new();
+    for run in &runs[..ran] {
+        results.extend(GradationResult::read(run, &setup)?);
+    }
+    if !results.is_empty() {
+        report::write(&study.out, &setup, study.scale, &results)?;
+    }
+    match cut_off {
+        None => Ok(results),
+        Some(why) if results.is_empty() => Err(why),
+        Some(why) => Err(format!(
+            "{why}\nthe report in {} gives the stages that finished",
+            study.out.display()
+        )),
+    }
 }

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::charts;
-use super::metrics::{force_distribution, GradationResult};
+use super::metrics::{force_distribution, GradationResult, StateMetrics};
 use super::shapes::{Setup, FREQUENCY, INSERT_SPEED, STAGES};
 use crate::io::csv::number;
 
@@ -47,34 +47,47 @@ fn summary_csv(results: &[GradationResult]) -> String {
          insert_sim_seconds,thesis_settle_hours,thesis_compact_hours,thesis_insert_hours\n",
     );
     for r in results {
-        let (s, c) = (&r.settled, &r.compacted);
+        let (s, c) = (&r.settled, r.compacted.as_ref());
+        let compacted = |f: fn(&StateMetrics) -> f64| cell(c.map(f));
+        let count = |n: usize| Some(n as f64);
         let mut row: Vec<String> = vec![
             r.run.gradation.name.into(),
             r.bodies.to_string(),
             r.spheres.to_string(),
             number(r.dt),
             number(s.solid.stone),
-            number(c.solid.stone),
+            compacted(|m| m.solid.stone),
             number(s.solid.union),
-            number(c.solid.union),
+            compacted(|m| m.solid.union),
             number(s.solid.pebbles),
-            number(c.solid.pebbles),
+            compacted(|m| m.solid.pebbles),
             number(s.coordination),
-            number(c.coordination),
+            compacted(|m| m.coordination),
             s.body_contacts.to_string(),
-            c.body_contacts.to_string(),
+            cell(c.and_then(|m| count(m.body_contacts))),
             s.wall_contacts.to_string(),
-            c.wall_contacts.to_string(),
-            number(force_at_depth(r)),
-            number(peak_force(r)),
+            cell(c.and_then(|m| count(m.wall_contacts))),
+            cell(force_at_depth(r)),
+            cell(peak_force(r)),
         ];
-        row.extend(r.wall_seconds.iter().map(|&v| number(v)));
-        row.extend(r.sim_seconds.iter().map(|&v| number(v)));
+        for seconds in [&r.wall_seconds, &r.sim_seconds] {
+            row.extend((0..STAGES.len()).map(|k| cell(seconds.get(k).copied())));
+        }
         row.extend(r.run.gradation.thesis_hours.iter().map(|&v| number(v)));
         text += &row.join(",");
         text.push('\n');
     }
     text
+}
+
+/// A CSV cell: empty for what a stage that has not finished would give.
+fn cell(value: Option<f64>) -> String {
+    value.map_or_else(String::new, number)
+}
+
+/// `value` as `show` writes it, or a dash for a stage that has not finished.
+fn shown(value: Option<f64>, show: impl Fn(f64) -> String) -> String {
+    value.map_or_else(|| "—".into(), show)
 }
 
 /// For the clump gradations, the solid fraction counted three ways: the
@@ -103,34 +116,40 @@ fn clump_fractions_table(m: &mut String, results: &[GradationResult]) {
     let _ = writeln!(m, "| gradation | stones | member union | pebbles summed |");
     let _ = writeln!(m, "|---|---|---|---|");
     for r in clumps {
-        let (s, c) = (&r.settled, &r.compacted);
-        let pair = |a: f64, b: f64| format!("{:.2} % → {:.2} %", 100.0 * a, 100.0 * b);
+        let (s, c) = (&r.settled, r.compacted.as_ref());
+        let pair = |a: f64, b: Option<f64>| format!("{:.2} % → {}", 100.0 * a, percent(b));
         let _ = writeln!(
             m,
             "| {} | {} | {} | {} |",
             r.run.gradation.label,
-            pair(s.solid.stone, c.solid.stone),
-            pair(s.solid.union, c.solid.union),
-            pair(s.solid.pebbles, c.solid.pebbles)
+            pair(s.solid.stone, c.map(|c| c.solid.stone)),
+            pair(s.solid.union, c.map(|c| c.solid.union)),
+            pair(s.solid.pebbles, c.map(|c| c.solid.pebbles))
         );
     }
     m.push('\n');
 }
 
+/// A fraction in percent with two decimals, or a dash.
+fn percent(fraction: Option<f64>) -> String {
+    shown(fraction, |f| format!("{:.2} %", 100.0 * f))
+}
+
 /// Filtered tine force at the end of the insertion, N.
-fn force_at_depth(r: &GradationResult) -> f64 {
-    r.insertion.last().map_or(f64::NAN, |p| p.2)
+fn force_at_depth(r: &GradationResult) -> Option<f64> {
+    r.insertion.as_ref()?.last().map(|p| p.2)
 }
 
 /// Largest filtered tine force, N.
-fn peak_force(r: &GradationResult) -> f64 {
-    r.insertion.iter().map(|p| p.2).fold(f64::NAN, f64::max)
+fn peak_force(r: &GradationResult) -> Option<f64> {
+    let forces = r.insertion.as_ref()?.iter().map(|p| p.2);
+    forces.reduce(f64::max)
 }
 
 fn tine_csv(results: &[GradationResult]) -> String {
     let mut text = String::from("gradation,depth,force_z,force_z_filtered\n");
     for r in results {
-        for (d, f, a) in &r.insertion {
+        for (d, f, a) in r.insertion.iter().flatten() {
             let _ = writeln!(
                 text,
                 "{},{},{},{}",
@@ -147,7 +166,11 @@ fn tine_csv(results: &[GradationResult]) -> String {
 fn distribution_csv(results: &[GradationResult]) -> String {
     let mut text = String::from("gradation,state,bin_start,bin_end,share\n");
     for r in results {
-        for (state, m) in [("settled", &r.settled), ("compacted", &r.compacted)] {
+        let states = [
+            ("settled", Some(&r.settled)),
+            ("compacted", r.compacted.as_ref()),
+        ];
+        for (state, m) in states.into_iter().filter_map(|(s, m)| Some((s, m?))) {
             for (start, share) in force_distribution(&m.forces, FORCE_BIN, FORCE_MAX) {
                 let _ = writeln!(
                     text,
@@ -165,7 +188,7 @@ fn distribution_csv(results: &[GradationResult]) -> String {
 
 fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     let label = |r: &GradationResult| r.run.gradation.label.to_string();
-    let rows = |f: &dyn Fn(&GradationResult) -> (f64, f64)| -> Vec<(String, f64, f64)> {
+    let rows = |f: &dyn Fn(&GradationResult) -> (f64, Option<f64>)| -> Vec<charts::Span> {
         results
             .iter()
             .map(|r| {
@@ -179,10 +202,8 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         "Solid fraction: settled (colour) → compacted (black)",
         "solid fraction, %",
         &rows(&|r| {
-            (
-                100.0 * r.settled.solid.stone,
-                100.0 * r.compacted.solid.stone,
-            )
+            let compacted = r.compacted.as_ref().map(|c| 100.0 * c.solid.stone);
+            (100.0 * r.settled.solid.stone, compacted)
         }),
         &[
             ("thesis spheres, highest".into(), 100.0 * THESIS_SPHERES.0),
@@ -193,7 +214,10 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         &out.join("coordination.png"),
         "Coordination number: settled (colour) → compacted (black)",
         "contacts per particle",
-        &rows(&|r| (r.settled.coordination, r.compacted.coordination)),
+        &rows(&|r| {
+            let compacted = r.compacted.as_ref().map(|c| c.coordination);
+            (r.settled.coordination, compacted)
+        }),
         &[
             ("thesis spheres, highest".into(), THESIS_SPHERES.1),
             ("thesis clumps, highest".into(), THESIS_CLUMPS.1),
@@ -204,12 +228,13 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         &out.join("contacts.png"),
         "Contacts, particle–particle and particle–wall: settled (colour) → compacted (black)",
         "contacts",
-        &rows(&|r| (total(&r.settled), total(&r.compacted))),
+        &rows(&|r| (total(&r.settled), r.compacted.as_ref().map(total))),
         &[],
     )?;
     let tine: Vec<(String, Vec<(f64, f64)>)> = results
         .iter()
-        .map(|r| (label(r), r.insertion.iter().map(|p| (p.0, p.2)).collect()))
+        .filter_map(|r| Some((label(r), r.insertion.as_ref()?)))
+        .map(|(l, i)| (l, i.iter().map(|p| (p.0, p.2)).collect()))
         .collect();
     charts::lines(
         &out.join("tine_force.png"),
@@ -219,8 +244,9 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     )?;
     let distribution: Vec<(String, Vec<(f64, f64)>)> = results
         .iter()
-        .map(|r| {
-            let bins = force_distribution(&r.compacted.forces, FORCE_BIN, FORCE_MAX);
+        .filter_map(|r| Some((r, r.compacted.as_ref()?)))
+        .map(|(r, compacted)| {
+            let bins = force_distribution(&compacted.forces, FORCE_BIN, FORCE_MAX);
             let points = bins
                 .iter()
                 .map(|(s, p)| (s + 0.5 * FORCE_BIN, *p))
@@ -271,6 +297,22 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
         super::shapes::TWIST,
         setup.depth
     );
+    let unfinished: Vec<String> = results
+        .iter()
+        .filter(|r| !r.is_complete())
+        .map(|r| {
+            let left = &STAGES[r.wall_seconds.len()..];
+            format!("{} ({})", r.run.gradation.label, left.join(", "))
+        })
+        .collect();
+    if !unfinished.is_empty() {
+        let _ = writeln!(
+            m,
+            "**Not finished yet:** {}. A dash stands for what they will give; \
+             `ballast study shapes` with the same options and `--resume` goes on.\n",
+            unfinished.join("; ")
+        );
+    }
     let _ = writeln!(m, "## Compaction, coordination, contacts\n");
     let _ = writeln!(
         m,
@@ -278,19 +320,20 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     );
     let _ = writeln!(m, "|---|---|---|---|---|---|");
     for r in results {
-        let (s, c) = (&r.settled, &r.compacted);
+        let (s, c) = (&r.settled, r.compacted.as_ref());
+        let contacts = |m: &StateMetrics| (m.body_contacts + m.wall_contacts) as f64;
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {:.2} % → {:.2} % | {:.2} → {:.2} | {} → {} |",
+            "| {} | {} | {} | {:.2} % → {} | {:.2} → {} | {} → {} |",
             r.run.gradation.label,
             r.bodies,
             r.spheres,
             100.0 * s.solid.stone,
-            100.0 * c.solid.stone,
+            percent(c.map(|c| c.solid.stone)),
             s.coordination,
-            c.coordination,
-            s.body_contacts + s.wall_contacts,
-            c.body_contacts + c.wall_contacts
+            shown(c.map(|c| c.coordination), |v| format!("{v:.2}")),
+            contacts(s),
+            shown(c.map(contacts), |v| format!("{v}"))
         );
     }
     let _ = writeln!(
@@ -308,12 +351,13 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let _ = writeln!(m, "| gradation | force at full depth, N | peak force, N |");
     let _ = writeln!(m, "|---|---|---|");
     for r in results {
+        let force = |f: Option<f64>| shown(f, |v| format!("{v:.1}"));
         let _ = writeln!(
             m,
-            "| {} | {:.1} | {:.1} |",
+            "| {} | {} | {} |",
             r.run.gradation.label,
-            force_at_depth(r),
-            peak_force(r)
+            force(force_at_depth(r)),
+            force(peak_force(r))
         );
     }
     let _ = writeln!(
@@ -337,8 +381,11 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     );
     let _ = writeln!(m, "|---|---|---|---|---|---|");
     for r in results {
-        let stages: Vec<String> = (0..3)
-            .map(|k| format!("{:.0} ({:.3})", r.wall_seconds[k], r.sim_seconds[k]))
+        let stages: Vec<String> = (0..STAGES.len())
+            .map(|k| match (r.wall_seconds.get(k), r.sim_seconds.get(k)) {
+                (Some(wall), Some(sim)) => format!("{wall:.0} ({sim:.3})"),
+                _ => "—".into(),
+            })
             .collect();
         let h = r.run.gradation.thesis_hours;
         let _ = writeln!(
