@@ -178,8 +178,8 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
-/// The span of `values` with 5 % room either side (a unit span when they are
-/// all equal or there are none).
+/// The span of `values` with 5 % room either side (5 % of the value, at
+/// least 0.5, when they are all equal; a unit span when there are none).
 fn padded(values: impl Iterator<Item = f64>) -> Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -189,6 +189,26 @@ fn padded(values: impl Iterator<Item = f64>) -> Range<f64> {
     if !lo.is_finite() {
         return 0.0..1.0;
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        (0.05 * lo.abs()).max(0.5)
+    };
     lo - pad..hi + pad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::padded;
+
+    #[test]
+    fn a_span_has_room_in_proportion_to_its_values() {
+        let spread = padded([1.0, 3.0].into_iter());
+        assert!((spread.start - 0.9).abs() < 1e-12 && (spread.end - 3.1).abs() < 1e-12);
+        // one value (a single gradation's contacts): 5 % of it, not ±0.5
+        let one = padded([10_000.0].into_iter());
+        assert!((one.start - 9_500.0).abs() < 1e-9 && (one.end - 10_500.0).abs() < 1e-9);
+        assert_eq!(padded([0.0].into_iter()), -0.5..0.5);
+        assert_eq!(padded([f64::NAN].into_iter()), 0.0..1.0);
+    }
 }

@@ -199,7 +199,7 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     };
     charts::ranges(
         &out.join("solid_fraction.png"),
-        "Solid fraction: settled (colour) → compacted (black)",
+        "Solid fraction: settled (colour) to compacted (black)",
         "solid fraction, %",
         &rows(&|r| {
             let compacted = r.compacted.as_ref().map(|c| 100.0 * c.solid.stone);
@@ -212,7 +212,7 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     )?;
     charts::ranges(
         &out.join("coordination.png"),
-        "Coordination number: settled (colour) → compacted (black)",
+        "Coordination number: settled (colour) to compacted (black)",
         "contacts per particle",
         &rows(&|r| {
             let compacted = r.compacted.as_ref().map(|c| c.coordination);
@@ -226,7 +226,7 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
     let total = |m: &super::metrics::StateMetrics| (m.body_contacts + m.wall_contacts) as f64;
     charts::ranges(
         &out.join("contacts.png"),
-        "Contacts, particle–particle and particle–wall: settled (colour) → compacted (black)",
+        "Contacts, particle–particle and particle–wall: settled (colour) to compacted (black)",
         "contacts",
         &rows(&|r| (total(&r.settled), r.compacted.as_ref().map(total))),
         &[],
