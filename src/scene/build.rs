@@ -487,6 +487,7 @@ fn clump_fill(
 struct Stones<'a> {
     /// V / sieve size³ of each stone.
     factors: Vec<f64>,
+    /// The fill's stones, in the scene's order.
     stones: &'a [Rc<StoneTemplate>],
     /// Draws the orientations.
     turn: ChaCha8Rng,

@@ -29,8 +29,8 @@ pub struct ShapeStudy {
 }
 
 /// Runs the shape study and writes its report; returns what each gradation
-/// gave. A study cut off (Ctrl-C, an error) still writes the report of the
-/// stages that finished before it says why it stopped.
+/// gave. A study cut off by Ctrl-C still writes the report of the stages
+/// that finished before it says where it stopped.
 pub fn shapes(
     study: &ShapeStudy,
     stop: &AtomicBool,
