@@ -41,6 +41,11 @@ const CLEAR_DIAMETERS: f64 = 1.5;
 const MEAN_DIAMETER: f64 = 0.04;
 
 impl StateMetrics {
+    /// Contacts of bodies with bodies and with walls, whole assembly.
+    pub fn contacts(&self) -> usize {
+        self.body_contacts + self.wall_contacts
+    }
+
     /// Reads `world` in a container of `setup`'s radius: one measurement
     /// sphere in the middle of the bed, as large as stays clear of its bounds.
     pub fn of(world: &World, setup: &Setup) -> StateMetrics {

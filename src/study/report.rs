@@ -223,7 +223,7 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
             ("thesis clumps, highest".into(), THESIS_CLUMPS.1),
         ],
     )?;
-    let total = |m: &super::metrics::StateMetrics| (m.body_contacts + m.wall_contacts) as f64;
+    let total = |m: &StateMetrics| m.contacts() as f64;
     charts::ranges(
         &out.join("contacts.png"),
         "Contacts, particle–particle and particle–wall: settled (colour) to compacted (black)",
@@ -321,7 +321,6 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let _ = writeln!(m, "|---|---|---|---|---|---|");
     for r in results {
         let (s, c) = (&r.settled, r.compacted.as_ref());
-        let contacts = |m: &StateMetrics| (m.body_contacts + m.wall_contacts) as f64;
         let _ = writeln!(
             m,
             "| {} | {} | {} | {:.2} % → {} | {:.2} → {} | {} → {} |",
@@ -332,8 +331,8 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
             percent(c.map(|c| c.solid.stone)),
             s.coordination,
             shown(c.map(|c| c.coordination), |v| format!("{v:.2}")),
-            contacts(s),
-            shown(c.map(contacts), |v| format!("{v}"))
+            s.contacts(),
+            shown(c.map(|c| c.contacts() as f64), |v| format!("{v}"))
         );
     }
     let _ = writeln!(
