@@ -1,5 +1,6 @@
 //! Checkpoints through the real `ballast run`: resuming continues bitwise
-//! (outputs and final state) even on another thread count, Ctrl-C saves and
+//! (outputs and final state) even on another thread count and from a
+//! checkpoint of the earlier, undeflated format, Ctrl-C saves and
 //! exits, a kill at any moment leaves a readable checkpoint, and damaged
 //! checkpoints are refused with a clear message.
 
@@ -46,23 +47,23 @@ fn ok(o: &Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
-#[test]
-fn resume_equals_uninterrupted_bitwise() {
-    let dir = tempfile::tempdir().unwrap();
-    let (whole, split) = (dir.path().join("whole"), dir.path().join("split"));
+/// Runs the settling example uninterrupted to step 1600 on one thread into `out`.
+fn whole_run(out: &Path) {
     let mut args = SCENE.to_vec();
     args.extend(["--steps", "1600", "--threads", "1"]);
-    ok(&ballast(&args, &whole));
+    ok(&ballast(&args, out));
+}
 
-    let mut first = SCENE.to_vec();
-    first.extend(["--steps", "700", "--threads", "1"]);
-    ok(&ballast(&first, &split));
-    let ckpt = split.join("checkpoint.ckpt");
-    let ckpt = ckpt.to_str().unwrap();
-    let mut second = SCENE.to_vec();
-    second.extend(["--steps", "1600", "--threads", "2", "--resume", ckpt]);
-    ok(&ballast(&second, &split));
+/// Resumes `checkpoint` (in `out`) to step 1600 on two threads.
+fn resume_to_1600(out: &Path, checkpoint: &Path) {
+    let mut args = SCENE.to_vec();
+    let checkpoint = checkpoint.to_str().unwrap();
+    args.extend(["--steps", "1600", "--threads", "2", "--resume", checkpoint]);
+    ok(&ballast(&args, out));
+}
 
+/// Asserts that the outputs in `whole` and `split` are the same bytes.
+fn assert_same_outputs(whole: &Path, split: &Path) {
     for file in ["history.csv", "trajectory.csv", "checkpoint.ckpt"] {
         let a = std::fs::read(whole.join(file)).unwrap();
         let b = std::fs::read(split.join(file)).unwrap();
@@ -73,6 +74,48 @@ fn resume_equals_uninterrupted_bitwise() {
     }
     let end = checkpoint::read(&whole.join("checkpoint.ckpt")).unwrap();
     assert_eq!(end.world.steps(), 1600);
+}
+
+#[test]
+fn resume_equals_uninterrupted_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, split) = (dir.path().join("whole"), dir.path().join("split"));
+    whole_run(&whole);
+    let mut first = SCENE.to_vec();
+    first.extend(["--steps", "700", "--threads", "1"]);
+    ok(&ballast(&first, &split));
+    resume_to_1600(&split, &split.join("checkpoint.ckpt"));
+    assert_same_outputs(&whole, &split);
+}
+
+/// `tests/fixtures/settle_box_700_format6` is the first half of the run above
+/// (700 steps, one thread) as the program before deflated checkpoints
+/// (db7142f) wrote it: a user's saved state of format 6 still resumes, and
+/// ends bitwise where the uninterrupted run ends, in a format 7 checkpoint
+/// several times smaller.
+#[test]
+fn a_format_6_checkpoint_still_resumes_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let (whole, split) = (dir.path().join("whole"), dir.path().join("split"));
+    whole_run(&whole);
+    let fixture =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/settle_box_700_format6");
+    std::fs::create_dir(&split).unwrap();
+    for file in ["history.csv", "trajectory.csv", "checkpoint.ckpt"] {
+        std::fs::copy(fixture.join(file), split.join(file)).unwrap();
+    }
+    let old = std::fs::read(split.join("checkpoint.ckpt")).unwrap();
+    assert_eq!(old[8], 6, "the fixture is of format 6");
+    resume_to_1600(&split, &split.join("checkpoint.ckpt"));
+    assert_same_outputs(&whole, &split);
+    let new = std::fs::read(split.join("checkpoint.ckpt")).unwrap();
+    assert_eq!(new[8], 7, "a checkpoint is written in format 7");
+    assert!(
+        new.len() * 3 < old.len(),
+        "the deflated checkpoint has {} bytes, the format 6 one of the same bodies {}",
+        new.len(),
+        old.len()
+    );
 }
 
 #[test]

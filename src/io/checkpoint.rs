@@ -2,13 +2,23 @@
 //! is either complete and verified or refused.
 //!
 //! Layout: magic `BALLAST\0`, format version (u32 LE), payload length (u64 LE),
-//! CRC-32 of the payload (u32 LE), payload (postcard). Floats are stored as
-//! their bits, so a resumed run continues bitwise. Writing goes to a temporary
+//! CRC-32 of the payload (u32 LE), payload: the postcard encoding of the
+//! [`Checkpoint`], deflated. Floats are stored as their bits, so a resumed run
+//! continues bitwise. Deflate because the encoding is mostly redundant (zero
+//! contact histories of neighbours not touching, forces on members at rest): a
+//! 4300-stone bed's 90 MB becomes about 18 MB at about 1 s a write, which
+//! matters for a study that saves every stage and every 50 000 steps.
+//! Version 6 checkpoints (the same encoding, not deflated) are still read, so
+//! states saved by the earlier program are not lost. Writing goes to a temporary
 //! file in the same folder, synced, then renamed over the old checkpoint: a kill
 //! at any moment leaves either the old or the new file, never a torn one.
 
 use std::fs::File;
-use std::io::Write;
+use std::io::{Read, Write};
+
+use flate2::read::DeflateDecoder;
+use flate2::write::DeflateEncoder;
+use flate2::Compression;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -18,14 +28,16 @@ use crate::dem::World;
 
 /// First bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"BALLAST\0";
-/// Format version this program writes and reads.
-pub const VERSION: u32 = 6;
+/// Format version this program writes: the encoding deflated.
+pub const VERSION: u32 = 7;
+/// The earlier format, the same encoding not deflated, which this program
+/// still reads.
+pub const UNDEFLATED_VERSION: u32 = 6;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// Whether the file at `path` starts with the checkpoint header (so a
 /// command given a file can tell a checkpoint from a scene).
 pub fn is_checkpoint(path: &Path) -> bool {
-    use std::io::Read;
     let mut magic = [0u8; 8];
     std::fs::File::open(path)
         .and_then(|mut f| f.read_exact(&mut magic))
@@ -67,7 +79,7 @@ pub enum CheckpointError {
     },
     /// Written by a program with another format.
     #[error(
-        "{path} is checkpoint format version {found}; this program reads version {VERSION} only"
+        "{path} is checkpoint format version {found}; this program reads versions {UNDEFLATED_VERSION} and {VERSION} only"
     )]
     Version {
         /// File.
@@ -103,7 +115,14 @@ pub enum CheckpointError {
 
 /// Encodes a checkpoint, header included.
 pub fn encode(checkpoint: &Checkpoint) -> Vec<u8> {
-    let payload = postcard::to_allocvec(checkpoint).expect("a world always serialises");
+    let encoded = postcard::to_allocvec(checkpoint).expect("a world always serialises");
+    let mut deflater = DeflateEncoder::new(Vec::new(), Compression::fast());
+    deflater
+        .write_all(&encoded)
+        .expect("deflating into memory cannot fail");
+    let payload = deflater
+        .finish()
+        .expect("deflating into memory cannot fail");
     let mut bytes = Vec::with_capacity(HEADER + payload.len());
     bytes.extend_from_slice(&MAGIC);
     bytes.extend_from_slice(&VERSION.to_le_bytes());
@@ -132,7 +151,7 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> 
         u64::from_le_bytes(b)
     };
     let found = word(8, 4) as u32;
-    if found != VERSION {
+    if found != VERSION && found != UNDEFLATED_VERSION {
         return Err(CheckpointError::Version { path, found });
     }
     let expected = word(12, 8);
@@ -148,8 +167,17 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> 
     if crc32fast::hash(payload) != crc {
         return Err(CheckpointError::Corrupt { path });
     }
+    let inflated = if found == VERSION {
+        Some(inflate(payload).map_err(|e| CheckpointError::Decode {
+            path: path.clone(),
+            message: format!("its payload does not inflate ({e})"),
+        })?)
+    } else {
+        None
+    };
+    let encoded = inflated.as_deref().unwrap_or(payload);
     let mut checkpoint: Checkpoint =
-        postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode {
+        postcard::from_bytes(encoded).map_err(|e| CheckpointError::Decode {
             path,
             message: e.to_string(),
         })?;
@@ -157,6 +185,13 @@ pub fn decode(bytes: &[u8], path: &Path) -> Result<Checkpoint, CheckpointError> 
     // the frictional one: the world runs the kernel its laws call for
     checkpoint.world.resolve_effects();
     Ok(checkpoint)
+}
+
+/// The encoding a version 7 payload deflates.
+fn inflate(payload: &[u8]) -> std::io::Result<Vec<u8>> {
+    let mut encoded = Vec::new();
+    DeflateDecoder::new(payload).read_to_end(&mut encoded)?;
+    Ok(encoded)
 }
 
 /// Writes `checkpoint` to `path` atomically (temporary file, sync, rename).
