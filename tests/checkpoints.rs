@@ -92,7 +92,9 @@ fn resume_equals_uninterrupted_bitwise() {
 /// (700 steps, one thread) as the program before deflated checkpoints
 /// (db7142f) wrote it: a user's saved state of format 6 still resumes, and
 /// ends bitwise where the uninterrupted run ends, in a format 7 checkpoint
-/// several times smaller.
+/// several times smaller. Should the example change, the fixture is refused
+/// as another scene; it is remade by the db7142f build with the `SCENE`
+/// arguments, `--steps 700 --threads 1`.
 #[test]
 fn a_format_6_checkpoint_still_resumes_bitwise() {
     let dir = tempfile::tempdir().unwrap();
