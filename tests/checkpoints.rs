@@ -54,17 +54,21 @@ fn whole_run(out: &Path) {
     ok(&ballast(&args, out));
 }
 
-/// Resumes `checkpoint` (in `out`) to step 1600 on two threads.
-fn resume_to_1600(out: &Path, checkpoint: &Path) {
+/// Resumes the checkpoint in `out` to step 1600 on two threads.
+fn resume_to_1600(out: &Path) {
     let mut args = SCENE.to_vec();
+    let checkpoint = out.join("checkpoint.ckpt");
     let checkpoint = checkpoint.to_str().unwrap();
     args.extend(["--steps", "1600", "--threads", "2", "--resume", checkpoint]);
     ok(&ballast(&args, out));
 }
 
+/// What a run of `SCENE` writes.
+const OUTPUTS: [&str; 3] = ["history.csv", "trajectory.csv", "checkpoint.ckpt"];
+
 /// Asserts that the outputs in `whole` and `split` are the same bytes.
 fn assert_same_outputs(whole: &Path, split: &Path) {
-    for file in ["history.csv", "trajectory.csv", "checkpoint.ckpt"] {
+    for file in OUTPUTS {
         let a = std::fs::read(whole.join(file)).unwrap();
         let b = std::fs::read(split.join(file)).unwrap();
         assert!(
@@ -84,7 +88,7 @@ fn resume_equals_uninterrupted_bitwise() {
     let mut first = SCENE.to_vec();
     first.extend(["--steps", "700", "--threads", "1"]);
     ok(&ballast(&first, &split));
-    resume_to_1600(&split, &split.join("checkpoint.ckpt"));
+    resume_to_1600(&split);
     assert_same_outputs(&whole, &split);
 }
 
@@ -103,12 +107,12 @@ fn a_format_6_checkpoint_still_resumes_bitwise() {
     let fixture =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/settle_box_700_format6");
     std::fs::create_dir(&split).unwrap();
-    for file in ["history.csv", "trajectory.csv", "checkpoint.ckpt"] {
+    for file in OUTPUTS {
         std::fs::copy(fixture.join(file), split.join(file)).unwrap();
     }
     let old = std::fs::read(split.join("checkpoint.ckpt")).unwrap();
     assert_eq!(old[8], 6, "the fixture is of format 6");
-    resume_to_1600(&split, &split.join("checkpoint.ckpt"));
+    resume_to_1600(&split);
     assert_same_outputs(&whole, &split);
     let new = std::fs::read(split.join("checkpoint.ckpt")).unwrap();
     assert_eq!(new[8], 7, "a checkpoint is written in format 7");
