@@ -7,7 +7,9 @@ use std::path::Path;
 
 use super::charts;
 use super::metrics::{force_distribution, FinishedStage, GradationResult, StateMetrics};
-use super::shapes::{Setup, COMPACT_MAX_TIME, FREQUENCY, INSERT_SPEED, STAGES, UNBALANCED_RATIO};
+use super::shapes::{
+    Setup, COMPACT_MAX_TIME, CRITERIA_EVERY, FREQUENCY, INSERT_SPEED, STAGES, UNBALANCED_RATIO,
+};
 use crate::io::csv::number;
 
 /// Width and end of the contact force distribution's bins, in mean forces.
@@ -94,7 +96,7 @@ fn stage_ends_table(m: &mut String, results: &[GradationResult]) {
     let _ = writeln!(
         m,
         "How the settle and compact stages ended: by their criteria (mean unbalanced force at \
-         most {UNBALANCED_RATIO} of the mean contact force, read every 500 steps), or at their \
+         most {UNBALANCED_RATIO} of the mean contact force, read every {CRITERIA_EVERY} steps), or at their \
          `max_time` (the compact stage's is {COMPACT_MAX_TIME} s) with the bed still moving; \
          the ratio is the one at the end.\n"
     );

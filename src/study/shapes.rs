@@ -32,6 +32,9 @@ pub const UNBALANCED_RATIO: f64 = 0.01;
 /// Longest the compact stage runs, simulated s.
 pub const COMPACT_MAX_TIME: f64 = 1.5;
 
+/// Steps between two readings of the settle and compact stages' criteria.
+pub const CRITERIA_EVERY: u64 = 500;
+
 /// How a gradation's particles are made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
@@ -283,12 +286,12 @@ motion = {{ kind = "sum", parts = [{{ kind = "translate", velocity = [0.0, 0.0, 
 
 [[stages]]
 name = "settle"
-until = {{ max_time = {settle_max}, min_time = {fall}, unbalanced_force = {unbalanced:?}, check_every = 500 }}
+until = {{ max_time = {settle_max}, min_time = {fall}, unbalanced_force = {unbalanced:?}, check_every = {criteria_every} }}
 
 [[stages]]
 name = "compact"
 friction = 0.0
-until = {{ max_time = {compact_max:?}, min_time = 0.2, unbalanced_force = {unbalanced:?}, check_every = 500 }}
+until = {{ max_time = {compact_max:?}, min_time = 0.2, unbalanced_force = {unbalanced:?}, check_every = {criteria_every} }}
 
 [[stages]]
 name = "insert"
@@ -315,6 +318,7 @@ checkpoint_every = {checkpoint_every}
         settle_max = fall + 2.0,
         unbalanced = UNBALANCED_RATIO,
         compact_max = COMPACT_MAX_TIME,
+        criteria_every = CRITERIA_EVERY,
         checkpoint_every = CHECKPOINT_EVERY,
     )
 }
