@@ -67,6 +67,13 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
             insertion.iter().any(|p| p.2 > 0.0),
             "{name}: the bed resists"
         );
+        // the bed takes work from the tine, at most its peak force over the depth
+        let work = study::metrics::work_over_depth(insertion);
+        let peak = insertion.iter().map(|p| p.1).fold(0.0, f64::max);
+        assert!(
+            work > 0.0 && work < peak * depth,
+            "{name}: work {work} J, peak {peak} N over {depth} m"
+        );
         assert!(r.stages.iter().all(|s| s.wall_seconds > 0.0));
         // a stage that ended by its criteria read a ratio within them
         assert_eq!(r.stages.len(), 3, "{name}");
@@ -93,13 +100,20 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
     let summary = std::fs::read_to_string(out.join("shapes.csv")).unwrap();
     assert_eq!(summary.lines().count(), 3, "a header and two gradations");
     let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
-    let ended = header
-        .iter()
-        .position(|&c| c == "compact_ended_by")
-        .unwrap();
+    let column = |name: &str| header.iter().position(|&c| c == name).unwrap();
+    let ended = column("compact_ended_by");
+    let (work, mean) = (column("tine_work"), column("mean_tine_force"));
     for (row, r) in summary.lines().skip(1).zip(&results) {
         let cells: Vec<&str> = row.split(',').collect();
         assert_eq!(cells[ended], r.stages[1].by.name(), "{row}");
+        let insertion = r.insertion.as_ref().unwrap();
+        let depth = insertion.last().unwrap().0;
+        let (w, f): (f64, f64) = (cells[work].parse().unwrap(), cells[mean].parse().unwrap());
+        assert_eq!(w, study::metrics::work_over_depth(insertion), "{row}");
+        assert!(
+            (f * depth - w).abs() <= 1e-9 * w,
+            "{row}: mean force × depth is the work"
+        );
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(

@@ -197,6 +197,17 @@ fn insertion(history: &Path, dt: f64) -> Result<Vec<(f64, f64, f64)>, String> {
         .collect())
 }
 
+/// Work of the raw vertical tine force over the insertion depth, J: the
+/// trapezoid rule over the history's samples of an `insertion` curve. It is
+/// what the insertion drive spends against the bed (the twist's own work is
+/// not in it), the thesis' reason to compare resistance: the machine's power.
+pub fn work_over_depth(curve: &[(f64, f64, f64)]) -> f64 {
+    curve
+        .windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum()
+}
+
 /// Centred moving average over `2 half + 1` values (fewer at the ends).
 pub fn moving_average(values: &[f64], half: usize) -> Vec<f64> {
     (0..values.len())
@@ -233,6 +244,18 @@ mod tests {
         let v = [0.0, 3.0, 6.0, 9.0];
         assert_eq!(moving_average(&v, 1), vec![1.5, 3.0, 6.0, 7.5]);
         assert_eq!(moving_average(&v, 0), v.to_vec());
+    }
+
+    #[test]
+    fn work_of_a_force_growing_with_depth_is_its_triangle() {
+        // F = 3 N/m · d from 0 to 2 m at uneven samples: k D² / 2 = 6 J,
+        // exact for the trapezoid rule; rows above the surface add nothing
+        let curve: Vec<(f64, f64, f64)> = [-0.1, 0.0, 0.3, 0.5, 1.2, 2.0]
+            .iter()
+            .map(|&d: &f64| (d, 3.0 * d.max(0.0), f64::NAN))
+            .collect();
+        assert!((work_over_depth(&curve) - 6.0).abs() < 1e-12);
+        assert_eq!(work_over_depth(&curve[..1]), 0.0);
     }
 
     #[test]

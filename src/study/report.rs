@@ -6,7 +6,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::charts;
-use super::metrics::{force_distribution, FinishedStage, GradationResult, StateMetrics};
+use super::metrics::{
+    force_distribution, work_over_depth, FinishedStage, GradationResult, StateMetrics,
+};
 use super::shapes::{
     Setup, COMPACT_MAX_TIME, CRITERIA_EVERY, FREQUENCY, INSERT_SPEED, STAGES, UNBALANCED_RATIO,
 };
@@ -48,7 +50,7 @@ fn summary_csv(results: &[GradationResult]) -> String {
          settle_seconds,compact_seconds,insert_seconds,settle_sim_seconds,compact_sim_seconds,\
          insert_sim_seconds,thesis_settle_hours,thesis_compact_hours,thesis_insert_hours,\
          settle_ended_by,compact_ended_by,settle_unbalanced_force,compact_unbalanced_force,\
-         settled_contact_coordination,compacted_contact_coordination\n",
+         settled_contact_coordination,compacted_contact_coordination,tine_work,mean_tine_force\n",
     );
     for r in results {
         let (s, c) = (&r.settled, r.compacted.as_ref());
@@ -84,6 +86,8 @@ fn summary_csv(results: &[GradationResult]) -> String {
         row.extend((0..2).map(|k| cell(ends.get(k).map(|e| e.unbalanced_force))));
         row.push(number(s.contact_coordination));
         row.push(compacted(|m| m.contact_coordination));
+        row.push(cell(insertion_work(r)));
+        row.push(cell(mean_force(r)));
         text += &row.join(",");
         text.push('\n');
     }
@@ -207,6 +211,18 @@ fn force_at_depth(r: &GradationResult) -> Option<f64> {
 fn peak_force(r: &GradationResult) -> Option<f64> {
     let forces = r.insertion.as_ref()?.iter().map(|p| p.2);
     forces.reduce(f64::max)
+}
+
+/// Work of the vertical tine force over the insertion, J.
+fn insertion_work(r: &GradationResult) -> Option<f64> {
+    r.insertion.as_deref().map(work_over_depth)
+}
+
+/// The insertion's work divided by its depth: the mean resistance, N.
+fn mean_force(r: &GradationResult) -> Option<f64> {
+    let curve = r.insertion.as_ref()?;
+    let depth = curve.last()?.0;
+    (depth > 0.0).then(|| work_over_depth(curve) / depth)
 }
 
 fn tine_csv(results: &[GradationResult]) -> String {
@@ -411,21 +427,30 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     stage_ends_table(&mut m, results);
     let _ = writeln!(m, "![solid fraction](solid_fraction.png)\n\n![coordination](coordination.png)\n\n![contacts](contacts.png)\n");
     let _ = writeln!(m, "## Tine insertion\n");
-    let _ = writeln!(m, "| gradation | force at full depth, N | peak force, N |");
-    let _ = writeln!(m, "|---|---|---|");
+    let _ = writeln!(
+        m,
+        "| gradation | force at full depth, N | peak force, N | mean force, N | work, J |"
+    );
+    let _ = writeln!(m, "|---|---|---|---|---|");
     for r in results {
         let force = |f: Option<f64>| shown(f, |v| format!("{v:.1}"));
         let _ = writeln!(
             m,
-            "| {} | {} | {} |",
+            "| {} | {} | {} | {} | {} |",
             r.run.gradation.label,
             force(force_at_depth(r)),
-            force(peak_force(r))
+            force(peak_force(r)),
+            force(mean_force(r)),
+            force(insertion_work(r))
         );
     }
     let _ = writeln!(
         m,
-        "\nThesis: spheres resist much less, growing linearly with depth; clumps irregularly.\n"
+        "\nThe forces at full depth and at their peak are averaged over one twist period; the \
+         work is the unaveraged vertical force's over the depth (what the insertion drive \
+         spends against the bed, the twist's own work not counted), and the mean force is \
+         that work over the depth.\n\n\
+         Thesis: spheres resist much less, growing linearly with depth; clumps irregularly.\n"
     );
     if scale < 1.0 {
         let _ = writeln!(m, "{}\n", reduced_scale_caveat(setup));
