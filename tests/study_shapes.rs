@@ -136,6 +136,9 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
         let bytes = std::fs::read(out.join(chart)).unwrap();
         assert_eq!(png_size(&bytes), (900, 520), "{chart}");
     }
+    // one panel of 300 pixels per gradation below a 50-pixel title
+    let panels = std::fs::read(out.join("tine_force_panels.png")).unwrap();
+    assert_eq!(png_size(&panels), (900, 50 + 2 * 300), "the tine's panels");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("63.35 %") && report.contains("assorted spheres"));
     let ends = format!(

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Chart size, pixels.
@@ -122,46 +123,95 @@ pub fn ranges(
     root.present().map_err(|e| error(path, e))
 }
 
-/// Lines of (x, y) points, one series per label.
+/// A labelled line of (x, y) points.
+pub type Series = (String, Vec<(f64, f64)>);
+
+/// Lines of (x, y) points, one series per label, on shared axes.
 pub fn lines(
     path: &Path,
     title: &str,
-    (x_desc, y_desc): (&str, &str),
-    series: &[(String, Vec<(f64, f64)>)],
+    axes: (&str, &str),
+    series: &[Series],
 ) -> Result<(), String> {
     register_font();
-    let points = || series.iter().flat_map(|s| s.1.iter());
-    let x = padded(points().map(|p| p.0));
-    let y = padded(points().map(|p| p.1));
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(path, e))?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
+    let x = spread(series, |p| p.0);
+    plot_lines(&root, (title, 24), axes, (x, series), (0, true)).map_err(|e| error(path, e))?;
+    root.present().map_err(|e| error(path, e))
+}
+
+/// Height of one panel of [`panels`], and of the title above them, pixels.
+const PANEL_HEIGHT: u32 = 300;
+const TITLE_HEIGHT: u32 = 50;
+
+/// One panel per series, stacked, on a shared x axis and each on its own
+/// y axis: a series hundreds of times smaller than another (spheres beside
+/// clumps at the tine) keeps its shape visible, which a shared y axis
+/// flattens to a line.
+pub fn panels(
+    path: &Path,
+    title: &str,
+    axes: (&str, &str),
+    series: &[Series],
+) -> Result<(), String> {
+    register_font();
+    let height = TITLE_HEIGHT + PANEL_HEIGHT * series.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (SIZE.0, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(path, e))?;
+    let body = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| error(path, e))?;
+    let areas = body.split_evenly((series.len().max(1), 1));
+    let x = spread(series, |p| p.0);
+    for (i, (area, one)) in areas.iter().zip(series).enumerate() {
+        let one = std::slice::from_ref(one);
+        plot_lines(area, (&one[0].0, 18), axes, (x.clone(), one), (i, false))
+            .map_err(|e| error(path, e))?;
+    }
+    root.present().map_err(|e| error(path, e))
+}
+
+/// Draws `series` on `area` over `x` under `caption` (text and size), colours from
+/// the `first_colour`-th on, with a legend naming them when `with_legend`
+/// (a panel's one series is named by its caption).
+fn plot_lines(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    (caption, caption_size): (&str, u32),
+    (x_desc, y_desc): (&str, &str),
+    (x, series): (Range<f64>, &[Series]),
+    (first_colour, with_legend): (usize, bool),
+) -> Result<(), String> {
+    let y = spread(series, |p| p.1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", caption_size))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(90)
         .build_cartesian_2d(x, y)
-        .map_err(|e| error(path, e))?;
+        .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(("sans-serif", 16))
         .draw()
-        .map_err(|e| error(path, e))?;
+        .map_err(|e| e.to_string())?;
     for (i, (label, points)) in series.iter().enumerate() {
-        let colour = COLOURS[i % COLOURS.len()];
+        let colour = COLOURS[(first_colour + i) % COLOURS.len()];
         chart
             .draw_series(LineSeries::new(
                 points.iter().copied(),
                 colour.stroke_width(2),
             ))
-            .map_err(|e| error(path, e))?
+            .map_err(|e| e.to_string())?
             .label(label.as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2)));
     }
-    legend(&mut chart).map_err(|e| error(path, e))?;
-    root.present().map_err(|e| error(path, e))
+    if with_legend {
+        legend(&mut chart)?;
+    }
+    Ok(())
 }
 
 /// A chart on a bitmap with f64 axes.
@@ -176,6 +226,11 @@ fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
         .border_style(BLACK)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+/// The [`padded`] span of one coordinate (`pick`) over all points of `series`.
+fn spread(series: &[Series], pick: fn(&(f64, f64)) -> f64) -> Range<f64> {
+    padded(series.iter().flat_map(|s| s.1.iter().map(pick)))
 }
 
 /// The span of `values` with 5 % room either side (5 % of the value, at

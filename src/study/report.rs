@@ -310,18 +310,25 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         &rows(&|r| (total(&r.settled), r.compacted.as_ref().map(total))),
         &[],
     )?;
-    let tine: Vec<(String, Vec<(f64, f64)>)> = results
+    let tine: Vec<charts::Series> = results
         .iter()
         .filter_map(|r| Some((label(r), r.insertion.as_ref()?)))
-        .map(|(l, i)| (l, i.iter().map(|p| (p.0, p.2)).collect()))
+        .map(|(l, i)| (l, i.iter().map(|p| (p.0, p.2 / 1000.0)).collect()))
         .collect();
+    let tine_axes = ("depth below the compacted surface, m", "force, kN");
     charts::lines(
         &out.join("tine_force.png"),
         "Vertical force on the tine (averaged over one twist period)",
-        ("depth below the compacted surface, m", "force, N"),
+        tine_axes,
         &tine,
     )?;
-    let distribution: Vec<(String, Vec<(f64, f64)>)> = results
+    charts::panels(
+        &out.join("tine_force_panels.png"),
+        "Vertical force on the tine, each gradation on its own scale",
+        tine_axes,
+        &tine,
+    )?;
+    let distribution: Vec<charts::Series> = results
         .iter()
         .filter_map(|r| Some((r, r.compacted.as_ref()?)))
         .map(|(r, compacted)| {
@@ -457,7 +464,11 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     }
     let _ = writeln!(
         m,
-        "![tine force](tine_force.png)\n\n![contact forces](force_distribution.png)\n"
+        "![tine force](tine_force.png)\n\n\
+         Each gradation on its own force scale (clumps can resist hundreds of times more than \
+         spheres, which flattens the spheres' curves on shared axes):\n\n\
+         ![tine force per gradation](tine_force_panels.png)\n\n\
+         ![contact forces](force_distribution.png)\n"
     );
     let _ = writeln!(m, "## Wall time\n");
     let _ = writeln!(
