@@ -126,49 +126,59 @@ pub fn ranges(
 /// A labelled line of (x, y) points.
 pub type Series = (String, Vec<(f64, f64)>);
 
-/// Lines of (x, y) points, one series per label, on shared axes.
+/// How [`lines`] lays its series out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// All on one pair of axes, with a legend.
+    Overlaid,
+    /// One panel per series, stacked, on a shared x axis and each on its
+    /// own y axis: a series hundreds of times smaller than another (spheres
+    /// beside clumps at the tine) keeps its shape visible, which a shared y
+    /// axis flattens to a line.
+    Stacked,
+}
+
+/// Height of one panel of [`Layout::Stacked`], and of the title above them, pixels.
+const PANEL_HEIGHT: u32 = 300;
+const TITLE_HEIGHT: u32 = 50;
+
+/// Lines of (x, y) points, one series per label.
 pub fn lines(
     path: &Path,
     title: &str,
     axes: (&str, &str),
     series: &[Series],
+    layout: Layout,
 ) -> Result<(), String> {
     register_font();
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    let size = match layout {
+        Layout::Overlaid => SIZE,
+        Layout::Stacked => (
+            SIZE.0,
+            TITLE_HEIGHT + PANEL_HEIGHT * series.len().max(1) as u32,
+        ),
+    };
+    let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(path, e))?;
     let x = spread(series, |p| p.0);
-    plot_lines(&root, (title, 24), axes, (x, series), (0, true)).map_err(|e| error(path, e))?;
-    root.present().map_err(|e| error(path, e))
-}
-
-/// Height of one panel of [`panels`], and of the title above them, pixels.
-const PANEL_HEIGHT: u32 = 300;
-const TITLE_HEIGHT: u32 = 50;
-
-/// One panel per series, stacked, on a shared x axis and each on its own
-/// y axis: a series hundreds of times smaller than another (spheres beside
-/// clumps at the tine) keeps its shape visible, which a shared y axis
-/// flattens to a line.
-pub fn panels(
-    path: &Path,
-    title: &str,
-    axes: (&str, &str),
-    series: &[Series],
-) -> Result<(), String> {
-    register_font();
-    let height = TITLE_HEIGHT + PANEL_HEIGHT * series.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (SIZE.0, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(path, e))?;
-    let body = root
-        .titled(title, ("sans-serif", 24))
-        .map_err(|e| error(path, e))?;
-    let areas = body.split_evenly((series.len().max(1), 1));
-    let x = spread(series, |p| p.0);
-    for (i, (area, one)) in areas.iter().zip(series).enumerate() {
-        let one = std::slice::from_ref(one);
-        plot_lines(area, (&one[0].0, 18), axes, (x.clone(), one), (i, false))
-            .map_err(|e| error(path, e))?;
+    match layout {
+        Layout::Overlaid => plot_lines(&root, (title, 24), axes, (x, series), (0, true)),
+        Layout::Stacked => {
+            let body = root
+                .titled(title, ("sans-serif", 24))
+                .map_err(|e| e.to_string())?;
+            let areas = body.split_evenly((series.len().max(1), 1));
+            areas
+                .iter()
+                .zip(series)
+                .enumerate()
+                .try_for_each(|(i, (area, one))| {
+                    let one = std::slice::from_ref(one);
+                    plot_lines(area, (&one[0].0, 18), axes, (x.clone(), one), (i, false))
+                })
+        }
     }
+    .map_err(|e| error(path, e))?;
     root.present().map_err(|e| error(path, e))
 }
 

@@ -315,19 +315,22 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         .filter_map(|r| Some((label(r), r.insertion.as_ref()?)))
         .map(|(l, i)| (l, i.iter().map(|p| (p.0, p.2 / 1000.0)).collect()))
         .collect();
-    let tine_axes = ("depth below the compacted surface, m", "force, kN");
-    charts::lines(
-        &out.join("tine_force.png"),
-        "Vertical force on the tine (averaged over one twist period)",
-        tine_axes,
-        &tine,
-    )?;
-    charts::panels(
-        &out.join("tine_force_panels.png"),
-        "Vertical force on the tine, each gradation on its own scale",
-        tine_axes,
-        &tine,
-    )?;
+    let tine_charts = [
+        (
+            "tine_force.png",
+            "Vertical force on the tine (averaged over one twist period)",
+            charts::Layout::Overlaid,
+        ),
+        (
+            "tine_force_panels.png",
+            "Vertical force on the tine, each gradation on its own scale",
+            charts::Layout::Stacked,
+        ),
+    ];
+    for (file, title, layout) in tine_charts {
+        let axes = ("depth below the compacted surface, m", "force, kN");
+        charts::lines(&out.join(file), title, axes, &tine, layout)?;
+    }
     let distribution: Vec<charts::Series> = results
         .iter()
         .filter_map(|r| Some((r, r.compacted.as_ref()?)))
@@ -345,6 +348,7 @@ fn draw(out: &Path, results: &[GradationResult]) -> Result<(), String> {
         "Contact forces after compaction",
         ("contact force / mean contact force", "share of contacts"),
         &distribution,
+        charts::Layout::Overlaid,
     )
 }
 
