@@ -103,6 +103,7 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
     let column = |name: &str| header.iter().position(|&c| c == name).unwrap();
     let ended = column("compact_ended_by");
     let (work, mean) = (column("tine_work"), column("mean_tine_force"));
+    let (insert_dt, reached) = (column("insert_dt"), column("tine_depth"));
     for (row, r) in summary.lines().skip(1).zip(&results) {
         let cells: Vec<&str> = row.split(',').collect();
         assert_eq!(cells[ended], r.stages[1].by.name(), "{row}");
@@ -113,6 +114,14 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
         assert!(
             (f * depth - w).abs() <= 1e-9 * w,
             "{row}: mean force × depth is the work"
+        );
+        assert_eq!(cells[reached].parse::<f64>().unwrap(), depth, "{row}");
+        // the insert stage's step is its own, at most the settle stage's
+        let dt: f64 = cells[insert_dt].parse().unwrap();
+        assert!(
+            dt > 0.0 && dt <= r.dt,
+            "{row}: insert dt {dt} s, settle {} s",
+            r.dt
         );
     }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();

@@ -106,6 +106,9 @@ pub struct GradationResult {
     pub spheres: usize,
     /// Time step, s.
     pub dt: f64,
+    /// The insert stage's time step, s, once it finished: the engine's limit
+    /// on how far a wall moves per step cuts it below `dt` for a fast tine.
+    pub insert_dt: Option<f64>,
     /// After settling.
     pub settled: StateMetrics,
     /// After compaction, once it finished.
@@ -155,6 +158,7 @@ impl GradationResult {
             bodies: settled.body_count(),
             spheres: settled.bodies.len(),
             dt: settled.dt(),
+            insert_dt: worlds.get(2).map(|w| w.dt()),
             settled: StateMetrics::of(settled, setup),
             compacted: worlds.get(1).map(|w| StateMetrics::of(w, setup)),
             insertion,

@@ -50,7 +50,8 @@ fn summary_csv(results: &[GradationResult]) -> String {
          settle_seconds,compact_seconds,insert_seconds,settle_sim_seconds,compact_sim_seconds,\
          insert_sim_seconds,thesis_settle_hours,thesis_compact_hours,thesis_insert_hours,\
          settle_ended_by,compact_ended_by,settle_unbalanced_force,compact_unbalanced_force,\
-         settled_contact_coordination,compacted_contact_coordination,tine_work,mean_tine_force\n",
+         settled_contact_coordination,compacted_contact_coordination,tine_work,mean_tine_force,\
+         insert_dt,tine_depth\n",
     );
     for r in results {
         let (s, c) = (&r.settled, r.compacted.as_ref());
@@ -88,6 +89,8 @@ fn summary_csv(results: &[GradationResult]) -> String {
         row.push(compacted(|m| m.contact_coordination));
         row.push(cell(insertion_work(r)));
         row.push(cell(mean_force(r)));
+        row.push(cell(r.insert_dt));
+        row.push(cell(depth_reached(r)));
         text += &row.join(",");
         text.push('\n');
     }
@@ -202,6 +205,12 @@ fn percent(fraction: Option<f64>) -> String {
     shown(fraction, |f| format!("{:.2} %", 100.0 * f))
 }
 
+/// How deep the tine's tip went below the compacted surface, m (less than
+/// planned where the bed is too shallow for the floor clearance).
+fn depth_reached(r: &GradationResult) -> Option<f64> {
+    r.insertion.as_ref()?.last().map(|p| p.0)
+}
+
 /// Filtered tine force at the end of the insertion, N.
 fn force_at_depth(r: &GradationResult) -> Option<f64> {
     r.insertion.as_ref()?.last().map(|p| p.2)
@@ -220,9 +229,8 @@ fn insertion_work(r: &GradationResult) -> Option<f64> {
 
 /// The insertion's work divided by its depth: the mean resistance, N.
 fn mean_force(r: &GradationResult) -> Option<f64> {
-    let curve = r.insertion.as_ref()?;
-    let depth = curve.last()?.0;
-    (depth > 0.0).then(|| work_over_depth(curve) / depth)
+    let depth = depth_reached(r).filter(|&d| d > 0.0)?;
+    insertion_work(r).map(|w| w / depth)
 }
 
 fn tine_csv(results: &[GradationResult]) -> String {
@@ -440,15 +448,16 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let _ = writeln!(m, "## Tine insertion\n");
     let _ = writeln!(
         m,
-        "| gradation | force at full depth, N | peak force, N | mean force, N | work, J |"
+        "| gradation | depth reached, m | force at full depth, N | peak force, N | mean force, N | work, J |"
     );
-    let _ = writeln!(m, "|---|---|---|---|---|");
+    let _ = writeln!(m, "|---|---|---|---|---|---|");
     for r in results {
         let force = |f: Option<f64>| shown(f, |v| format!("{v:.1}"));
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             r.run.gradation.label,
+            shown(depth_reached(r), |d| format!("{d:.3}")),
             force(force_at_depth(r)),
             force(peak_force(r)),
             force(mean_force(r)),
@@ -477,7 +486,7 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
     let _ = writeln!(m, "## Wall time\n");
     let _ = writeln!(
         m,
-        "| gradation | time step, µs | {} | thesis PFC3D hours |",
+        "| gradation | time step settle / insert, µs | {} | thesis PFC3D hours |",
         STAGES
             .map(|s| format!("{s}: wall s (simulated s)"))
             .join(" | ")
@@ -493,9 +502,10 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
         let h = r.run.gradation.thesis_hours;
         let _ = writeln!(
             m,
-            "| {} | {:.3} | {} | {} / {} / {} |",
+            "| {} | {:.3} / {} | {} | {} / {} / {} |",
             r.run.gradation.label,
             r.dt * 1e6,
+            shown(r.insert_dt, |dt| format!("{:.3}", dt * 1e6)),
             stages.join(" | "),
             h[0],
             h[1],
