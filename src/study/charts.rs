@@ -138,8 +138,9 @@ pub enum Layout {
     Stacked,
 }
 
-/// Height of one panel of [`Layout::Stacked`], and of the title above them, pixels.
+/// Height of one panel of [`Layout::Stacked`], pixels.
 const PANEL_HEIGHT: u32 = 300;
+/// Height of the room for the title above the panels, pixels.
 const TITLE_HEIGHT: u32 = 50;
 
 /// Lines of (x, y) points, one series per label.
