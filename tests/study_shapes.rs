@@ -150,6 +150,10 @@ fn shape_study_runs_the_sphere_gradations_and_writes_its_report() {
     assert_eq!(png_size(&panels), (900, 50 + 2 * 300), "the tine's panels");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("63.35 %") && report.contains("assorted spheres"));
+    assert!(
+        report.contains("the last bin holds every force from 4.75 times the mean up"),
+        "the contact-force chart's caption"
+    );
     let ends = format!(
         "| identical spheres | {}, ratio {:.4} | {}, ratio {:.4} |",
         results[0].stages[0].by.name(),

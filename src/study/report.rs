@@ -481,7 +481,10 @@ fn markdown(setup: &Setup, scale: f64, results: &[GradationResult]) -> String {
          Each gradation on its own force scale (clumps can resist hundreds of times more than \
          spheres, which flattens the spheres' curves on shared axes):\n\n\
          ![tine force per gradation](tine_force_panels.png)\n\n\
-         ![contact forces](force_distribution.png)\n"
+         Contact forces after compaction, in bins of {FORCE_BIN} times the mean force; the \
+         last bin holds every force from {last} times the mean up:\n\n\
+         ![contact forces](force_distribution.png)\n",
+        last = FORCE_MAX - FORCE_BIN
     );
     let _ = writeln!(m, "## Wall time\n");
     let _ = writeln!(
