@@ -2,9 +2,9 @@
 //! a face, on a shared edge and on a shared vertex rebound as from a plane
 //! (0.5 %), with one contact, never two or three.
 
-mod common;
+use crate::common;
 use ballast::dem::{Interaction, SphereSpec, TimeStep, TriMesh, Wall, WallShape, WorldBuilder};
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 const R: f64 = 0.02;

@@ -2,11 +2,11 @@
 //! mobilised rolling torque μ_r R* F_n decelerates at a = 5/7 μ_r g
 //! (m a = F, I a / R = −F R − μ_r R m g). Tolerance 1 % on the deceleration.
 
-mod common;
+use crate::common;
 use ballast::dem::{
     Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig,
 };
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 #[test]

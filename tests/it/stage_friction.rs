@@ -7,7 +7,7 @@
 //! progress which criteria of a stage are not met at each check, and none
 //! once they hold.
 
-mod common;
+use crate::common;
 
 use std::sync::atomic::AtomicBool;
 

@@ -5,7 +5,7 @@
 //! stones or the members, never both; a stone that crossed a periodic
 //! boundary is drawn in the primary cell.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

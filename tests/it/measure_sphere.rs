@@ -4,13 +4,13 @@
 //! On simple cubic and FCC lattices: the lattice's solid fraction within
 //! 0.5 % and its coordination number (6, 12) exactly.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 
 use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use ballast::measure::MeasureSphere;
-use common::{basalt, config, floor};
+use crate::common::{basalt, config, floor};
 use glam::DVec3;
 
 #[test]

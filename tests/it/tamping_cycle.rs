@@ -7,7 +7,7 @@
 //! and a cycle resumed from a mid-cycle checkpoint ends bitwise as one run
 //! straight through.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

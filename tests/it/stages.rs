@@ -3,7 +3,7 @@
 //! walls to a running world, keeps what was there, and leaves the world as
 //! it was when what it adds is refused.
 
-mod common;
+use crate::common;
 
 use ballast::dem::{Additions, SphereSpec, TimeStep, WorldBuilder};
 use ballast::scene::{LoadedScene, SceneSource};

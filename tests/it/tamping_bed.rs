@@ -6,7 +6,7 @@
 //! tamping changes the solid fraction under the sleeper (by more than 0.5
 //! percentage points between the start of the cycle and the end).
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::process::Command;

@@ -5,12 +5,12 @@
 //! steps at the automatic time step.
 //! Heavy: run in release (`cargo test --release`).
 
-mod common;
+use crate::common;
 use ballast::dem::{
     Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, Wall, WallShape, WorldBuilder,
     WorldConfig,
 };
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 #[test]

@@ -1,11 +1,11 @@
 //! Mass properties of closed STL solids against exact values (1e-9 relative),
 //! and the meshes that are not solids refused with the reason.
 
-mod common;
+use crate::common;
 
 use ballast::dem::clump::{Solid, SolidError};
 use ballast::io::stl::read_placed;
-use common::box_soup;
+use crate::common::box_soup;
 use glam::{DMat3, DQuat, DVec3};
 
 /// The box [0, s] (s per axis) as ASCII STL.

@@ -2,9 +2,9 @@
 //! the message; a non-finite value stops the step with the body, the step and
 //! the cause, leaving the world at its last good state.
 
-mod common;
+use crate::common;
 use ballast::dem::{DemError, Interaction, TimeStep};
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 #[test]

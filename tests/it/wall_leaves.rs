@@ -5,7 +5,7 @@
 //! are empty from then on, and a run `--from` the end of a stage may change
 //! a leaving that is still to come, not one that has happened.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;

@@ -9,9 +9,9 @@
 //! tangential oscillation per contact), and at intermediate angles it reverses,
 //! so the centre rebounds below 5/7.
 
-mod common;
+use crate::common;
 use ballast::dem::{Interaction, TimeStep};
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 const R: f64 = 0.02;

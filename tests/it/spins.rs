@@ -2,9 +2,9 @@
 //! contact, so no tangential force: spins and tangential velocity stay as they
 //! were (to rounding, 1e-12 relative).
 
-mod common;
+use crate::common;
 use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
-use common::*;
+use crate::common::*;
 use glam::DVec3;
 
 #[test]

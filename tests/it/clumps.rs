@@ -5,11 +5,11 @@
 //! on a triangulated plate as on a plane; clumps across periodic boundaries stay
 //! rigid and deterministic.
 
-mod common;
+use crate::common;
 
 use ballast::dem::clump::ClumpSpec;
 use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig};
-use common::{basalt, config, floor};
+use crate::common::{basalt, config, floor};
 use glam::{DQuat, DVec3};
 
 /// Three 20 mm spheres in a row along the principal x axis.
