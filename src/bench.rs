@@ -258,7 +258,7 @@ pub enum BenchError {
     Engine(#[from] crate::dem::DemError),
     /// The settled checkpoint could not be read or written.
     #[error(transparent)]
-    Checkpoint(#[from] crate::io::checkpoint::CheckpointError),
+    Checkpoint(#[from] crate::run::checkpoint::CheckpointError),
     /// No cell to lay the bed on.
     #[error("tiles is 0; the bed needs at least 1 x 1 periodic cells (allowed: 1 or more)")]
     NoTiles,
@@ -294,7 +294,7 @@ fn settled_packing(
     pool: &rayon::ThreadPool,
     log: &mut impl FnMut(&str),
 ) -> Result<(World, Option<Duration>), BenchError> {
-    use crate::io::checkpoint;
+    use crate::run::checkpoint;
     let label = settled_label(opts);
     if let Some(path) = opts.settled.as_ref().filter(|p| p.exists()) {
         let saved = checkpoint::read(path)?;

@@ -10,8 +10,8 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::dem::World;
-use crate::io::checkpoint;
 use crate::io::csv::{number, ReadTable};
+use crate::run::checkpoint;
 use crate::run::progress::Silent;
 use crate::run::{self, End, RunOptions, CHECKPOINT};
 use crate::scene::{LoadedScene, SceneSource};

@@ -46,7 +46,7 @@ impl Document {
     /// Opens a checkpoint: the scene it was written from, runs continuing
     /// from its state (relative paths in that scene resolve beside it).
     pub fn open_checkpoint(path: &Path) -> Result<Self, String> {
-        let saved = ballast::io::checkpoint::read(path).map_err(|e| e.to_string())?;
+        let saved = ballast::run::checkpoint::read(path).map_err(|e| e.to_string())?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let source = SceneSource::from_text(&path.display().to_string(), &saved.scene, &dir);
         let mut doc = Document::open(source, None)?;
@@ -56,7 +56,7 @@ impl Document {
 
     /// Opens a scene file or a checkpoint, whichever `path` is.
     pub fn open_any(path: &Path) -> Result<Self, String> {
-        if ballast::io::checkpoint::is_checkpoint(path) {
+        if ballast::run::checkpoint::is_checkpoint(path) {
             Document::open_checkpoint(path)
         } else {
             Document::open_file(path)

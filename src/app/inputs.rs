@@ -2,7 +2,7 @@
 //! a value the scene refuses shows the scene's own message and changes
 //! nothing.
 
-use ballast::scene::tamping::{SqueezeSpec, TampingSpec};
+use ballast::scene::model::tamping::{SqueezeSpec, TampingSpec};
 use eframe::egui;
 
 use super::document::Document;

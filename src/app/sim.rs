@@ -9,8 +9,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use ballast::dem::World;
-use ballast::measure::history::Marks;
 use ballast::measure::MeasureSphere;
+use ballast::run::history::Marks;
 use ballast::run::{Progress, RunOptions};
 use ballast::scene::LoadedScene;
 use ballast::view::{ClumpLook, ColourBy, Cut, Frame, FrameOptions};

@@ -2,7 +2,7 @@
 //! torsional) or expressions of t, with a live plot of the tine tip's path
 //! over one period at the frequency and amplitude of inputs 5 and 6.
 
-use ballast::scene::tamping::VibrationSpec;
+use ballast::scene::model::tamping::VibrationSpec;
 use ballast::tamping::{CycleInputs, Vibration};
 use eframe::egui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};

@@ -15,7 +15,7 @@ use std::sync::atomic::AtomicBool;
 
 use thiserror::Error;
 
-use crate::io::checkpoint;
+use crate::run::checkpoint;
 use crate::run::outputs::{trajectory_rows, TRAJECTORY_COLUMNS};
 use crate::run::progress::Silent;
 use crate::run::{End, RunError, RunOptions, CHECKPOINT};

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use ballast::dem::World;
-use ballast::measure::history::Marks;
+use ballast::run::history::Marks;
 use ballast::run::Progress;
 use ballast::view::{default_particle_scale, Camera, Frame, FrameOptions, FrameStyle};
 use glam::DVec3;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use ballast::dem::World;
-use ballast::io::checkpoint;
+use ballast::run::checkpoint;
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{
     self, default_particle_scale, Camera, ClumpLook, ColourBy, Cut, Frame, FrameOptions, NamedView,

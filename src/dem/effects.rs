@@ -1,13 +1,18 @@
-//! The effects a scene switches on, and what they resolve to for the kernels.
-//!
-//! Switches come from the scene; the active set also looks at the data (a
-//! friction switch with every μ = 0 runs the frictionless kernel). The set is
-//! resolved once when the world is built and picks one compiled kernel per step.
+//! The effects a scene switches on. What they resolve to for the kernels is
+//! [`crate::dem::contact::active`].
 
 use serde::{Deserialize, Serialize};
 
-use super::contact::store::Histories;
-use super::material::PairParams;
+use super::allowed::Allowed;
+use super::error::DemError;
+
+/// The local damping coefficient's range: at 1 a body would lose all its
+/// acceleration.
+pub const LOCAL_DAMPING: Allowed = Allowed {
+    key: "local_damping",
+    holds: |v| (0.0..1.0).contains(&v),
+    text: "0 <= local_damping < 1",
+};
 
 /// What a scene asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -37,42 +42,9 @@ impl Default for EffectSwitches {
     }
 }
 
-/// What the step actually runs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ActiveEffects {
-    /// Tangential springs and Coulomb cap.
-    pub friction: bool,
-    /// Rolling resistance torque.
-    pub rolling: bool,
-    /// Contact bonds.
-    pub bonds: bool,
-    /// Dashpots.
-    pub damping: bool,
-    /// Local damping coefficient (0 = off).
-    pub local_damping: f64,
-}
-
-impl ActiveEffects {
-    /// The per-pair histories these effects need.
-    pub fn histories(&self) -> Histories {
-        Histories {
-            shear: self.friction || self.bonds,
-            rolling: self.rolling,
-            bonds: self.bonds,
-            damping: self.damping,
-        }
-    }
-
-    /// Resolves switches against the pair parameters in use.
-    pub fn resolve(switches: &EffectSwitches, table: &[Option<PairParams>]) -> Self {
-        let used = || table.iter().flatten();
-        ActiveEffects {
-            friction: switches.friction && used().any(|p| p.friction > 0.0),
-            rolling: switches.rolling_resistance && used().any(|p| p.rolling_friction > 0.0),
-            bonds: switches.bonds && used().any(|p| p.bond.is_some()),
-            damping: switches.viscous_damping
-                && used().any(|p| p.beta_normal > 0.0 || p.beta_shear > 0.0),
-            local_damping: switches.local_damping,
-        }
+impl EffectSwitches {
+    /// Checks the local damping coefficient's range.
+    pub fn validate(&self) -> Result<(), DemError> {
+        LOCAL_DAMPING.check(self.local_damping).map(|_| ())
     }
 }

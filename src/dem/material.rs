@@ -2,12 +2,12 @@
 //!
 //! A material is what a body is made of; an interaction says which contact law
 //! acts between two materials and with which friction and damping. The engine
-//! turns every used pair into [`PairParams`] once, so the hot loop never looks
-//! anything up by name.
+//! turns every used pair into the contact stage's parameters once
+//! ([`crate::dem::contact::params`]), so the hot loop never looks anything up
+//! by name.
 
 use serde::{Deserialize, Serialize};
 
-use super::contact::restitution::{damping_ratio_for_restitution, LawShape};
 use super::error::DemError;
 
 /// An elastic solid a body or wall is made of.
@@ -208,95 +208,5 @@ impl Interaction {
             }
         }
         Ok(())
-    }
-}
-
-/// Which normal law a pair uses, as the kernels see it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum LawKind {
-    /// Hertz–Mindlin.
-    Hertz,
-    /// Linear spring–dashpot.
-    Linear,
-}
-
-/// Everything the contact kernels need about a material pair, computed once.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PairParams {
-    /// Normal law.
-    pub kind: LawKind,
-    /// Hertz: effective modulus in F = 4/3 · e_eff · √R* δ^{3/2} (E* or PFC's Ḡ/(1−ν̄)), Pa.
-    /// Linear: the normal stiffness k_n, N/m.
-    pub normal: f64,
-    /// Hertz: ratio k_t / k_n. Linear: the shear stiffness k_s, N/m.
-    pub tangential: f64,
-    /// Coulomb friction coefficient.
-    pub friction: f64,
-    /// Normal critical damping ratio β_n.
-    pub beta_normal: f64,
-    /// Shear critical damping ratio β_t.
-    pub beta_shear: f64,
-    /// Rolling friction coefficient μ_r.
-    pub rolling_friction: f64,
-    /// Bond strengths, when bonded.
-    pub bond: Option<BondStrength>,
-    /// c_n / √(m* k_n) = 2 β_n.
-    pub normal_dashpot: f64,
-    /// c_t / √(m* k_n) = 2 β_t √(k_t / k_n) (the ratio is constant for both laws).
-    pub shear_dashpot: f64,
-}
-
-impl PairParams {
-    /// Combines two materials under an interaction law.
-    pub fn new(a: &Material, b: &Material, law: &Interaction) -> Self {
-        let (kind, normal, tangential, shape, stiffness_ratio) = match law.model {
-            ContactModel::Hertz { stiffness } => {
-                let (e_eff, ratio) = match stiffness {
-                    HertzStiffness::Textbook => {
-                        let inv_e = (1.0 - a.poisson.powi(2)) / a.youngs_modulus
-                            + (1.0 - b.poisson.powi(2)) / b.youngs_modulus;
-                        let inv_g = 2.0 * (2.0 - a.poisson) * (1.0 + a.poisson) / a.youngs_modulus
-                            + 2.0 * (2.0 - b.poisson) * (1.0 + b.poisson) / b.youngs_modulus;
-                        // k_t / k_n = 8 G* / (2 E*)
-                        (1.0 / inv_e, 4.0 * inv_e / inv_g)
-                    }
-                    HertzStiffness::Pfc => {
-                        let g = 0.5 * (a.shear_modulus() + b.shear_modulus());
-                        let nu = 0.5 * (a.poisson + b.poisson);
-                        (g / (1.0 - nu), 2.0 * (1.0 - nu) / (2.0 - nu))
-                    }
-                };
-                (LawKind::Hertz, e_eff, ratio, LawShape::Hertz, ratio)
-            }
-            ContactModel::Linear {
-                normal_stiffness,
-                shear_stiffness,
-            } => (
-                LawKind::Linear,
-                normal_stiffness,
-                shear_stiffness,
-                LawShape::Linear,
-                shear_stiffness / normal_stiffness,
-            ),
-        };
-        let (beta_normal, beta_shear) = match law.damping {
-            Damping::Restitution(e) => {
-                let beta = damping_ratio_for_restitution(shape, e);
-                (beta, beta)
-            }
-            Damping::Ratio { normal, shear } => (normal, shear),
-        };
-        PairParams {
-            kind,
-            normal,
-            tangential,
-            friction: law.friction,
-            beta_normal,
-            beta_shear,
-            rolling_friction: law.rolling_friction,
-            bond: law.bond,
-            normal_dashpot: 2.0 * beta_normal,
-            shear_dashpot: 2.0 * beta_shear * stiffness_ratio.sqrt(),
-        }
     }
 }

@@ -588,7 +588,7 @@ impl Wall {
                 farthest_from_axis(axis, levers) / axis.dot(inertia * axis)
             }
             _ => {
-                let (moments, axes) = crate::dem::clump::eigen::symmetric_eigen(body.inertia);
+                let (moments, axes) = super::eigen::symmetric_eigen(body.inertia);
                 (0..3)
                     .map(|j| {
                         let levers = mesh.vertices.iter().map(|v| *v - self.pivot);

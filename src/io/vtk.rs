@@ -1,8 +1,8 @@
 //! Legacy VTK files (ASCII POLYDATA) for ParaView: particles with radius,
-//! velocity and force; contacts as lines with their force; walls as surfaces.
+//! velocity and force; contacts as lines with their force; walls as
+//! surfaces; clump poses.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use glam::DVec3;
 
@@ -58,17 +58,13 @@ pub fn particles(world: &World) -> String {
     out
 }
 
-/// Contacts as lines between body centroids (minimum image across periodic
-/// boundaries; two clumps joined at several members as one line with the
-/// summed force) and from a centroid to its wall contact point, with their
-/// force: the load paths of [`crate::measure::chains`].
-pub fn contacts(world: &World) -> String {
-    let segments = crate::measure::chains::segments(world);
-    let ends: Vec<DVec3> = segments.iter().flat_map(|s| [s.from, s.to]).collect();
-    let force: Vec<DVec3> = segments.iter().map(|s| s.force).collect();
+/// Contacts as lines, `ends` two points per line, each with its force
+/// (what [`crate::measure::chains`] gives: the load paths between body
+/// centroids and from a centroid to its wall contact point).
+pub fn contacts(step: u64, ends: &[DVec3], force: &[DVec3]) -> String {
     let m = force.len();
-    let mut out = header(&format!("ballast contacts, step {}", world.steps()));
-    points(&mut out, &ends);
+    let mut out = header(&format!("ballast contacts, step {step}"));
+    points(&mut out, ends);
     writeln!(out, "LINES {m} {}", 3 * m).unwrap();
     for c in 0..m {
         writeln!(out, "2 {} {}", 2 * c, 2 * c + 1).unwrap();
@@ -79,7 +75,7 @@ pub fn contacts(world: &World) -> String {
         "force_magnitude",
         force.iter().map(|f| f.length()),
     );
-    vectors(&mut out, "force", &force);
+    vectors(&mut out, "force", force);
     out
 }
 
@@ -158,21 +154,4 @@ pub fn clumps(world: &World) -> String {
     let spin: Vec<DVec3> = (0..n).map(|k| c.angular_velocity(k)).collect();
     vectors(&mut out, "angular_velocity", &spin);
     out
-}
-
-/// Writes the files of step `world.steps()` into `dir` (clumps only when there are some).
-pub fn write_step(dir: &Path, world: &World) -> std::io::Result<()> {
-    let step = world.steps();
-    let mut files = vec![
-        ("particles", particles(world)),
-        ("contacts", contacts(world)),
-        ("walls", walls(world)),
-    ];
-    if !world.clumps.is_empty() {
-        files.push(("clumps", clumps(world)));
-    }
-    for (name, text) in files {
-        std::fs::write(dir.join(format!("{name}_{step:010}.vtk")), text)?;
-    }
-    Ok(())
 }

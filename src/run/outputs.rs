@@ -2,13 +2,14 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::DQuat;
+use glam::{DQuat, DVec3};
 
+use super::history::{History, Marks};
 use crate::dem::clump::rigid::FREE;
 use crate::dem::World;
 use crate::io::csv::{number, CsvTable};
-use crate::measure::history::Marks;
-use crate::measure::History;
+use crate::io::vtk;
+use crate::measure::chains;
 use crate::scene::model::OutputSpec;
 
 /// Columns of `trajectory.csv` (`DESIGN.md`).
@@ -125,7 +126,7 @@ impl Outputs {
             }
         }
         if let Some(dir) = self.vtk.as_ref().filter(|_| due(self.spec.vtk_every)) {
-            crate::io::vtk::write_step(dir, world).map_err(at(dir))?;
+            write_vtk_step(dir, world).map_err(at(dir))?;
         }
         Ok(())
     }
@@ -213,4 +214,25 @@ pub fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
             }
             row
         })
+}
+
+/// Writes the VTK files of step `world.steps()` into `dir` (clumps only when
+/// there are some).
+fn write_vtk_step(dir: &Path, world: &World) -> std::io::Result<()> {
+    let step = world.steps();
+    let segments = chains::segments(world);
+    let ends: Vec<DVec3> = segments.iter().flat_map(|s| [s.from, s.to]).collect();
+    let force: Vec<DVec3> = segments.iter().map(|s| s.force).collect();
+    let mut files = vec![
+        ("particles", vtk::particles(world)),
+        ("contacts", vtk::contacts(step, &ends, &force)),
+        ("walls", vtk::walls(world)),
+    ];
+    if !world.clumps.is_empty() {
+        files.push(("clumps", vtk::clumps(world)));
+    }
+    for (name, text) in files {
+        std::fs::write(dir.join(format!("{name}_{step:010}.vtk")), text)?;
+    }
+    Ok(())
 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::dem::World;
-use crate::measure::history::Marks;
+use crate::run::history::Marks;
 
 /// Told about the world after every chunk of steps.
 pub trait Progress {

@@ -9,8 +9,17 @@ use super::check::Checked;
 use super::error::Invalid;
 use super::key::KeyPath;
 use super::model::{Scene, WallKind, WallSpec};
-pub use crate::measure::history::NamedWall;
 use crate::stages::StageKind;
+
+/// A wall the scene names (`name = "..."`): its displacement and the force
+/// on it are columns of the history.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedWall {
+    /// Its name, the prefix of its columns.
+    pub name: String,
+    /// The engine walls it became (a box is up to six planes).
+    pub walls: std::ops::Range<usize>,
+}
 
 /// Box faces in engine order, as `open` names them.
 pub const BOX_FACES: [&str; 6] = ["-x", "+x", "-y", "+y", "-z", "+z"];

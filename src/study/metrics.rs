@@ -7,10 +7,10 @@ use glam::DVec3;
 
 use super::shapes::{GradationRun, Setup, CLEARANCE, FREQUENCY, STAGES};
 use crate::dem::World;
-use crate::io::checkpoint;
 use crate::io::csv::ReadTable;
 use crate::measure::contacts::census;
 use crate::measure::{ClumpFractions, MeasureSphere};
+use crate::run::checkpoint;
 use crate::stages::Ending;
 
 /// What a state of the bed reads.

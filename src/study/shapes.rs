@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use crate::dem::World;
-use crate::io::checkpoint;
+use crate::run::checkpoint;
 use crate::run::{self, End, Outcome, Progress, RunOptions};
 use crate::scene::{examples, LoadedScene, SceneSource};
 use crate::tamping::tine::TineDesign;

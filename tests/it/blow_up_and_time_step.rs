@@ -3,8 +3,8 @@
 //! the cause, leaving the world at its last good state.
 
 use crate::common;
-use ballast::dem::{DemError, Interaction, TimeStep};
 use crate::common::*;
+use ballast::dem::{DemError, Interaction, TimeStep};
 use glam::DVec3;
 
 #[test]
@@ -150,7 +150,7 @@ fn dumbbell_on_floor(beside: bool) -> ballast::dem::World {
 fn clump_step_follows_its_contact_mass_and_stays_stable() {
     let mut w = dumbbell_on_floor(false);
     let r = DUMBBELL_MEMBER;
-    let member = 0.2 * ballast::dem::timestep::rayleigh_time(r, &common::basalt());
+    let member = 0.2 * ballast::dem::world::timestep::rayleigh_time(r, &common::basalt());
     assert!(
         w.dt() > 1.5 * member,
         "dt {} vs the member's {member}",

@@ -3,12 +3,11 @@
 //! break within one step's load increment k·|v|·Δt of it, for good; so does
 //! a sphere bonded to a plane or to a mesh wall.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::{
     BondStrength, EffectSwitches, Interaction, SphereSpec, TimeStep, TriMesh, Wall, WallShape,
     World, WorldBuilder,
 };
-use crate::common::*;
 use glam::DVec3;
 
 const KN: f64 = 1e6;

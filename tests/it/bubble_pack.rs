@@ -2,11 +2,9 @@
 //! every sphere stays inside, and volume and surface errors shrink as the
 //! detail controls ask for more (the convergence the clump issue asks for).
 
-use crate::common;
-
+use crate::common::box_soup;
 use ballast::dem::clump::{bubble_pack, PackError, PackSpec, Solid};
 use ballast::io::stl::read_placed;
-use crate::common::box_soup;
 use glam::{DQuat, DVec3};
 
 fn stone(file: &str) -> Solid {

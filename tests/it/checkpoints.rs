@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use ballast::io::checkpoint;
+use ballast::run::checkpoint;
 
 fn ballast(args: &[&str], out: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ballast"))

@@ -5,11 +5,9 @@
 //! on a triangulated plate as on a plane; clumps across periodic boundaries stay
 //! rigid and deterministic.
 
-use crate::common;
-
+use crate::common::{basalt, config, floor};
 use ballast::dem::clump::ClumpSpec;
 use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig};
-use crate::common::{basalt, config, floor};
 use glam::{DQuat, DVec3};
 
 /// Three 20 mm spheres in a row along the principal x axis.
@@ -313,15 +311,15 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         let mut w = rods_world();
         w.run(steps / 2).unwrap();
         // through a checkpoint's bytes and back
-        let ckpt = ballast::io::checkpoint::Checkpoint {
+        let ckpt = ballast::run::checkpoint::Checkpoint {
             program: "test".into(),
             scene: String::new(),
             world: w,
             cycle: None,
             stage: None,
         };
-        let bytes = ballast::io::checkpoint::encode(&ckpt);
-        let mut w = ballast::io::checkpoint::decode(&bytes, std::path::Path::new("mem"))
+        let bytes = ballast::run::checkpoint::encode(&ckpt);
+        let mut w = ballast::run::checkpoint::decode(&bytes, std::path::Path::new("mem"))
             .unwrap()
             .world;
         w.run(steps - steps / 2).unwrap();

@@ -6,13 +6,12 @@
 //! where the contact stage reads the near list (`contact::near`), which a
 //! snapshot does not keep.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::clump::Solid;
 use ballast::dem::{
     BondStrength, Domain, EffectSwitches, Interaction, Material, Motion, Path, RigidWall,
     SphereSpec, TimeStep, TriMesh, Wall, WallShape, World, WorldBuilder, WorldConfig,
 };
-use crate::common::*;
 use glam::DVec3;
 
 /// The scene, its floor bonded to the bottom layer or not.

@@ -5,12 +5,11 @@
 //! steps at the automatic time step.
 //! Heavy: run in release (`cargo test --release`).
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::{
     Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, Wall, WallShape, WorldBuilder,
     WorldConfig,
 };
-use crate::common::*;
 use glam::DVec3;
 
 #[test]

@@ -3,9 +3,8 @@
 //! t_c = 2 · 1.47162 · δ_max / v. Tolerances: 1 % on all three, 0.5 % on the
 //! rebound speed, at a time step of t_c / 1000.
 
-use crate::common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use crate::common::*;
+use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use glam::DVec3;
 
 const V: f64 = 1.0;

@@ -6,12 +6,11 @@
 //! step it needs, before anything is not finite; at a step below that limit the
 //! same lid settles where Hertz theory puts it.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::{
     DemError, Interaction, Motion, RigidWall, SphereSpec, TimeStep, Wall, WallShape, World,
     WorldBuilder,
 };
-use crate::common::*;
 use glam::DVec3;
 
 const RADIUS: f64 = 0.02;

@@ -2,6 +2,7 @@
 //! binaries each linked the whole optimised library on their own, which took
 //! most of a clean CI run. Each module states what it checks and its tolerance.
 
+#[macro_use]
 mod common;
 
 mod blow_up_and_time_step;
@@ -16,6 +17,7 @@ mod energy;
 mod fills;
 mod half_track;
 mod hertz_impact;
+mod layers;
 mod light_rigid_wall;
 mod measure_sphere;
 mod mesh_wall;

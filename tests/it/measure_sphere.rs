@@ -4,13 +4,11 @@
 //! On simple cubic and FCC lattices: the lattice's solid fraction within
 //! 0.5 % and its coordination number (6, 12) exactly.
 
-use crate::common;
-
 use std::f64::consts::PI;
 
+use crate::common::{basalt, config, floor};
 use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use ballast::measure::MeasureSphere;
-use crate::common::{basalt, config, floor};
 use glam::DVec3;
 
 #[test]

@@ -2,9 +2,8 @@
 //! a face, on a shared edge and on a shared vertex rebound as from a plane
 //! (0.5 %), with one contact, never two or three.
 
-use crate::common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, TriMesh, Wall, WallShape, WorldBuilder};
 use crate::common::*;
+use ballast::dem::{Interaction, SphereSpec, TimeStep, TriMesh, Wall, WallShape, WorldBuilder};
 use glam::DVec3;
 
 const R: f64 = 0.02;

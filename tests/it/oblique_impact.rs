@@ -9,9 +9,8 @@
 //! tangential oscillation per contact), and at intermediate angles it reverses,
 //! so the centre rebounds below 5/7.
 
-use crate::common;
-use ballast::dem::{Interaction, TimeStep};
 use crate::common::*;
+use ballast::dem::{Interaction, TimeStep};
 use glam::DVec3;
 
 const R: f64 = 0.02;

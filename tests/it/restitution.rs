@@ -6,9 +6,8 @@
 //! between unequal spheres at e = 0.05 gives 0.04948 (−1.04 %) at the automatic
 //! step (143 steps per contact); that case runs at 0.8 × the automatic step.
 
-use crate::common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use crate::common::*;
+use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use glam::DVec3;
 
 const R: f64 = 0.02;

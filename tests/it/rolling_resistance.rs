@@ -2,11 +2,10 @@
 //! mobilised rolling torque μ_r R* F_n decelerates at a = 5/7 μ_r g
 //! (m a = F, I a / R = −F R − μ_r R m g). Tolerance 1 % on the deceleration.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::{
     Domain, EffectSwitches, Interaction, SphereSpec, TimeStep, WorldBuilder, WorldConfig,
 };
-use crate::common::*;
 use glam::DVec3;
 
 #[test]

@@ -2,14 +2,13 @@
 //! a hinged bar exchanges momentum as the rigid-body collision law says, and
 //! a free body spinning with no moment keeps its spin.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::clump::Solid;
 use ballast::dem::{
     Interaction, Motion, RigidWall, SphereSpec, TimeStep, TriMesh, Wall, WallShape, World,
     WorldBuilder,
 };
 use ballast::scene::{examples, LoadedScene, SceneSource};
-use crate::common::*;
 use glam::{DMat3, DQuat, DVec3};
 
 /// A bar of `half` half-extents around the origin as a rigid body of `mass`

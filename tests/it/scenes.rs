@@ -93,7 +93,7 @@ fn every_example_runs_and_writes_design_columns() {
                 "{name} {kind}"
             );
         }
-        let ckpt = ballast::io::checkpoint::read(&dir.path().join("checkpoint.ckpt")).unwrap();
+        let ckpt = ballast::run::checkpoint::read(&dir.path().join("checkpoint.ckpt")).unwrap();
         assert_eq!(ckpt.world.steps(), 300, "{name}");
     }
 }

@@ -2,12 +2,11 @@
 //! force and holds it within 2 %; a rigid-body wall (mass under gravity) comes to
 //! rest carrying its weight.
 
-use crate::common;
+use crate::common::*;
 use ballast::dem::{
     Domain, Interaction, Motion, RigidWall, Servo, SphereSpec, TimeStep, Wall, WallShape, World,
     WorldBuilder, WorldConfig,
 };
-use crate::common::*;
 use glam::DVec3;
 
 /// A settled periodic bed of 300 spheres (r = 10 mm) on a floor.

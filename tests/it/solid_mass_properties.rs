@@ -1,11 +1,9 @@
 //! Mass properties of closed STL solids against exact values (1e-9 relative),
 //! and the meshes that are not solids refused with the reason.
 
-use crate::common;
-
+use crate::common::box_soup;
 use ballast::dem::clump::{Solid, SolidError};
 use ballast::io::stl::read_placed;
-use crate::common::box_soup;
 use glam::{DMat3, DQuat, DVec3};
 
 /// The box [0, s] (s per axis) as ASCII STL.

@@ -2,9 +2,8 @@
 //! contact, so no tangential force: spins and tangential velocity stay as they
 //! were (to rounding, 1e-12 relative).
 
-use crate::common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use crate::common::*;
+use ballast::dem::{Interaction, SphereSpec, TimeStep, WorldBuilder};
 use glam::DVec3;
 
 #[test]

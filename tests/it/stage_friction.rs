@@ -7,13 +7,11 @@
 //! progress which criteria of a stage are not met at each check, and none
 //! once they hold.
 
-use crate::common;
-
 use std::sync::atomic::AtomicBool;
 
 use ballast::dem::World;
-use ballast::io::checkpoint;
-use ballast::measure::history::Marks;
+use ballast::run::checkpoint;
+use ballast::run::history::Marks;
 use ballast::run::progress::{Progress, Silent};
 use ballast::run::{self, End, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};

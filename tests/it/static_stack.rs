@@ -8,9 +8,8 @@
 //! is predicted to open, and the overlaps came out up to 1.7 % deep at
 //! e = 0.1.
 
-use crate::common;
-use ballast::dem::{Interaction, SphereSpec, TimeStep, World, WorldBuilder, WorldConfig};
 use crate::common::*;
+use ballast::dem::{Interaction, SphereSpec, TimeStep, World, WorldBuilder, WorldConfig};
 use glam::DVec3;
 
 const RADIUS: f64 = 0.02;

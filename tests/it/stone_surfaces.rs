@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use ballast::dem::clump::{ClumpSpec, ScaledSurface, Solid, Surface};
 use ballast::dem::{Domain, Interaction, World, WorldBuilder, WorldConfig};
-use ballast::io::checkpoint::{self, Checkpoint};
+use ballast::run::checkpoint::{self, Checkpoint};
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::view::{ClumpLook, Frame, FrameOptions, StoneInstance};
 use glam::{DQuat, DVec3};

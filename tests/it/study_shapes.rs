@@ -7,7 +7,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use ballast::dem::World;
-use ballast::measure::history::Marks;
+use ballast::run::history::Marks;
 use ballast::run::progress::{Progress, Silent};
 use ballast::scene::{LoadedScene, SceneSource};
 use ballast::stages::Ending;
@@ -338,7 +338,7 @@ fn a_cut_off_study_resumes_bitwise() {
 
     let last = |dir: &std::path::Path| {
         let path = dir.join("identical_spheres/3_insert/03_insert.ckpt");
-        ballast::io::checkpoint::read(&path).unwrap().world
+        ballast::run::checkpoint::read(&path).unwrap().world
     };
     let (a, b) = (last(whole.path()), last(cut.path()));
     assert_eq!(a.steps(), b.steps());

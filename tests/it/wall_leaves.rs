@@ -5,13 +5,11 @@
 //! are empty from then on, and a run `--from` the end of a stage may change
 //! a leaving that is still to come, not one that has happened.
 
-use crate::common;
-
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use ballast::dem::Motion;
-use ballast::io::checkpoint;
+use ballast::run::checkpoint;
 use ballast::run::{self, progress::Silent, End, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};
 

@@ -2,7 +2,6 @@
 //! properties, or those of a union of spheres), their sphere templates, their
 //! rigid-body dynamics and the surfaces pictures draw them with.
 
-pub mod eigen;
 pub mod pack;
 pub mod rigid;
 pub mod solid;

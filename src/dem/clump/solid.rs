@@ -5,7 +5,7 @@
 use glam::{DMat3, DQuat, DVec3};
 use thiserror::Error;
 
-use super::eigen::symmetric_eigen;
+use crate::dem::eigen::symmetric_eigen;
 use crate::dem::mesh::{is_degenerate, weld};
 
 /// Why a mesh is not a solid.

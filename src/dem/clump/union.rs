@@ -15,8 +15,8 @@ use std::collections::BinaryHeap;
 
 use glam::{DMat3, DQuat, DVec2, DVec3};
 
-use super::eigen::symmetric_eigen;
 use super::solid::{outer, MassProperties};
+use crate::dem::eigen::symmetric_eigen;
 
 /// Most columns a computation may use; the bound it reaches is reported either way.
 const MAX_COLUMNS: usize = 1 << 20;

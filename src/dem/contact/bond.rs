@@ -8,7 +8,8 @@ use glam::DVec3;
 use super::law::{
     half_kick_per_newton, rate_memory, rotate_into_plane, ContactForce, ContactGeom, Effects,
 };
-use crate::dem::material::{BondStrength, PairParams};
+use super::params::PairParams;
+use crate::dem::material::BondStrength;
 
 /// Outcome of one step of a bond.
 #[derive(Debug, Clone, Copy)]

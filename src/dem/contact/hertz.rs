@@ -3,7 +3,7 @@
 use fearless_simd::{f64x4, Simd, SimdBase, SimdFloat};
 
 use super::law::{NormalLaw, Stiffness};
-use crate::dem::material::PairParams;
+use super::params::PairParams;
 
 /// F_n = 4/3 E* √R* δ^{3/2}, k_n = 2 E* √(R* δ), k_t = (k_t/k_n) k_n.
 pub struct HertzLaw;

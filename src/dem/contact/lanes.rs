@@ -22,8 +22,8 @@ use glam::DVec3;
 
 use super::law::{Effects, NormalLaw};
 use super::pairs::PairInputs;
+use super::params::PairParams;
 use super::store::{PairOutput, PairState};
-use crate::dem::material::PairParams;
 
 /// Lanes per group.
 pub const LANES: usize = 4;

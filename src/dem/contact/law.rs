@@ -4,11 +4,9 @@
 
 use fearless_simd::{f64x4, Simd};
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
 
+use super::params::{LawKind, PairParams};
 use super::rolling::rolling_torque;
-use crate::dem::effects::ActiveEffects;
-use crate::dem::material::{LawKind, PairParams};
 
 /// Normal force and tangent stiffnesses at an overlap.
 #[derive(Debug, Clone, Copy)]
@@ -108,9 +106,7 @@ impl<'a> BodyView<'a> {
     /// index against each array's length, a compare and a branch per array
     /// and lane. Once the lengths are one value the compiler sees that the
     /// first check covers the others. Call it inside the loop's function,
-    /// where the lengths stay in registers. With this and the same cut of
-    /// the per-pair buffers, the lane kernel's loop lost a sixth of its
-    /// instructions (718 → 611 per group of four).
+    /// where the lengths stay in registers.
     #[inline(always)]
     pub fn same_length(self) -> Self {
         let n = self.position.len();
@@ -122,25 +118,6 @@ impl<'a> BodyView<'a> {
             inv_mass: &self.inv_mass[..n],
             material: &self.material[..n],
         }
-    }
-}
-
-/// Pair parameters of every material pair, row-major `n_materials²`.
-#[derive(Clone, Copy)]
-pub struct PairTable<'a> {
-    /// Entries; `None` where two materials never meet.
-    pub entries: &'a [Option<PairParams>],
-    /// Number of materials.
-    pub n_materials: usize,
-}
-
-impl PairTable<'_> {
-    /// Parameters between materials `a` and `b` (checked to exist when the world was built).
-    #[inline(always)]
-    pub fn get(&self, a: u16, b: u16) -> &PairParams {
-        self.entries[a as usize * self.n_materials + b as usize]
-            .as_ref()
-            .expect("pair table checked at build")
     }
 }
 
@@ -377,73 +354,5 @@ pub fn evaluate<L: NormalLaw, E: Effects>(
         } else {
             0.0
         },
-    }
-}
-
-/// A set of effects as a type.
-pub struct With<const FRICTION: bool, const ROLLING: bool, const DAMPING: bool, const BONDS: bool>;
-
-impl<const F: bool, const R: bool, const D: bool, const B: bool> Effects for With<F, R, D, B> {
-    const FRICTION: bool = F;
-    const ROLLING: bool = R;
-    const DAMPING: bool = D;
-    const BONDS: bool = B;
-}
-
-/// The normal laws a world uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum LawSet {
-    /// Every pair is Hertz.
-    Hertz,
-    /// Every pair is linear.
-    Linear,
-    /// Both occur.
-    Mixed,
-}
-
-/// Something to run with one compiled combination of law and effects.
-pub trait KernelVisitor {
-    /// Result.
-    type Output;
-    /// Runs the work with law `L` and effects `E`.
-    fn visit<L: NormalLaw, E: Effects>(self) -> Self::Output;
-}
-
-/// Picks the compiled kernel once per step from the world's laws and effects,
-/// without bonds (the contact stages of scenes without bonds).
-pub fn dispatch<V: KernelVisitor>(laws: LawSet, effects: &ActiveEffects, v: V) -> V::Output {
-    by_law::<V, false>(laws, effects, v)
-}
-
-/// As [`dispatch`], with linear contact bonds.
-pub fn dispatch_bonded<V: KernelVisitor>(laws: LawSet, effects: &ActiveEffects, v: V) -> V::Output {
-    by_law::<V, true>(laws, effects, v)
-}
-
-fn by_law<V: KernelVisitor, const B: bool>(
-    laws: LawSet,
-    effects: &ActiveEffects,
-    v: V,
-) -> V::Output {
-    match laws {
-        LawSet::Hertz => by_effects::<super::hertz::HertzLaw, V, B>(effects, v),
-        LawSet::Linear => by_effects::<super::linear::LinearLaw, V, B>(effects, v),
-        LawSet::Mixed => by_effects::<MixedLaw, V, B>(effects, v),
-    }
-}
-
-fn by_effects<L: NormalLaw, V: KernelVisitor, const B: bool>(
-    effects: &ActiveEffects,
-    v: V,
-) -> V::Output {
-    match (effects.friction, effects.rolling, effects.damping) {
-        (false, false, false) => v.visit::<L, With<false, false, false, B>>(),
-        (false, false, true) => v.visit::<L, With<false, false, true, B>>(),
-        (false, true, false) => v.visit::<L, With<false, true, false, B>>(),
-        (false, true, true) => v.visit::<L, With<false, true, true, B>>(),
-        (true, false, false) => v.visit::<L, With<true, false, false, B>>(),
-        (true, false, true) => v.visit::<L, With<true, false, true, B>>(),
-        (true, true, false) => v.visit::<L, With<true, true, false, B>>(),
-        (true, true, true) => v.visit::<L, With<true, true, true, B>>(),
     }
 }

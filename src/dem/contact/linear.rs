@@ -3,7 +3,7 @@
 use fearless_simd::{f64x4, Simd, SimdBase};
 
 use super::law::{NormalLaw, Stiffness};
-use crate::dem::material::PairParams;
+use super::params::PairParams;
 
 /// F_n = k_n δ with constant k_n; shear stiffness k_s.
 pub struct LinearLaw;

@@ -5,12 +5,13 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::bond::{bond_step, BondStep};
+use super::dispatch::KernelVisitor;
 use super::lanes::{evaluate_group, ChunkHistory, Group, LANES};
-use super::law::{evaluate, BodyView, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable};
+use super::law::{evaluate, BodyView, ContactGeom, Effects, NormalLaw};
+use super::params::{PairParams, PairTable};
 use super::sift::{sift, Sifted};
 use super::store::{PairOutput, PairState};
 use crate::dem::grid::Periodicity;
-use crate::dem::material::PairParams;
 
 /// Pairs per parallel work item (fixed: results never depend on thread count).
 pub(super) const CHUNK: usize = 1024;
@@ -20,7 +21,7 @@ pub struct PairInputs<'a> {
     /// The bodies.
     pub bodies: BodyView<'a>,
     /// Pair parameters.
-    pub table: PairTable<'a>,
+    pub table: &'a PairTable,
     /// Minimum image.
     pub period: Periodicity,
     /// Time step, s.
@@ -127,7 +128,7 @@ fn contact<L: NormalLaw, E: Effects>(
         r_star: ri * rj * inv_reach,
         m_star: 1.0 / (b.inv_mass[i] + b.inv_mass[j]),
     };
-    let params = inp.table.get(b.material[i], b.material[j]);
+    let params = inp.table.params(b.material[i], b.material[j]);
     let was = old.touching[p];
     let mut shear = if (E::FRICTION || E::BONDS) && was {
         old.shear[p]
@@ -377,13 +378,13 @@ fn shared_params<'t>(
     material: &[u16],
     body: &[[usize; 2]; LANES],
 ) -> Option<&'t PairParams> {
-    if table.n_materials == 1 {
-        return Some(table.get(0, 0));
+    if table.n_materials() == 1 {
+        return Some(table.params(0, 0));
     }
     let m = body.map(|[i, j]| (material[i], material[j]));
     m.iter()
         .all(|&x| x == m[0])
-        .then(|| table.get(m[0].0, m[0].1))
+        .then(|| table.params(m[0].0, m[0].1))
 }
 
 /// Evaluates the touching pairs (chunk indices `hits`, separations `seps`)
@@ -404,7 +405,7 @@ fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
     for (ks, ds) in hits.chunks_exact(LANES).zip(seps.chunks_exact(LANES)) {
         let ks: [usize; LANES] = std::array::from_fn(|l| ks[l] as usize);
         let body = ks.map(|k| t.pairs[k].map(|b| b as usize));
-        let Some(params) = shared_params(&t.inp.table, b.material, &body) else {
+        let Some(params) = shared_params(t.inp.table, b.material, &body) else {
             for (&k, &d) in ks.iter().zip(ds) {
                 t.one::<L, E>(k, d, buf);
             }
@@ -485,13 +486,14 @@ mod tests {
     //! The lanes must give every bit the scalar code gives, on every SIMD
     //! level this processor has, for every path a contact can take.
     use super::*;
+    use crate::dem::contact::dispatch::With;
     use crate::dem::contact::hertz::HertzLaw;
     use crate::dem::contact::lanes::levels;
-    use crate::dem::contact::law::{MixedLaw, With};
+    use crate::dem::contact::law::MixedLaw;
     use crate::dem::contact::linear::LinearLaw;
     use crate::dem::contact::store::Histories;
     use crate::dem::domain::Domain;
-    use crate::dem::material::{Interaction, Material, PairParams};
+    use crate::dem::material::{Interaction, Material};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -574,7 +576,7 @@ mod tests {
         }
     }
 
-    fn table(law: &Interaction) -> Vec<Option<PairParams>> {
+    fn table(law: &Interaction) -> PairTable {
         let basalt = Material {
             name: "basalt".into(),
             density: 2750.0,
@@ -588,13 +590,15 @@ mod tests {
             poisson: 0.25,
         };
         let m = [&basalt, &granite];
-        (0..4)
-            .map(|k| Some(PairParams::new(m[k / 2], m[k % 2], law)))
-            .collect()
+        let mut table = PairTable::new(2);
+        for (a, b) in [(0, 0), (0, 1), (1, 1)] {
+            table.set(a, b, PairParams::new(m[a], m[b], law));
+        }
+        table
     }
 
     /// The pair stage's inputs over heap `h` at `level`.
-    fn inputs<'h>(h: &'h Heap, entries: &'h [Option<PairParams>], level: Level) -> PairInputs<'h> {
+    fn inputs<'h>(h: &'h Heap, table: &'h PairTable, level: Level) -> PairInputs<'h> {
         PairInputs {
             bodies: BodyView {
                 position: &h.position,
@@ -604,10 +608,7 @@ mod tests {
                 inv_mass: &h.inv_mass,
                 material: &h.material,
             },
-            table: PairTable {
-                entries,
-                n_materials: 2,
-            },
+            table,
             period: cell(),
             dt: 1e-5,
             simd: level,
@@ -617,8 +618,8 @@ mod tests {
     /// The pair stage at `level` against each pair evaluated by the scalar code.
     fn check<L: NormalLaw, E: Effects>(law: &Interaction, level: Level) -> usize {
         let h = heap(7);
-        let entries = table(law);
-        let inputs = inputs(&h, &entries, level);
+        let table = table(law);
+        let inputs = inputs(&h, &table, level);
         let mut new = PairState::default();
         new.resize(h.pairs.len(), h.old.histories());
         let mut out = vec![PairOutput::default(); h.pairs.len()];
@@ -661,9 +662,9 @@ mod tests {
     #[test]
     fn the_sift_gives_the_scalar_separations_and_verdicts_on_every_level() {
         let h = heap(11);
-        let entries = table(&Interaction::hertz(0.5, 0.3));
+        let table = table(&Interaction::hertz(0.5, 0.3));
         for level in levels() {
-            let inputs = inputs(&h, &entries, level);
+            let inputs = inputs(&h, &table, level);
             // an odd length, so that the last pairs take the scalar path
             let here = &h.pairs[..h.pairs.len().min(CHUNK) / 4 * 4 - 1];
             let (mut hits, mut seps, mut misses) = ([0; CHUNK], [DVec3::ZERO; CHUNK], [0; CHUNK]);

@@ -14,9 +14,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::bond::{bond_step, BondStep};
-use super::law::{
-    evaluate, BodyView, ContactForce, ContactGeom, Effects, KernelVisitor, NormalLaw, PairTable,
-};
+use super::dispatch::KernelVisitor;
+use super::law::{evaluate, BodyView, ContactForce, ContactGeom, Effects, NormalLaw};
+use super::params::PairTable;
 use crate::dem::mesh::{closest_point_on_triangle, Feature, TriMesh};
 use crate::dem::wall::{Wall, WallShape};
 
@@ -287,8 +287,8 @@ impl WallStore {
     ) {
         for (slot, h) in self.slots.iter().zip(&mut self.history) {
             let (b, wall) = (slot.body as usize, &walls[slot.wall as usize]);
-            let entry = material[b] as usize * table.n_materials + wall.material as usize;
-            let Some(bond) = table.entries[entry].as_ref().and_then(|p| p.bond) else {
+            let params = table.get(material[b] as usize, wall.material as usize);
+            let Some(bond) = params.and_then(|p| p.bond) else {
                 continue;
             };
             let candidates = &self.triangles[slot.start as usize..slot.end as usize];
@@ -492,7 +492,7 @@ pub struct WallInputs<'a> {
     /// Walls at their new pose.
     pub walls: &'a [Wall],
     /// Pair parameters.
-    pub table: PairTable<'a>,
+    pub table: &'a PairTable,
     /// Time step, s.
     pub dt: f64,
 }
@@ -534,7 +534,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                 let bodies = &inp.bodies;
                 let (x, r) = (bodies.position[b], bodies.radius[b]);
                 let candidates = &triangles[slot.start as usize..slot.end as usize];
-                let params = inp.table.get(bodies.material[b], wall.material);
+                let params = inp.table.params(bodies.material[b], wall.material);
                 let prev = &old[s];
                 // written in place: a history is a few hundred bytes
                 *hist = WallHistory::default();

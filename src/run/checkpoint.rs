@@ -5,10 +5,8 @@
 //! CRC-32 of the payload (u32 LE), payload: the postcard encoding of the
 //! [`Checkpoint`], deflated. Floats are stored as their bits, so a resumed run
 //! continues bitwise. Deflate because the encoding is mostly redundant (zero
-//! contact histories of neighbours not touching, forces on members at rest): the
-//! shape study's 4300-stone bed (167 700 member spheres) takes 21 MB where it
-//! took 100 MB, written in half a second, for a study that saves every stage
-//! and every 50 000 steps.
+//! contact histories of neighbours not touching, forces on members at rest),
+//! and a long study saves every stage and every 50 000 steps.
 //! Version 6 checkpoints (the same encoding, not deflated) are still read, so
 //! states saved by the earlier program are not lost. Writing goes to a temporary
 //! file in the same folder, synced, then renamed over the old checkpoint: a kill

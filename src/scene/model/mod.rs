@@ -3,6 +3,9 @@
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub mod stage;
+pub mod tamping;
+
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -37,11 +40,11 @@ pub struct Scene {
     pub output: OutputSpec,
     /// The tamping cycle: sleeper, tines and the 13 inputs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tamping: Option<super::tamping::TampingSpec>,
+    pub tamping: Option<tamping::TampingSpec>,
     /// Stages run in order, each ending in a checkpoint (none: one run to
     /// `simulation.duration`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub stages: Vec<super::stage::StageSpec>,
+    pub stages: Vec<stage::StageSpec>,
 }
 
 impl Scene {

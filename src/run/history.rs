@@ -4,11 +4,12 @@
 //! each tine's position and force, then each named wall's displacement and
 //! the force on it.
 
-use super::sphere::MeasureSphere;
 use glam::DVec3;
 
 use crate::dem::{Wall, World};
 use crate::io::csv::number;
+use crate::measure::MeasureSphere;
+use crate::scene::layout::NamedWall;
 use crate::tamping::Phase;
 
 /// Columns of one measurement sphere, after its `m{i}_` prefix.
@@ -34,16 +35,6 @@ const SLEEPER_ROTATION_COLUMNS: [&str; 3] = ["sleeper_rx", "sleeper_ry", "sleepe
 /// since it was built, and the force the bodies put on it (all its engine
 /// walls together: a box's six planes).
 const WALL_COLUMNS: [&str; 6] = ["dx", "dy", "dz", "fx", "fy", "fz"];
-
-/// A wall the scene names (`name = "..."`): its displacement and the force
-/// on it are columns of the history.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct NamedWall {
-    /// Its name, the prefix of its columns.
-    pub name: String,
-    /// The engine walls it became (a box is up to six planes).
-    pub walls: std::ops::Range<usize>,
-}
 
 /// Builds the header and rows of a scene's history.
 #[derive(Debug, Clone, Default)]

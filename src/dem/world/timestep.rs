@@ -3,11 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::body::Bodies;
-use super::clump::rigid::FREE;
-use super::clump::Clumps;
-use super::material::{LawKind, Material, PairParams};
-use super::wall::Wall;
+use crate::dem::body::Bodies;
+use crate::dem::clump::rigid::FREE;
+use crate::dem::clump::Clumps;
+use crate::dem::contact::params::{LawKind, PairParams, PairTable};
+use crate::dem::material::Material;
+use crate::dem::wall::Wall;
 
 /// Largest fraction of the smallest radius the fastest wall may move per step.
 pub const WALL_TRAVEL_PER_STEP: f64 = 0.01;
@@ -78,7 +79,7 @@ fn hertz_time(bodies: &Bodies, clumps: &Clumps, materials: &[Material], i: usize
 /// Viscous damping ratio β reduces each estimate by √(1+β²) − β, the stability
 /// limit of a damped oscillator under central differences.
 ///
-/// `table` is row-major over materials; a body uses Hertz if any Hertz pair
+/// A body uses Hertz if any Hertz pair
 /// involves its material, and the linear estimate uses the lightest contact
 /// mass of each material ([`contact_mass`]) with the stiffest linear pair it
 /// can meet.
@@ -86,7 +87,7 @@ pub fn critical_time_step(
     bodies: &Bodies,
     clumps: &Clumps,
     materials: &[Material],
-    table: &[Option<PairParams>],
+    table: &PairTable,
     walls: &[Wall],
 ) -> Critical {
     let n_mat = materials.len();
@@ -110,7 +111,7 @@ pub fn critical_time_step(
             continue;
         }
         for b in 0..n_mat {
-            let Some(p) = &table[a * n_mat + b] else {
+            let Some(p) = table.get(a, b) else {
                 continue;
             };
             let undamped = match p.kind {
