@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dem::awake::with_pool_awake;
-use crate::dem::timers::StageTimers;
+use crate::dem::timers::StepTimers;
 use crate::dem::{
     Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
     WorldConfig,
@@ -164,7 +164,7 @@ pub fn write_lammps_data(path: &std::path::Path, seed: u64) -> std::io::Result<(
 
 /// Mean number of sphere–sphere contacts per sphere.
 pub fn coordination_number(world: &World) -> f64 {
-    2.0 * world.pair_contacts().count() as f64 / world.bodies.len() as f64
+    2.0 * world.pair_contacts().count() as f64 / world.spheres.len() as f64
 }
 
 /// Solid fraction of the horizontal slab `z0 < z < z1` across the periodic cell
@@ -175,7 +175,7 @@ pub fn slab_solid_fraction(world: &World, z0: f64, z1: f64) -> f64 {
         let h = h.clamp(0.0, 2.0 * r);
         std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0
     };
-    let b = &world.bodies;
+    let b = &world.spheres;
     let solid: f64 = (0..b.len())
         .map(|i| {
             let (z, r) = (b.position[i].z, b.radius[i]);
@@ -320,7 +320,7 @@ fn settled_packing(
             "settling: step {done}/{} (t = {:.3} s), kinetic energy {:.3e} J, {:.0} s elapsed",
             opts.settle_steps,
             world.time(),
-            world.bodies.kinetic_energy(),
+            world.spheres.kinetic_energy(),
             start.elapsed().as_secs_f64()
         ));
     }
@@ -353,7 +353,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
             .expect("thread pool")
     };
     let (world, settle_time) = settled_packing(opts, &pool(settle_threads), &mut log)?;
-    let n = world.bodies.len();
+    let n = world.spheres.len();
     let settled = Memory::now();
     let coordination = coordination_number(&world);
     let slab_fraction = slab_solid_fraction(&world, 0.2, 0.5);
@@ -371,7 +371,7 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
         let mut stages = Vec::new();
         for rep in 0..opts.repeats {
             let mut w = world.clone();
-            w.timers = StageTimers::default();
+            w.timers = StepTimers::default();
             let t0 = Instant::now();
             pool(threads).install(|| with_pool_awake(|| w.run(opts.timed_steps)))?;
             let elapsed = t0.elapsed().as_secs_f64();
@@ -481,7 +481,7 @@ pub fn effect_costs(
             },
         ),
     ];
-    let n = settled.bodies.len() as f64;
+    let n = settled.spheres.len() as f64;
     let mut out = Vec::new();
     for (name, switches) in variants {
         let mut rates = Vec::new();
@@ -558,7 +558,7 @@ impl std::fmt::Display for BenchReport {
                     .map(|r| format!("{:.3}", r / 1e6))
                     .collect::<Vec<_>>()
             )?;
-            let names = StageTimers::NAMES;
+            let names = StepTimers::NAMES;
             let parts: Vec<String> = (0..4)
                 .map(|s| {
                     format!(
@@ -637,7 +637,7 @@ mod tests {
     #[test]
     fn tiles_repeat_the_cell_not_the_depth() {
         let (one, four) = (dense_packing(1), tiled_packing(1, 2));
-        assert_eq!(four.bodies.len(), 4 * one.bodies.len());
+        assert_eq!(four.spheres.len(), 4 * one.spheres.len());
         let (a, b) = (one.config.domain.size(), four.config.domain.size());
         assert_eq!([b.x, b.y, b.z], [2.0 * a.x, 2.0 * a.y, a.z]);
         assert!((a.x - CELL).abs() < 1e-12, "one tile is the issue's cell");

@@ -21,9 +21,9 @@
 //! let mut world = b.build().unwrap();
 //! world.run(20_000).unwrap();
 //! // it has come to rest on the floor, which it presses down with its weight
-//! let weight = world.bodies.mass[0] * 9.81;
+//! let weight = world.spheres.mass[0] * 9.81;
 //! assert!((-world.walls[0].force.z - weight).abs() < 0.01 * weight);
-//! assert!(world.bodies.velocity[0].length() < 1e-3);
+//! assert!(world.spheres.velocity[0].length() < 1e-3);
 //! ```
 
 pub mod bench;

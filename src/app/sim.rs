@@ -385,7 +385,7 @@ impl Viewer {
             timers: (0..t.total.len())
                 .map(|i| {
                     (
-                        ballast::dem::timers::StageTimers::NAMES[i],
+                        ballast::dem::timers::StepTimers::NAMES[i],
                         t.total[i].as_secs_f64(),
                     )
                 })
@@ -427,7 +427,7 @@ impl Viewer {
             }
         }
         if self.place.as_ref().is_none_or(|(l, _)| *l != place.0) {
-            self.reference = world.bodies.position.clone();
+            self.reference = world.spheres.position.clone();
         }
         let what = match (&place.0, &place.1) {
             (l, Some(p)) if !l.is_empty() => format!("{l}: {p}"),

@@ -60,7 +60,7 @@ impl<'a> FrameWriter<'a> {
 
     fn write(&mut self, world: &World) -> Result<(), String> {
         if self.reference.is_empty() {
-            self.reference = world.bodies.position.clone();
+            self.reference = world.spheres.position.clone();
         }
         let options = FrameOptions {
             colour_by: self.style.colour_by,

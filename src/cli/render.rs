@@ -86,7 +86,7 @@ fn render(args: &RenderArgs) -> Result<(), String> {
             checkpoint::read(path)
                 .map_err(|e| e.to_string())?
                 .world
-                .bodies
+                .spheres
                 .position,
         ),
         None => None,

@@ -30,7 +30,7 @@ fn measure(settle_steps: u64, repeats: usize) -> Result<(), String> {
     let mut world = ballast::bench::dense_packing(1);
     eprintln!(
         "settling {} spheres for {settle_steps} steps…",
-        world.bodies.len()
+        world.spheres.len()
     );
     world.run(settle_steps).map_err(|e| e.to_string())?;
     let mut offscreen = Offscreen::new().map_err(|e| e.to_string())?;
@@ -38,7 +38,7 @@ fn measure(settle_steps: u64, repeats: usize) -> Result<(), String> {
         "off-screen {}×{}, {} spheres, {} contacts, {} (median of {repeats}):",
         SIZE.0,
         SIZE.1,
-        world.bodies.len(),
+        world.spheres.len(),
         world.contact_count(),
         offscreen.adapter()
     );

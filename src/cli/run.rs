@@ -171,7 +171,7 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         rate * summary.spheres as f64 / 1e6
     );
     let stages: Vec<String> = summary
-        .stage_seconds
+        .part_seconds
         .iter()
         .map(|(name, s)| format!("{name} {s:.2} s"))
         .collect();

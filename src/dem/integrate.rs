@@ -4,9 +4,10 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// Bodies per parallel work item: small enough that two threads get even
-/// shares of a 10 000-body packing (with 2048, one thread had 3 of 5 chunks,
-/// and the kicks took longer on 2 threads than on 1).
+/// Spheres per parallel work item: small enough that two threads get even
+/// shares of a packing of some thousands of bodies (with a few large chunks,
+/// one thread gets more of them, and the kicks take longer on two threads
+/// than on one).
 const CHUNK: usize = 512;
 
 /// Per-body quantities the kicks read.
@@ -252,7 +253,7 @@ pub fn sum_is_finite(values: &[DVec3]) -> bool {
     (sums.iter().sum::<f64>() + rest.iter().sum::<f64>()).is_finite()
 }
 
-/// Bodies whose motion something other than their own forces sets (the
+/// Spheres whose motion something other than their own forces sets (the
 /// members of rigid clumps); the kicks leave those to it, in the same pass,
 /// so that a member's state is written once per half step.
 pub trait Placement: Sync {

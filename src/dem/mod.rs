@@ -3,7 +3,6 @@
 
 pub mod allowed;
 pub mod awake;
-pub mod body;
 pub mod buffers;
 pub mod clump;
 pub mod contact;
@@ -15,17 +14,18 @@ pub mod grid;
 pub mod integrate;
 pub mod material;
 pub mod mesh;
+pub mod spheres;
 pub mod timers;
 pub mod wall;
 mod wall_motion;
 pub mod world;
 
 pub use allowed::Allowed;
-pub use body::{Bodies, SphereSpec};
 pub use domain::Domain;
 pub use effects::{EffectSwitches, LOCAL_DAMPING};
 pub use error::DemError;
 pub use material::{BondStrength, ContactModel, Damping, HertzStiffness, Interaction, Material};
 pub use mesh::TriMesh;
+pub use spheres::{SphereSpec, Spheres};
 pub use wall::{Motion, Path, Pose, RigidWall, Servo, Wall, WallShape};
 pub use world::{Additions, Energy, TimeStep, World, WorldBuilder, WorldConfig, DT_SAFETY, SKIN};

@@ -1,12 +1,12 @@
-//! Per-stage wall-clock timers, readable after every step.
+//! Wall-clock timers of the parts of a step, readable after every step.
 
 use std::time::{Duration, Instant};
 
-/// The stages of one step.
+/// The parts of one step that are timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
+pub enum StepPart {
     /// Neighbour-list rebuilds and the walls' Verlet check (the bodies'
-    /// displacement check runs in the drift pass, under [`Stage::Integrate`]).
+    /// displacement check runs in the drift pass, under [`StepPart::Integrate`]).
     Neighbour,
     /// Sphere–sphere contacts and the per-body gather.
     Contacts,
@@ -18,8 +18,8 @@ pub enum Stage {
 
 /// Times of the last step and totals since the world was built (or restored).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct StageTimers {
-    /// Last step, per stage: neighbour, contacts, walls, integrate.
+pub struct StepTimers {
+    /// Last step, per part: neighbour, contacts, walls, integrate.
     pub last: [Duration; 4],
     /// Totals, same order.
     pub total: [Duration; 4],
@@ -29,23 +29,23 @@ pub struct StageTimers {
     pub steps: u64,
 }
 
-impl StageTimers {
-    /// Names of the stages, in the order of the arrays.
+impl StepTimers {
+    /// Names of the parts, in the order of the arrays.
     pub const NAMES: [&'static str; 4] = ["neighbour", "contacts", "walls", "integrate"];
 
-    /// Runs `f`, adding its time to `stage`.
+    /// Runs `f`, adding its time to `part`.
     #[inline]
-    pub fn time<T>(&mut self, stage: Stage, f: impl FnOnce() -> T) -> T {
+    pub fn time<T>(&mut self, part: StepPart, f: impl FnOnce() -> T) -> T {
         let start = Instant::now();
         let out = f();
-        self.add(stage, start.elapsed());
+        self.add(part, start.elapsed());
         out
     }
 
-    /// Adds a measured duration to `stage`.
-    pub fn add(&mut self, stage: Stage, d: Duration) {
-        self.last[stage as usize] += d;
-        self.total[stage as usize] += d;
+    /// Adds a measured duration to `part`.
+    pub fn add(&mut self, part: StepPart, d: Duration) {
+        self.last[part as usize] += d;
+        self.total[part as usize] += d;
     }
 
     pub(crate) fn begin_step(&mut self) {

@@ -46,7 +46,7 @@ fn point_cloud(out: &mut String, pts: &[DVec3]) {
 
 /// Bodies as points: radius, velocity, force, id (scene order).
 pub fn particles(world: &World) -> String {
-    let b = &world.bodies;
+    let b = &world.spheres;
     let n = b.len();
     let mut out = header(&format!("ballast particles, step {}", world.steps()));
     point_cloud(&mut out, &b.position);

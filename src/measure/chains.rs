@@ -25,9 +25,9 @@ pub struct ChainSegment {
 
 /// Centroid of body `body` (as [`body_of`] numbers them).
 fn centroid(world: &World, body: usize) -> DVec3 {
-    let spheres = world.bodies.len();
+    let spheres = world.spheres.len();
     if body < spheres {
-        world.bodies.position[body]
+        world.spheres.position[body]
     } else {
         world.clumps.motion.position[body - spheres]
     }
@@ -54,7 +54,7 @@ pub fn segments(world: &World) -> Vec<ChainSegment> {
             }
         })
         .collect();
-    let b = &world.bodies;
+    let b = &world.spheres;
     out.extend(
         world
             .wall_contacts()

@@ -9,13 +9,13 @@ use crate::dem::World;
 pub fn body_of(world: &World, i: usize) -> usize {
     match world.clumps.owner.get(i).copied().unwrap_or(FREE) {
         FREE => i,
-        c => world.bodies.len() + c as usize,
+        c => world.spheres.len() + c as usize,
     }
 }
 
 /// Number of body indices [`body_of`] uses (walls in [`touching`] come after).
 pub fn body_slots(world: &World) -> usize {
-    world.bodies.len() + world.clumps.len()
+    world.spheres.len() + world.clumps.len()
 }
 
 /// Every sphere–sphere and sphere–wall contact as the bodies it joins:

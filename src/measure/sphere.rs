@@ -69,7 +69,7 @@ impl MeasureSphere {
     /// inside, with F^c the force on a sphere and l^c its branch vector (to
     /// the other centre, or to the wall contact point).
     pub fn sample(&self, world: &World) -> SphereSample {
-        let b = &world.bodies;
+        let b = &world.spheres;
         let domain = &world.config.domain;
         let inside = |x: DVec3| domain.min_image(x - self.center).length() < self.radius;
         let volume = 4.0 / 3.0 * PI * self.radius.powi(3);
@@ -116,7 +116,7 @@ impl MeasureSphere {
     /// `clump(members, c)` for each clump (members as [`Self::members`]
     /// gives them), minus the lens volumes of the contacts inside.
     fn solid_volume(&self, world: &World, clump: &ClumpVolume) -> f64 {
-        let b = &world.bodies;
+        let b = &world.spheres;
         let domain = &world.config.domain;
         let mut solid = 0.0;
         for (i, (x, r)) in b.position.iter().zip(&b.radius).enumerate() {
@@ -140,7 +140,7 @@ impl MeasureSphere {
         &self,
         world: &'w World,
     ) -> impl Iterator<Item = (usize, usize, DVec3, DVec3)> + 'w {
-        let b = &world.bodies;
+        let b = &world.spheres;
         let domain = &world.config.domain;
         let (center, radius) = (self.center, self.radius);
         world.pair_contacts().filter_map(move |(i, j, f, overlap)| {
@@ -153,7 +153,7 @@ impl MeasureSphere {
     /// Centres (relative to the sphere's centre, nearest image) and radii of
     /// clump `c`'s members.
     fn members(&self, world: &World, c: usize) -> Vec<(DVec3, f64)> {
-        let b = &world.bodies;
+        let b = &world.spheres;
         let first = world.clumps.first[c] as usize;
         (first..first + world.clumps.count[c] as usize)
             .map(|i| {
@@ -253,14 +253,14 @@ impl UnionVolumes {
     fn volume(&self, world: &World, c: usize) -> f64 {
         let first = world.clumps.first[c] as usize;
         let members = first..first + world.clumps.count[c] as usize;
-        let radius = &world.bodies.radius[members.clone()];
+        let radius = &world.spheres.radius[members.clone()];
         let largest = radius.iter().copied().fold(0.0, f64::max);
         let unit: Vec<(DVec3, f64)> = members
             .clone()
             .map(|i| {
                 (
                     world.clumps.offset[i] / largest,
-                    world.bodies.radius[i] / largest,
+                    world.spheres.radius[i] / largest,
                 )
             })
             .collect();
@@ -294,7 +294,7 @@ pub struct ClumpFractions {
 
 /// Solid volume (mass / density) of clump `c`, density its first member's.
 fn stone_volume(world: &World, c: usize) -> f64 {
-    let material = world.bodies.material[world.clumps.first[c] as usize] as usize;
+    let material = world.spheres.material[world.clumps.first[c] as usize] as usize;
     world.clumps.mass[c] / world.materials[material].density
 }
 

@@ -92,7 +92,7 @@ pub struct Summary {
     /// Checkpoint written last.
     pub checkpoint: PathBuf,
     /// Seconds spent per stage (neighbour, contacts, walls, integrate).
-    pub stage_seconds: [(&'static str, f64); 4],
+    pub part_seconds: [(&'static str, f64); 4],
     /// Scene warnings (allowed but probably not meant); none when resumed.
     pub warnings: Vec<String>,
     /// One line per clump template; none when resumed (the checkpoint holds
@@ -186,7 +186,7 @@ pub fn run(
 /// narrower than the largest sphere between themselves and these tines.
 fn crowded_tines(cycle: &Tamping, world: &World) -> Option<String> {
     let gap = cycle.image_gap(world)?;
-    let largest = 2.0 * world.bodies.radius.iter().copied().fold(0.0, f64::max);
+    let largest = 2.0 * world.spheres.radius.iter().copied().fold(0.0, f64::max);
     (gap < largest).then(|| {
         format!(
             "the tines come within {:.1} mm of the periodic images of the tines across the crib (the largest sphere is {:.1} mm): \

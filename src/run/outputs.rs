@@ -175,7 +175,7 @@ fn remove_stale_vtk(dir: &Path, step: u64, resuming: bool) -> std::io::Result<()
 /// contact force and torque, orientation of the principal frame). Spheres
 /// carry no orientation, so theirs is the identity.
 pub fn trajectory_rows(world: &World) -> impl Iterator<Item = String> + '_ {
-    let (b, c) = (&world.bodies, &world.clumps);
+    let (b, c) = (&world.spheres, &world.clumps);
     let (step, time) = (world.steps(), number(world.time()));
     let spheres = (0..b.len())
         .filter(move |&i| c.owner.get(i).is_none_or(|&o| o == FREE))

@@ -13,7 +13,7 @@ use super::{
     crowded_tines, stage_names, staging, steps_to_checkpoint, steps_until, write_phases, End,
     Outcome, Progress, RunError, RunOptions, Summary, CHECKPOINT, CHUNK,
 };
-use crate::dem::timers::StageTimers;
+use crate::dem::timers::StepTimers;
 use crate::dem::World;
 use crate::measure::MeasureSphere;
 use crate::scene::LoadedScene;
@@ -21,7 +21,7 @@ use crate::stages::{Stage, StageState};
 use crate::tamping::Tamping;
 
 /// The world and what a run carries with it from step to step.
-struct Progressing {
+struct RunState {
     world: World,
     /// The tamping cycle, once it is in.
     cycle: Option<Tamping>,
@@ -29,7 +29,7 @@ struct Progressing {
     stage: Option<StageState>,
 }
 
-impl Progressing {
+impl RunState {
     /// What `history.csv` and the progress display say of where the run is.
     fn marks(&self) -> Marks {
         match (&self.cycle, &self.stage) {
@@ -52,7 +52,7 @@ impl Progressing {
 /// What a run starts from: a fresh build, a checkpoint to resume, or the end
 /// of a stage of an earlier run.
 struct Start {
-    run: Progressing,
+    run: RunState,
     /// The step a resumed run continues from (`None`: fresh outputs).
     resume_step: Option<u64>,
     measures: Vec<MeasureSphere>,
@@ -69,7 +69,7 @@ pub(super) struct Runner<'a> {
     stages: Vec<Stage>,
     /// The scene as checkpoints keep it.
     scene_toml: String,
-    run: Progressing,
+    run: RunState,
     measures: Vec<MeasureSphere>,
     warnings: Vec<String>,
     templates: Vec<String>,
@@ -227,7 +227,7 @@ impl<'a> Runner<'a> {
             .min(stage.map_or(u64::MAX, |(st, s)| {
                 staging::steps_to_boundary(st, s, &self.run.world)
             }));
-        let Progressing {
+        let RunState {
             world,
             cycle,
             stage: state,
@@ -346,12 +346,10 @@ impl<'a> Runner<'a> {
             time: world.time(),
             dt: world.dt(),
             bodies: world.body_count(),
-            spheres: world.bodies.len(),
+            spheres: world.spheres.len(),
             wall,
             checkpoint,
-            stage_seconds: std::array::from_fn(|i| {
-                (StageTimers::NAMES[i], t.total[i].as_secs_f64())
-            }),
+            part_seconds: std::array::from_fn(|i| (StepTimers::NAMES[i], t.total[i].as_secs_f64())),
             warnings: self.warnings,
             templates: self.templates,
             stages: self.run.stage.map(|s| s.records).unwrap_or_default(),
@@ -397,7 +395,7 @@ fn begin(loaded: &LoadedScene, options: &RunOptions, stages: &[Stage]) -> Result
                 sleeper_wall: built.sleeper_wall,
                 ..StageState::new()
             });
-            let run = Progressing {
+            let run = RunState {
                 world: built.world,
                 cycle: built.tamping,
                 stage,
@@ -462,7 +460,7 @@ fn begin(loaded: &LoadedScene, options: &RunOptions, stages: &[Stage]) -> Result
         c.state = state;
     }
     let step = ckpt.world.steps();
-    let run = Progressing {
+    let run = RunState {
         world: ckpt.world,
         cycle,
         stage,

@@ -134,7 +134,7 @@ fn first_overlap(
     walls: &[crate::dem::Wall],
     name: impl Fn(usize) -> String,
 ) -> Option<String> {
-    let b = &world.bodies;
+    let b = &world.spheres;
     walls.iter().enumerate().find_map(|(w, wall)| {
         // a body farther than its radius from a mesh's bounds cannot touch it
         let bounds = match &wall.shape {

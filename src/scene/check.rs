@@ -5,7 +5,7 @@ use glam::{DQuat, DVec3};
 
 use super::error::Invalid;
 use super::key::KeyPath;
-use crate::dem::DemError;
+use crate::dem::{Allowed, DemError};
 
 /// Result of checking one value.
 pub type Checked<T> = Result<T, Invalid>;
@@ -18,6 +18,15 @@ pub fn positive(key: KeyPath, value: f64, unit: &str) -> Checked<f64> {
 /// STL units to metres, 1 when not given.
 pub fn stl_scale(key: KeyPath, value: Option<f64>) -> Checked<f64> {
     positive(key, value.unwrap_or(1.0), "(STL units to metres)")
+}
+
+/// `value` within one of the engine's ranges, in the engine's words.
+pub fn allowed(key: KeyPath, value: f64, rule: &Allowed) -> Checked<f64> {
+    if (rule.holds)(value) {
+        Ok(value)
+    } else {
+        Err(Invalid::new(key, value, format!("allowed: {}", rule.text)))
+    }
 }
 
 /// `value >= 0` and finite.

@@ -11,7 +11,7 @@ use rand::Rng;
 
 use super::check::{self, absent, finite, orientation, Checked};
 use super::error::Invalid;
-use super::fill::Placed;
+use super::fill::PlacedSphere;
 use super::key::KeyPath;
 use super::model::BodySpec;
 use super::source::SceneSource;
@@ -131,9 +131,9 @@ impl ClumpTemplate {
     /// Its members, `factor` times as large, placed relative to the centre
     /// of mass of the clump that `clump` makes turned by `turn`: where that
     /// clump's members will be.
-    pub fn spheres(&self, factor: f64, turn: DQuat) -> impl Iterator<Item = Placed> + '_ {
+    pub fn spheres(&self, factor: f64, turn: DQuat) -> impl Iterator<Item = PlacedSphere> + '_ {
         let orientation = turn * self.axes;
-        self.members.iter().map(move |(o, r)| Placed {
+        self.members.iter().map(move |(o, r)| PlacedSphere {
             position: orientation * (*o * factor),
             radius: r * factor,
         })

@@ -25,7 +25,7 @@ use crate::dem::{Domain, Wall};
 
 /// A placed sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Placed {
+pub struct PlacedSphere {
     /// Centre, m.
     pub position: DVec3,
     /// Radius, m.
@@ -159,11 +159,11 @@ struct Occupancy {
     cell: f64,
     domain: Domain,
     cells: HashMap<[i64; 3], Vec<usize>>,
-    spheres: Vec<Placed>,
+    spheres: Vec<PlacedSphere>,
 }
 
 impl Occupancy {
-    fn new(cell: f64, domain: Domain, spheres: &[Placed]) -> Self {
+    fn new(cell: f64, domain: Domain, spheres: &[PlacedSphere]) -> Self {
         let mut o = Occupancy {
             cell,
             domain,
@@ -193,7 +193,7 @@ impl Occupancy {
         c
     }
 
-    fn insert(&mut self, s: Placed) {
+    fn insert(&mut self, s: PlacedSphere) {
         let c = self.wrapped(self.cell_of(s.position));
         self.cells.entry(c).or_default().push(self.spheres.len());
         self.spheres.push(s);
@@ -230,7 +230,7 @@ impl Occupancy {
 #[derive(Debug, Clone, Copy)]
 pub struct Obstacles<'a> {
     /// Bodies already placed.
-    pub bodies: &'a [Placed],
+    pub bodies: &'a [PlacedSphere],
     /// Walls.
     pub walls: &'a [Wall],
     /// The domain (its periodic axes wrap).
@@ -238,7 +238,7 @@ pub struct Obstacles<'a> {
 }
 
 /// The kinds of body a fill places, as the spheres its overlap checks see.
-pub trait Bodies {
+pub trait FillKind {
     /// What places a body besides its centre (a clump's orientation).
     type Pose;
     /// V / d³ of each kind, for a body of size d (π/6 for spheres): the fill
@@ -251,16 +251,16 @@ pub trait Bodies {
     fn largest_sphere(&self, kind: usize, d: f64) -> f64;
     /// Draws a pose for such a body and writes its spheres, placed relative
     /// to its centre, into `spheres`.
-    fn pose(&mut self, kind: usize, d: f64, spheres: &mut Vec<Placed>) -> Self::Pose;
+    fn pose(&mut self, kind: usize, d: f64, spheres: &mut Vec<PlacedSphere>) -> Self::Pose;
 }
 
-/// Spheres: one kind, size the diameter.
-pub struct Spheres;
+/// A fill of spheres: one kind, size the diameter.
+pub struct SphereFill;
 
 /// V / d³ of a sphere.
 const SPHERE_FACTORS: [f64; 1] = [std::f64::consts::PI / 6.0];
 
-impl Bodies for Spheres {
+impl FillKind for SphereFill {
     type Pose = ();
 
     fn volume_factors(&self) -> &[f64] {
@@ -275,8 +275,8 @@ impl Bodies for Spheres {
         0.5 * d
     }
 
-    fn pose(&mut self, _: usize, d: f64, spheres: &mut Vec<Placed>) {
-        spheres.push(Placed {
+    fn pose(&mut self, _: usize, d: f64, spheres: &mut Vec<PlacedSphere>) {
+        spheres.push(PlacedSphere {
             position: DVec3::ZERO,
             radius: 0.5 * d,
         });
@@ -290,7 +290,7 @@ pub struct Fitted<P> {
     pub position: DVec3,
     /// Drawn size (diameter, or sieve size), m.
     pub size: f64,
-    /// Kind (index into `Bodies::volume_factors`).
+    /// Kind (index into `FillKind::volume_factors`).
     pub kind: usize,
     /// Its pose.
     pub pose: P,
@@ -298,7 +298,7 @@ pub struct Fitted<P> {
 
 /// Places the bodies of fill `spec` (at key `key`) clear of `around`, drawing
 /// from `seed`, and returns them largest first.
-pub fn place<B: Bodies>(
+pub fn place<B: FillKind>(
     key: &KeyPath,
     spec: &FillSpec,
     around: &Obstacles,
@@ -384,7 +384,7 @@ pub fn place<B: Bodies>(
             ));
         };
         for s in &spheres {
-            grid.insert(Placed {
+            grid.insert(PlacedSphere {
                 position: p + s.position,
                 radius: s.radius,
             });

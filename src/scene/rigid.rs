@@ -88,3 +88,8 @@ fn principal_inertia(key: &KeyPath, moments: [f64; 3]) -> Checked<DMat3> {
     }
     Ok(DMat3::from_diagonal(DVec3::from_array(moments)))
 }
+
+/// Axis flags as a 0/1 mask.
+pub fn axes(free: [bool; 3]) -> DVec3 {
+    DVec3::from_array(free.map(|f| if f { 1.0 } else { 0.0 }))
+}

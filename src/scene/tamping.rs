@@ -8,12 +8,11 @@
 
 use glam::{DQuat, DVec3};
 
-use super::build::axes;
 use super::check::{self, direction, finite, non_negative, positive, within, Checked};
 use super::error::Invalid;
 use super::key::KeyPath;
 use super::model::tamping::{SqueezeSpec, TampingSpec, VibrationSpec};
-use super::rigid;
+use super::rigid::{self, axes};
 use super::source::SceneSource;
 use crate::dem::{Motion, RigidWall, TriMesh, Wall, WallShape};
 use crate::tamping::{

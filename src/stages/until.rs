@@ -45,7 +45,7 @@ pub struct UntilReading {
 impl UntilReading {
     /// Reads `world`; `sleeper` is the sleeper's engine wall, once it is in.
     pub fn of(world: &World, measures: &[MeasureSphere], sleeper: Option<usize>) -> Self {
-        let (b, c) = (&world.bodies, &world.clumps);
+        let (b, c) = (&world.spheres, &world.clumps);
         let g = world.config.gravity;
         let free = |i: usize| {
             c.owner

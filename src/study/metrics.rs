@@ -156,7 +156,7 @@ impl GradationResult {
         Ok(Some(GradationResult {
             run: run.clone(),
             bodies: settled.body_count(),
-            spheres: settled.bodies.len(),
+            spheres: settled.spheres.len(),
             dt: settled.dt(),
             insert_dt: worlds.get(2).map(|w| w.dt()),
             settled: StateMetrics::of(settled, setup),

@@ -186,7 +186,7 @@ impl Setup {
 /// Where the lid and the tine go, once the state before them is known
 /// (until then, above the container).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Placing {
+pub struct LidAndTine {
     /// Lid height, m.
     pub lid: Option<f64>,
     /// Tine tip height, m.
@@ -196,7 +196,7 @@ pub struct Placing {
 }
 
 /// The scene text of `g` at `setup`; `place` puts the lid and the tine.
-pub fn scene_text(g: &Gradation, setup: &Setup, place: Placing) -> String {
+pub fn scene_text(g: &Gradation, setup: &Setup, place: LidAndTine) -> String {
     let fill_top = setup.fill_height();
     let r = setup.radius;
     let wall_top = fill_top + 0.1;
@@ -384,7 +384,7 @@ pub fn run_gradation(
         gradation: *g,
         dir: dir.to_path_buf(),
     };
-    let mut place = Placing::default();
+    let mut place = LidAndTine::default();
     let mut before = None;
     for (k, stage) in STAGES.iter().enumerate() {
         let scene_path = dir.join("scene.toml");
@@ -437,7 +437,7 @@ fn stage_scene(
     done: &GradationRun,
     k: usize,
     before: Option<&LoadedScene>,
-    place: &mut Placing,
+    place: &mut LidAndTine,
 ) -> Result<String, String> {
     if k == 1 {
         place.lid = Some(heap_top(&read_world(&done.checkpoint(0))?) + CLEARANCE);
@@ -464,7 +464,7 @@ fn stage_scene(
 /// a folder that another --scale or another version of ballast wrote would
 /// measure its beds against the wrong container.
 pub fn check_finished(g: &Gradation, setup: &Setup, done: &GradationRun) -> Result<(), String> {
-    let mut place = Placing::default();
+    let mut place = LidAndTine::default();
     let mut before = None;
     for k in (0..STAGES.len()).take_while(|&k| done.checkpoint(k).exists()) {
         let text = stage_scene(g, setup, done, k, before.as_ref(), &mut place)?;
@@ -512,7 +512,7 @@ pub fn read_world(path: &Path) -> Result<World, String> {
 
 /// Highest point of any sphere, m.
 pub fn heap_top(world: &World) -> f64 {
-    let b = &world.bodies;
+    let b = &world.spheres;
     (0..b.len())
         .map(|i| b.position[i].z + b.radius[i])
         .fold(0.0, f64::max)

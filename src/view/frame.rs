@@ -169,7 +169,7 @@ impl Frame {
         } else {
             1.0
         };
-        let b = &world.bodies;
+        let b = &world.spheres;
         // body slot and material → colour
         let colour_of = |slot: usize, material: u16| match (&values, &legend) {
             (Some(v), Some(l)) => colour::ramp(unit_share(v[slot], l)),
@@ -237,7 +237,7 @@ fn body_values(
     world: &World,
     options: &FrameOptions,
 ) -> Result<(Option<Vec<f64>>, Option<Legend>), FrameError> {
-    let b = &world.bodies;
+    let b = &world.spheres;
     let mut v = vec![0.0; body_slots(world)];
     match options.colour_by {
         ColourBy::Material => return Ok((None, None)),
@@ -391,7 +391,7 @@ fn load_paths(
     let all = chains::segments(world);
     let kept = chains::strongest(&all, share);
     let max = kept.iter().map(|s| s.force.length()).fold(0.0, f64::max);
-    let widest = WIDEST_CHAIN * 2.0 * world.bodies.min_radius();
+    let widest = WIDEST_CHAIN * 2.0 * world.spheres.min_radius();
     let legend = Legend {
         quantity: "contact force".to_string(),
         unit: "N",

@@ -62,14 +62,14 @@ fn non_finite_state_stops_with_body_and_step() {
         TimeStep::Auto,
     );
     w.run(10).unwrap();
-    w.bodies.velocity[0].x = f64::NAN;
-    let before = w.bodies.position[0];
+    w.spheres.velocity[0].x = f64::NAN;
+    let before = w.spheres.position[0];
     let e = w.step().unwrap_err();
     assert_eq!(blow_up(&e), (11, 0, 10), "{e}");
     assert!(e.to_string().contains("body 0"), "{e}");
     assert_eq!(w.steps(), 10, "the failed step is not committed");
     assert_eq!(
-        w.bodies.position[0], before,
+        w.spheres.position[0], before,
         "positions stay at the last good state"
     );
 }
@@ -97,7 +97,7 @@ fn forced_huge_time_step_blows_up_cleanly() {
     if let Some(e) = failed {
         assert!(matches!(e, DemError::BlowUp { .. }), "{e}");
     }
-    assert!(w.bodies.position[0].is_finite() && w.bodies.velocity[0].is_finite());
+    assert!(w.spheres.position[0].is_finite() && w.spheres.velocity[0].is_finite());
 }
 
 /// A clump's automatic step follows the mass its contacts move: a lopsided

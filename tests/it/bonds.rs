@@ -80,7 +80,12 @@ fn pull(v: DVec3, load: impl Fn(DVec3, DVec3) -> f64) -> (f64, f64, bool) {
         w,
         2.0 * v.length(),
         |w| w.bonds().next().map(|(_, _, f)| f),
-        |w, f| load(f, (w.bodies.position[1] - w.bodies.position[0]).normalize()),
+        |w, f| {
+            load(
+                f,
+                (w.spheres.position[1] - w.spheres.position[0]).normalize(),
+            )
+        },
     )
 }
 
@@ -208,7 +213,7 @@ fn unbreakable_wall_bond_survives_stretching_past_the_skin() {
     });
     b.wall(floor());
     let mut w = b.build().unwrap();
-    let reach = speed * (w.bodies.mass[0] / KN).sqrt();
+    let reach = speed * (w.spheres.mass[0] / KN).sqrt();
     let skin = ballast::dem::WorldConfig::default().skin;
     assert!(
         reach > 2.0 * skin,
@@ -217,7 +222,7 @@ fn unbreakable_wall_bond_survives_stretching_past_the_skin() {
     let mut highest: f64 = 0.0;
     for _ in 0..2_000 {
         w.step().unwrap();
-        highest = highest.max(w.bodies.position[0].z - r);
+        highest = highest.max(w.spheres.position[0].z - r);
     }
     eprintln!("highest stretch {highest} m, spring reach {reach} m, skin {skin} m");
     assert_eq!(w.wall_bonds().count(), 1, "still bonded");
@@ -240,17 +245,17 @@ fn withdrawing_a_wall_ends_its_bonds() {
     b.wall(floor());
     let mut w = b.build().unwrap();
     let skin = ballast::dem::WorldConfig::default().skin;
-    while w.bodies.position[0].z - r < skin {
+    while w.spheres.position[0].z - r < skin {
         w.step().unwrap();
     }
     assert_eq!(w.wall_bonds().count(), 1, "bonded past the skin");
     w.withdraw_wall(0);
     w.step().unwrap();
     assert_eq!(w.wall_bonds().count(), 0, "the bond ended with its wall");
-    let v = w.bodies.velocity[0].z;
+    let v = w.spheres.velocity[0].z;
     for _ in 0..1_000 {
         w.step().unwrap();
     }
-    let now = w.bodies.velocity[0].z;
+    let now = w.spheres.velocity[0].z;
     assert!((now - v).abs() < 1e-9 * v.abs(), "{now} vs {v}");
 }

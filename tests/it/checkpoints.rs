@@ -308,5 +308,5 @@ fn a_blow_up_names_body_and_step_and_saves_the_last_good_state() {
         stderr.contains(&format!("last good state (step {})", saved.world.steps())),
         "{stderr}"
     );
-    assert!(saved.world.bodies.position.iter().all(|p| p.is_finite()));
+    assert!(saved.world.spheres.position.iter().all(|p| p.is_finite()));
 }

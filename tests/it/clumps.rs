@@ -227,7 +227,7 @@ fn rebound(clump: bool, mesh: bool, e: f64) -> f64 {
         let vz = if clump {
             w.clumps.motion.velocity[0].z
         } else {
-            w.bodies.velocity[0].z
+            w.spheres.velocity[0].z
         };
         if vz > 0.0 && w.contact_count() == 0 {
             return vz / -v.z;
@@ -330,7 +330,7 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         "the rods hit the floor and each other ({touched} contacts at most)"
     );
     assert!(
-        one.bodies.position == two.bodies.position,
+        one.spheres.position == two.spheres.position,
         "positions differ between runs"
     );
     assert!(
@@ -343,7 +343,7 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         let p: Vec<DVec3> = one
             .clumps
             .members(c)
-            .map(|i| one.bodies.position[i])
+            .map(|i| one.spheres.position[i])
             .collect();
         let gap = d.min_image(p[2] - p[0]).length();
         assert!(

@@ -43,7 +43,7 @@ fn a_dumbbell_weighs_its_union_and_sits_at_its_position() {
     // members sit symmetrically about the centre of mass, d apart
     let members: Vec<_> = clumps
         .members(0)
-        .map(|i| built.world.bodies.position[i])
+        .map(|i| built.world.spheres.position[i])
         .collect();
     assert_eq!(members.len(), 2);
     assert!((members[0].distance(members[1]) - d).abs() < 1e-9);

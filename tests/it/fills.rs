@@ -39,7 +39,7 @@ fn build(periodic: &str, fill: &str, sets: &[&str]) -> Result<World, String> {
 /// Largest overlap between any two spheres that are not members of one
 /// clump (minimum image), m.
 fn worst_overlap(w: &World) -> f64 {
-    let b = &w.bodies;
+    let b = &w.spheres;
     let clump = |i: usize| w.clumps.owner.get(i).copied().filter(|&o| o != FREE);
     let mut worst = f64::NEG_INFINITY;
     for i in 0..b.len() {
@@ -64,9 +64,9 @@ fn fill_by_count_is_exact_disjoint_inside_and_seeded() {
 gradation = { kind = "fixed", diameter = 0.02 }
 count = 600"#;
     let a = build("false, false, false", fill, &[]).unwrap();
-    assert_eq!(a.bodies.len(), 600);
+    assert_eq!(a.spheres.len(), 600);
     assert!(worst_overlap(&a) <= 1e-9, "{}", worst_overlap(&a));
-    for (p, r) in a.bodies.position.iter().zip(&a.bodies.radius) {
+    for (p, r) in a.spheres.position.iter().zip(&a.spheres.radius) {
         assert!(
             p.min_element() - r >= 0.05 - 1e-12 && p.max_element() + r <= 0.35 + 1e-12,
             "{p}"
@@ -74,12 +74,12 @@ count = 600"#;
     }
     let again = build("false, false, false", fill, &[]).unwrap();
     assert!(
-        a.bodies.position == again.bodies.position,
+        a.spheres.position == again.spheres.position,
         "same seed, same fill"
     );
     let other = build("false, false, false", fill, &["simulation.seed=2"]).unwrap();
     assert!(
-        a.bodies.position != other.bodies.position,
+        a.spheres.position != other.spheres.position,
         "another seed, another fill"
     );
 }
@@ -92,7 +92,7 @@ solid_fraction = 0.25"#;
     let w = build("false, false, false", fill, &[]).unwrap();
     let region = std::f64::consts::PI * 0.18 * 0.18 * 0.35;
     let volume: f64 = w
-        .bodies
+        .spheres
         .radius
         .iter()
         .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
@@ -104,19 +104,19 @@ solid_fraction = 0.25"#;
         volume / region
     );
     assert!(worst_overlap(&w) <= 1e-9);
-    for (p, r) in w.bodies.position.iter().zip(&w.bodies.radius) {
+    for (p, r) in w.spheres.position.iter().zip(&w.spheres.radius) {
         let radial = ((p.x - 0.2).powi(2) + (p.y - 0.2).powi(2)).sqrt();
         assert!(radial + r <= 0.18 + 1e-12 && p.z - r >= -1e-12 && p.z + r <= 0.35 + 1e-12);
     }
     // the curve is met by mass: 30 % below 22 mm
     let mass_small: f64 = w
-        .bodies
+        .spheres
         .radius
         .iter()
         .filter(|r| **r <= 0.011)
         .map(|r| r.powi(3))
         .sum();
-    let mass: f64 = w.bodies.radius.iter().map(|r| r.powi(3)).sum();
+    let mass: f64 = w.spheres.radius.iter().map(|r| r.powi(3)).sum();
     assert!(
         (mass_small / mass - 0.3).abs() < 0.02,
         "{}",
@@ -133,9 +133,9 @@ gradation = { kind = "gaussian", bands = [
   { fraction = 0.1, min = 0.044, max = 0.070 } ] }
 count = 500"#;
     let w = build("true, true, true", fill, &[]).unwrap();
-    assert_eq!(w.bodies.len(), 500);
+    assert_eq!(w.spheres.len(), 500);
     assert!(worst_overlap(&w) <= 1e-9, "{}", worst_overlap(&w));
-    let d: Vec<f64> = w.bodies.radius.iter().map(|r| 2.0 * r).collect();
+    let d: Vec<f64> = w.spheres.radius.iter().map(|r| 2.0 * r).collect();
     let small = d.iter().filter(|&&d| d < 0.036).count();
     let large = d.iter().filter(|&&d| d > 0.044).count();
     assert!(
@@ -239,9 +239,9 @@ solid_fraction = 0.2"#;
     let bounds: f64 = (0..w.clumps.len())
         .map(|k| {
             let c = w.clumps.motion.position[k];
-            let reach = (0..w.bodies.len())
+            let reach = (0..w.spheres.len())
                 .filter(|&i| w.clumps.owner[i] == k as u32)
-                .map(|i| (w.bodies.position[i] - c).length() + w.bodies.radius[i])
+                .map(|i| (w.spheres.position[i] - c).length() + w.spheres.radius[i])
                 .fold(0.0, f64::max);
             4.0 / 3.0 * std::f64::consts::PI * reach.powi(3)
         })
@@ -251,8 +251,8 @@ solid_fraction = 0.2"#;
         "the bounding balls take {bounds} m³ of the box's 0.027"
     );
     assert!(worst_overlap(&w) <= 1e-9, "overlap {}", worst_overlap(&w));
-    let inside = (0..w.bodies.len()).all(|i| {
-        let (p, r) = (w.bodies.position[i], w.bodies.radius[i]);
+    let inside = (0..w.spheres.len()).all(|i| {
+        let (p, r) = (w.spheres.position[i], w.spheres.radius[i]);
         (0..3).all(|a| p[a] - r >= -1e-12 && p[a] + r <= 0.3 + 1e-12)
     });
     assert!(inside, "a member reaches outside the region");

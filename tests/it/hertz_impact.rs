@@ -44,7 +44,7 @@ fn sphere_plane_matches_hertz() {
     assert!(rel(d, delta) < 0.01, "overlap {d} vs {delta}");
     assert!(rel(f, force) < 0.01, "force {f} vs {force}");
     assert!(rel(t, duration) < 0.01, "duration {t} vs {duration}");
-    let rebound = w.bodies.velocity[0].z;
+    let rebound = w.spheres.velocity[0].z;
     assert!(rel(rebound, V) < 0.005, "rebound {rebound}");
 }
 
@@ -69,7 +69,7 @@ fn sphere_sphere_matches_hertz() {
     assert!(rel(d, delta) < 0.01, "overlap {d} vs {delta}");
     assert!(rel(f, force) < 0.01, "force {f} vs {force}");
     assert!(rel(t, duration) < 0.01, "duration {t} vs {duration}");
-    let separation_speed = w.bodies.velocity[1].x - w.bodies.velocity[0].x;
+    let separation_speed = w.spheres.velocity[1].x - w.spheres.velocity[0].x;
     assert!(
         rel(separation_speed, V) < 0.005,
         "rebound {separation_speed}"

@@ -85,7 +85,7 @@ fn a_lid_too_light_for_its_contacts_is_refused_before_it_blows_up() {
     assert_eq!((wall, mass, dt), (1, 0.001, auto));
     assert!(limit < dt && stiffness > 0.0, "{err}");
     assert_eq!(w.steps(), last_good);
-    assert!(w.bodies.position.iter().all(|p| p.is_finite()));
+    assert!(w.spheres.position.iter().all(|p| p.is_finite()));
     assert!(w.walls[1].pose.offset.is_finite());
     let text = err.to_string();
     for part in [

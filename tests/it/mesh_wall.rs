@@ -39,7 +39,7 @@ fn impact(wall: Wall, at: DVec3) -> (DVec3, DVec3, usize) {
         most = most.max(w.contact_count());
         (w.max_overlap(), 0.0)
     });
-    (w.bodies.velocity[0], w.bodies.angular_velocity[0], most)
+    (w.spheres.velocity[0], w.spheres.angular_velocity[0], most)
 }
 
 #[test]

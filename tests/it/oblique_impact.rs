@@ -26,8 +26,8 @@ fn gross_sliding_matches_rigid_body_coulomb() {
         TimeStep::Auto,
     );
     run_impact(&mut w, 100_000, |w| (w.max_overlap(), 0.0));
-    let v = w.bodies.velocity[0];
-    let spin = w.bodies.angular_velocity[0];
+    let v = w.spheres.velocity[0];
+    let spin = w.spheres.angular_velocity[0];
     let expect_vt = vt - mu * (1.0 + e) * vn;
     let expect_spin = 2.5 * mu * (1.0 + e) * vn / R;
     eprintln!(
@@ -56,7 +56,7 @@ fn tangential_ratio(vt_over_vn: f64) -> f64 {
         TimeStep::Auto,
     );
     run_impact(&mut w, 100_000, |w| (w.max_overlap(), 0.0));
-    w.bodies.velocity[0].x / vt_over_vn
+    w.spheres.velocity[0].x / vt_over_vn
 }
 
 #[test]

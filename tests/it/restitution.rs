@@ -33,7 +33,7 @@ fn sphere_plane_restitution_is_what_was_asked() {
                     TimeStep::Auto,
                 );
                 run_impact(&mut w, 200_000, |w| (w.max_overlap(), 0.0));
-                let out = w.bodies.velocity[0].z / speed;
+                let out = w.spheres.velocity[0].z / speed;
                 eprintln!("{name} plane e={e} v={speed}: {out:.5}");
                 assert!(
                     rel(out, e) < 0.01,
@@ -64,7 +64,7 @@ fn sphere_sphere_restitution_is_what_was_asked() {
                 w.set_time_step(TimeStep::Fixed(0.8 * auto)).unwrap();
             }
             run_impact(&mut w, 200_000, |w| (w.max_overlap(), 0.0));
-            let out = w.bodies.velocity[1].x - w.bodies.velocity[0].x;
+            let out = w.spheres.velocity[1].x - w.spheres.velocity[0].x;
             eprintln!("{name} pair e={e}: {out:.5}");
             assert!(rel(out, e) < 0.01, "{name}: asked {e}, got {out}");
         }

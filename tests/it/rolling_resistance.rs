@@ -40,9 +40,9 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
     b.wall(floor());
     let mut w = b.build().unwrap();
     w.run((0.02 / w.dt()) as u64).unwrap();
-    let (t0, v_start) = (w.time(), w.bodies.velocity[0].x);
+    let (t0, v_start) = (w.time(), w.spheres.velocity[0].x);
     w.run((0.2 / w.dt()) as u64).unwrap();
-    let decel = (v_start - w.bodies.velocity[0].x) / (w.time() - t0);
+    let decel = (v_start - w.spheres.velocity[0].x) / (w.time() - t0);
     let expect = 5.0 / 7.0 * mu_r * g;
     eprintln!("deceleration {decel} m/s² (expect {expect})");
     assert!(
@@ -50,6 +50,6 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
         "deceleration {decel} vs {expect}"
     );
     // still rolling without slip
-    let slip = w.bodies.velocity[0].x - w.bodies.angular_velocity[0].y * r;
+    let slip = w.spheres.velocity[0].x - w.spheres.angular_velocity[0].y * r;
     assert!(slip.abs() < 1e-3, "slip {slip}");
 }

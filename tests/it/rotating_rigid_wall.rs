@@ -63,20 +63,20 @@ fn sphere_strikes_a_hinged_bar_as_rigid_body_collision_predicts() {
             ..SphereSpec::at_rest(radius, 0, at)
         }],
     );
-    let m = w.bodies.mass[0];
+    let m = w.spheres.mass[0];
     let inertia = mass_bar / 12.0 * (4.0 * half.x * half.x + 4.0 * half.z * half.z);
     let spin_momentum = |w: &World| {
-        let r = w.bodies.position[0] - w.walls[0].pose.offset;
-        (r.cross(w.bodies.velocity[0] * m)).y + inertia * w.walls[0].angular_velocity.y
+        let r = w.spheres.position[0] - w.walls[0].pose.offset;
+        (r.cross(w.spheres.velocity[0] * m)).y + inertia * w.walls[0].angular_velocity.y
     };
     let energy = |w: &World| {
-        0.5 * m * w.bodies.velocity[0].length_squared()
+        0.5 * m * w.spheres.velocity[0].length_squared()
             + 0.5 * inertia * w.walls[0].angular_velocity.length_squared()
     };
     let (l0, e0) = (spin_momentum(&w), energy(&w));
     run_impact(&mut w, 200_000, |w| (w.max_overlap(), 0.0));
     let omega = w.walls[0].angular_velocity;
-    let v = w.bodies.velocity[0];
+    let v = w.spheres.velocity[0];
     let lever = m * arm * arm;
     let omega_expected = 2.0 * m * speed * arm / (inertia + lever);
     let v_expected = -speed * (lever - inertia) / (lever + inertia);

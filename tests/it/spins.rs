@@ -23,8 +23,8 @@ fn opposite_spins_without_slip_are_kept() {
     assert!(w.contact_count() == 1, "the spheres start in contact");
     w.run(2000).unwrap();
     for i in 0..2 {
-        let v = w.bodies.velocity[i];
-        let omega = w.bodies.angular_velocity[i];
+        let v = w.spheres.velocity[i];
+        let omega = w.spheres.angular_velocity[i];
         assert!(
             v.y.abs() < 1e-12 && v.z.abs() < 1e-12,
             "tangential velocity {v}"

@@ -74,7 +74,7 @@ fn a_stage_sets_friction_and_named_walls_are_recorded() {
     let slid = checkpoint::read(&options.out.join("01_slide.ckpt"))
         .unwrap()
         .world;
-    let v = slid.bodies.velocity[0];
+    let v = slid.spheres.velocity[0];
     assert!((v.x - 1.0).abs() < 1e-9, "no friction, no slowing: {v}");
     assert_eq!(
         slid.friction(0, 0),
@@ -84,7 +84,7 @@ fn a_stage_sets_friction_and_named_walls_are_recorded() {
     let rolled = checkpoint::read(&options.out.join("02_roll.ckpt"))
         .unwrap()
         .world;
-    let v = rolled.bodies.velocity[0].x;
+    let v = rolled.spheres.velocity[0].x;
     assert!(
         (v - 5.0 / 7.0).abs() < 0.01 * 5.0 / 7.0,
         "rolling at {v} m/s"

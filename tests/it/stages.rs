@@ -96,9 +96,9 @@ fn extend_adds_bodies_and_walls_to_a_running_world() {
     let mut world = b.build().unwrap();
     let steps = |seconds: f64, dt: f64| (seconds / dt) as u64;
     world.run(steps(0.3, world.dt())).unwrap();
-    let resting = world.bodies.position[0];
-    let force = world.bodies.force[0];
-    let weight = world.bodies.mass[0] * 9.81;
+    let resting = world.spheres.position[0];
+    let force = world.spheres.force[0];
+    let weight = world.spheres.mass[0] * 9.81;
     // a second sphere above the first, and a wall the world did not have
     let add = Additions {
         spheres: vec![SphereSpec::at_rest(
@@ -117,28 +117,28 @@ fn extend_adds_bodies_and_walls_to_a_running_world() {
     };
     let walls = world.extend(add).unwrap();
     assert_eq!(walls, 1..2);
-    assert_eq!(world.bodies.len(), 2);
+    assert_eq!(world.spheres.len(), 2);
     // the first sphere still rests: its force is its weight, its contact kept
     assert!(
         (force.z - weight).abs() < 1e-3 * weight,
         "{force} vs {weight}"
     );
-    assert_eq!(world.bodies.force[0], force);
+    assert_eq!(world.spheres.force[0], force);
     assert_eq!(world.contact_count(), 1);
     world.run(steps(0.4, world.dt())).unwrap();
     // the new one has fallen onto it and both rest on the floor
     assert_eq!(world.contact_count(), 2);
     assert!((-world.walls[0].force.z - 2.0 * weight).abs() < 1e-2 * weight);
-    assert!(world.bodies.velocity.iter().all(|v| v.length() < 1e-3));
+    assert!(world.spheres.velocity.iter().all(|v| v.length() < 1e-3));
 
     // a material without an interaction is refused and nothing changes
-    let before = (world.bodies.len(), world.walls.len(), world.dt());
+    let before = (world.spheres.len(), world.walls.len(), world.dt());
     let wrong = Additions {
         spheres: vec![SphereSpec::at_rest(0.02, 7, DVec3::new(0.2, 0.0, 0.3))],
         ..Additions::default()
     };
     let e = world.extend(wrong).unwrap_err().to_string();
     says(&e, &["material"]);
-    assert_eq!(before, (world.bodies.len(), world.walls.len(), world.dt()));
+    assert_eq!(before, (world.spheres.len(), world.walls.len(), world.dt()));
     world.run(10).unwrap();
 }

@@ -47,7 +47,7 @@ fn stack_at_rest() -> World {
 #[test]
 fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
     let w = stack_at_rest();
-    let weight = w.bodies.mass[0] * GRAVITY;
+    let weight = w.spheres.mass[0] * GRAVITY;
 
     let mut worst = 0.0f64;
     let mut pairs = 0;
@@ -61,7 +61,7 @@ fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
         pairs += 1;
     }
     assert_eq!(pairs, SPHERES - 1, "every neighbour pair touches");
-    let floor_overlap = RADIUS - w.bodies.position[0].z;
+    let floor_overlap = RADIUS - w.spheres.position[0].z;
     let floor_expected = hertz_overlap(SPHERES as f64 * weight, RADIUS);
     worst = worst.max((floor_overlap / floor_expected - 1.0).abs());
     println!("largest relative overlap error {worst:e}");
@@ -78,7 +78,7 @@ fn a_damped_stack_at_rest_sits_on_its_hertz_overlaps() {
 #[test]
 fn a_change_of_time_step_does_not_kick_a_stack_at_rest() {
     let mut w = stack_at_rest();
-    let load = SPHERES as f64 * w.bodies.mass[0] * GRAVITY;
+    let load = SPHERES as f64 * w.spheres.mass[0] * GRAVITY;
     let auto = w.dt();
     for dt in [0.5 * auto, auto] {
         w.set_time_step(TimeStep::Fixed(dt))

@@ -66,7 +66,7 @@ fn assert_stones_hold_their_members(world: &World) {
     assert_eq!(stones.instances.len(), world.clumps.len());
     for (c, instance) in (0..world.clumps.len()).zip(ordered(world, &frame)) {
         for p in world.clumps.members(c) {
-            let w = winding(world, c, &instance, world.bodies.position[p]);
+            let w = winding(world, c, &instance, world.spheres.position[p]);
             assert!((w - 1.0).abs() < 1e-6, "clump {c} member {p}: winding {w}");
         }
         let far = world.clumps.motion.position[c] + DVec3::Z * 1.0;
@@ -145,7 +145,7 @@ fn a_template_is_stored_once_and_surfaces_survive_a_checkpoint() {
 fn frames_show_stones_or_members_never_both() {
     let world = example("stones_drop");
     let members: usize = world.clumps.count.iter().map(|&n| n as usize).sum();
-    let free = world.bodies.len() - members;
+    let free = world.spheres.len() - members;
     assert!(free > 0 && members > 4);
     let as_stones = Frame::of_world(&world, &FrameOptions::default()).unwrap();
     assert_eq!(as_stones.spheres.len(), free);
@@ -160,7 +160,7 @@ fn frames_show_stones_or_members_never_both() {
         },
     )
     .unwrap();
-    assert_eq!(as_members.spheres.len(), world.bodies.len());
+    assert_eq!(as_members.spheres.len(), world.spheres.len());
     assert!(as_members.stones.instances.is_empty());
     // the chains' view shrinks stones as it shrinks spheres
     let shrunk = Frame::of_world(

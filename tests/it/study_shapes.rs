@@ -190,7 +190,7 @@ fn clump_gradation_scenes_build() {
         let built = LoadedScene::load(source, &[]).unwrap().build().unwrap();
         let world = &built.world;
         assert_eq!(world.body_count(), setup.count, "{}", g.name);
-        assert!(world.bodies.len() > 5 * setup.count, "{}: members", g.name);
+        assert!(world.spheres.len() > 5 * setup.count, "{}: members", g.name);
         let volume: f64 = world.clumps.mass.iter().map(|m| m / 2750.0).sum::<f64>();
         let sphere = std::f64::consts::PI / 6.0 * 0.04f64.powi(3);
         let mean = volume / setup.count as f64;
@@ -342,8 +342,11 @@ fn a_cut_off_study_resumes_bitwise() {
     };
     let (a, b) = (last(whole.path()), last(cut.path()));
     assert_eq!(a.steps(), b.steps());
-    assert!(a.bodies.position == b.bodies.position, "positions differ");
-    assert!(a.bodies.velocity == b.bodies.velocity, "velocities differ");
+    assert!(a.spheres.position == b.spheres.position, "positions differ");
+    assert!(
+        a.spheres.velocity == b.spheres.velocity,
+        "velocities differ"
+    );
     let history = |dir: &std::path::Path| {
         std::fs::read_to_string(dir.join("identical_spheres/2_compact/history.csv")).unwrap()
     };

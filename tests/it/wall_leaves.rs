@@ -78,8 +78,8 @@ fn world(path: PathBuf) -> ballast::dem::World {
 fn drop_over(out: &Path, before: &str, after: &str) -> (f64, f64) {
     let (a, b) = (world(out.join(before)), world(out.join(after)));
     let t = b.time() - a.time();
-    let v0 = a.bodies.velocity[0].z;
-    let fell = a.bodies.position[0].z - b.bodies.position[0].z;
+    let v0 = a.spheres.velocity[0].z;
+    let fell = a.spheres.position[0].z - b.spheres.position[0].z;
     (fell, -v0 * t + 0.5 * G * t * t)
 }
 
@@ -90,7 +90,7 @@ fn a_wall_that_leaves_stops_acting_and_is_no_longer_recorded() {
     let out = dir.path().join("out");
     let rested = world(out.join("01_rest.ckpt"));
     assert!(
-        rested.bodies.velocity[0].length() < 1e-3,
+        rested.spheres.velocity[0].length() < 1e-3,
         "the sphere rests on the shelf"
     );
     let (fell, free) = drop_over(&out, "01_rest.ckpt", "02_drop.ckpt");
@@ -133,7 +133,7 @@ fn a_run_from_a_stage_may_change_only_a_leaving_still_to_come() {
     let later_out = dir.path().join("later");
     let held = world(later_out.join("02_drop.ckpt"));
     assert!(
-        held.bodies.velocity[0].length() < 1e-3,
+        held.spheres.velocity[0].length() < 1e-3,
         "still on the shelf"
     );
     let (fell, free) = drop_over(&later_out, "02_drop.ckpt", "03_after.ckpt");

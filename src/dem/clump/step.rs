@@ -4,9 +4,9 @@
 //! whatever the number of threads.
 //!
 //! The members are placed inside the spheres' own kick passes
-//! ([`Placement`]), so each member is written once per half step. Kicked as
-//! a free sphere and then overwritten in a pass of its own, as before, it
-//! cost a second pass over the sphere arrays, as long as the kick itself.
+//! ([`Placement`]), so each member is written once per half step: kicked as
+//! a free sphere and then overwritten in a pass of its own, it would cost a
+//! second pass over the sphere arrays, as long as the kick itself.
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;

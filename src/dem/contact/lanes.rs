@@ -11,11 +11,9 @@
 //!
 //! Why: the law is bound by its square roots and divisions, which a processor
 //! issues one per several cycles; four in one instruction cost about as much
-//! as one. On AVX2 the law alone ran 2.8 times faster (27 → 9.6 ns per
-//! contact, measured on 22 000 random sticking contacts). `fearless_simd`
-//! picks the widest instructions the processor has at run time; nothing fuses
-//! a multiply with an add, so every level, its scalar fallback included,
-//! gives the same bits.
+//! as one. `fearless_simd` picks the widest instructions the processor has
+//! at run time; nothing fuses a multiply with an add, so every level, its
+//! scalar fallback included, gives the same bits.
 
 use fearless_simd::{f64x4, mask64x4, Simd, SimdBase, SimdFloat};
 use glam::DVec3;

@@ -2,11 +2,10 @@
 //! contact stage looks at each step instead of the whole Verlet list.
 //!
 //! Why: the skin has to cover the bodies' motion between two builds of the
-//! grid, so most of the pairs it lists are far from touching. In the shape
-//! study's settled bed of 4300 clumps (167 700 member spheres, 5 mm skin)
-//! the Verlet list held 634 000 pairs, of which 12 400 touched and 63 000
-//! were within 1 mm; yet every step sifted all of them and the gather
-//! looked at each. Filtering the Verlet list down to the near skin is one
+//! grid, so most of the pairs it lists are far from touching (in a settled
+//! bed of clumps, some fifty listed pairs for each that touches), yet every
+//! step would sift all of them and the gather look at each. Filtering the
+//! Verlet list down to the near skin is one
 //! pass over it, far cheaper than the grid, and is redone whenever a body
 //! has moved half the near skin since the last filtering.
 //!

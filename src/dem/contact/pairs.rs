@@ -45,7 +45,7 @@ pub struct PairHistory<'a> {
 }
 
 /// The pair stage as a kernel visitor, so `dispatch` compiles one loop per effect set.
-pub struct PairStage<'a, 'b> {
+pub struct PairPass<'a, 'b> {
     /// Inputs.
     pub inputs: &'b PairInputs<'a>,
     /// Histories and outputs.
@@ -64,7 +64,7 @@ fn chunks_of<T>(v: &mut [T], used: bool, n_chunks: usize) -> Vec<&mut [T]> {
 }
 
 /// What a touching (or bonded) pair produced this step.
-struct Touch {
+struct PairResult {
     output: PairOutput,
     shear: DVec3,
     rolling: DVec3,
@@ -90,7 +90,7 @@ fn pair<L: NormalLaw, E: Effects>(
     p: usize,
     i: usize,
     j: usize,
-) -> Option<Touch> {
+) -> Option<PairResult> {
     let (d, touches) = separation(inp, i, j);
     let bonded = E::BONDS && old.bonded[p];
     if !touches && !bonded {
@@ -108,7 +108,7 @@ fn contact<L: NormalLaw, E: Effects>(
     (p, i, j): (usize, usize, usize),
     d: DVec3,
     bonded: bool,
-) -> Option<Touch> {
+) -> Option<PairResult> {
     let b = &inp.bodies.same_length();
     let (ri, rj) = (b.radius[i], b.radius[j]);
     let reach = ri + rj;
@@ -158,7 +158,7 @@ fn contact<L: NormalLaw, E: Effects>(
         None if geom.overlap <= 0.0 => return None,
         None => evaluate::<L, E>(params, &geom, &mut shear, &mut rolling, memory, inp.dt),
     };
-    Some(Touch {
+    Some(PairResult {
         output: PairOutput {
             force: force.force,
             arm: normal.cross(force.force) * (dist * inv_reach),
@@ -209,7 +209,7 @@ impl ChunkBuffers<'_> {
 
     /// Stores what pair `k` of the chunk produced.
     #[inline(always)]
-    fn store<E: Effects>(&mut self, k: usize, t: Touch) {
+    fn store<E: Effects>(&mut self, k: usize, t: PairResult) {
         self.touching[k] = true;
         self.out[k] = t.output;
         if E::FRICTION || E::BONDS {
@@ -281,9 +281,7 @@ impl SiftScratch {
 
 thread_local! {
     /// This thread's sift scratch (28 KiB). Made per rayon job instead, it
-    /// was zero-filled for every piece the job was split into: 1.7 % of a
-    /// 2-thread step's samples on the dense packing (and per chunk, 1 % on
-    /// one thread).
+    /// would be zero-filled for every piece the job is split into.
     static SIFT_SCRATCH: std::cell::RefCell<SiftScratch> =
         std::cell::RefCell::new(SiftScratch::new());
 }
@@ -324,7 +322,7 @@ fn chunk<L: NormalLaw, E: Effects>(
     for &k in &misses[..n_misses] {
         buf.release::<E>(k as usize, was[k as usize]);
     }
-    let touching = Touching {
+    let touching = ChunkPairs {
         inp,
         old,
         pairs: here,
@@ -345,7 +343,7 @@ fn chunk<L: NormalLaw, E: Effects>(
 }
 
 /// What evaluating the touching pairs of a chunk reads.
-struct Touching<'c, 'a> {
+struct ChunkPairs<'c, 'a> {
     inp: &'c PairInputs<'a>,
     old: &'c PairState,
     /// The chunk's pairs.
@@ -356,7 +354,7 @@ struct Touching<'c, 'a> {
     was: &'c [bool],
 }
 
-impl Touching<'_, '_> {
+impl ChunkPairs<'_, '_> {
     /// Evaluates the chunk's pair `k`, separation `d`, with the scalar code.
     #[inline(always)]
     fn one<L: NormalLaw, E: Effects>(&self, k: usize, d: DVec3, buf: &mut ChunkBuffers) {
@@ -393,7 +391,7 @@ fn shared_params<'t>(
 #[inline(always)]
 fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
     simd: S,
-    t: &Touching,
+    t: &ChunkPairs,
     hits: &[u16],
     seps: &[DVec3],
     buf: &mut ChunkBuffers,
@@ -423,7 +421,7 @@ fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
             if r.redo & (1 << l) != 0 || !t.was[k] {
                 t.one::<L, E>(k, d, buf);
             } else {
-                let touch = Touch {
+                let touch = PairResult {
                     output: r.output[l],
                     shear: r.shear[l],
                     rolling: DVec3::ZERO,
@@ -437,7 +435,7 @@ fn in_lanes<S: Simd, L: NormalLaw, E: Effects>(
     groups * LANES
 }
 
-impl KernelVisitor for PairStage<'_, '_> {
+impl KernelVisitor for PairPass<'_, '_> {
     /// About how many pairs touch ([`chunk`]'s counts summed).
     type Output = usize;
 
@@ -623,7 +621,7 @@ mod tests {
         let mut new = PairState::default();
         new.resize(h.pairs.len(), h.old.histories());
         let mut out = vec![PairOutput::default(); h.pairs.len()];
-        let stage = PairStage {
+        let stage = PairPass {
             inputs: &inputs,
             history: PairHistory {
                 pairs: &h.pairs,

@@ -2,10 +2,9 @@
 //! not, four pairs at a time in SIMD lanes.
 //!
 //! Every pair of the list is looked at every step, and about four in ten of
-//! a settled packing's do not touch; done one pair at a time, with the
-//! minimum image's six compares per pair, this sort and the release of the
-//! pairs that let go took 22 % of a step's samples on the dense packing, and
-//! 20 % in lanes: what is left is its loads and stores, not its arithmetic.
+//! a settled packing's do not touch; done one pair at a time, the minimum
+//! image's six compares per pair make this sort a large part of a step. In
+//! lanes what is left is its loads and stores, not its arithmetic.
 //! The lanes apply the same IEEE operations in the same order as
 //! [`separation`], so the separations and the verdicts are bit for bit the
 //! same; the pairs that make no whole group of four take the scalar path.

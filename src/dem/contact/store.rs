@@ -290,11 +290,10 @@ impl PairStore {
     /// second in pair order, its second-body list's order). For a store
     /// without rolling torques, which [`PairSums::of`] sums apart.
     ///
-    /// Why it walks the pairs rather than the bodies: where few pairs touch,
+    /// Why it walks the pairs rather than the bodies: where few pairs touch
+    /// (a bed of clumps, most of whose member spheres touch nothing),
     /// looking up each body's two ranges and its pairs' flags, with a
     /// branch mispredicted at nearly every body, costs more than the sums.
-    /// In the shape study's column of 167 700 member spheres, a seventh of
-    /// which touch anything, it was a fifth of a step.
     pub fn sums_of_touching(&self, touching: &[bool], force: &mut [DVec3], arm: &mut [DVec3]) {
         const BODIES_PER_TASK: usize = 4096;
         debug_assert!(
@@ -368,17 +367,17 @@ impl PairSums<'_> {
     /// two-lane one (arm y, z), a pair where `k` is the second body with its
     /// force lanes negated first: x − y and x + (−y) are the same IEEE
     /// operation, so the sums are bit for bit those of adding component by
-    /// component, in a third of the instructions. Why: the gather was a
-    /// fifth of a step's samples on the dense packing, most of it loads and
-    /// adds of single components.
+    /// component, in a third of the instructions. Why: the gather is a large
+    /// part of a step on a dense packing, most of it loads and adds of
+    /// single components.
     ///
     /// The outputs of a pair that does not touch are zeros, and a sum that
     /// starts at +0 is never −0, so skipping them changes no bit. Why skip:
-    /// in a loose bed most listed pairs do not touch (2 % touched in the
-    /// shape study's falling column of clumps), and reading their 48-byte
-    /// outputs, the second bodies' scattered across the list, was a quarter
-    /// of its step. Where most touch, a look at each flag costs more than it
-    /// saves, so with `|_| true` it compiles away.
+    /// in a loose bed (a falling column) most listed pairs do not touch,
+    /// and reading their 48-byte outputs, the second bodies' scattered
+    /// across the list, costs more than the sums. Where most touch, a look
+    /// at each flag costs more than it saves, so with `|_| true` it
+    /// compiles away.
     #[inline(always)]
     pub fn of<S: Simd>(
         &self,

@@ -117,8 +117,7 @@ impl WallSums<'_> {
     ///
     /// Why it walks the slots rather than the bodies: few bodies lie near a
     /// wall, so the slots are far fewer than the bodies, whose ranges, most
-    /// of them empty, cost a look each (in the shape study's column of
-    /// 167 700 member spheres, about 1 % of a step).
+    /// of them empty, would cost a look each.
     #[inline]
     pub fn add_to(&self, force: &mut [DVec3], torque: &mut [DVec3]) {
         let mut outs = self.out;
@@ -292,7 +291,7 @@ impl WallStore {
                 continue;
             };
             let candidates = &self.triangles[slot.start as usize..slot.end as usize];
-            let touch = closest_touch(Placed::of(wall), candidates, position[b]);
+            let touch = closest_touch(PosedWall::of(wall), candidates, position[b]);
             if touch.lever - radius[b] < bond.creation_gap {
                 *h = WallHistory {
                     count: 1,
@@ -338,7 +337,7 @@ fn near_triangles(mesh: &TriMesh, x: DVec3, reach: f64, out: &mut Vec<u32>) {
 
 /// A touching point between a sphere and a wall, before the law.
 #[derive(Debug, Clone, Copy)]
-struct Touch {
+struct ContactPoint {
     point: DVec3,
     normal: DVec3,
     lever: f64,
@@ -353,12 +352,12 @@ fn mesh_touches(
     candidates: &[u32],
     x: DVec3,
     r: f64,
-) -> ArrayVec<Touch, MAX_MESH_CONTACTS> {
+) -> ArrayVec<ContactPoint, MAX_MESH_CONTACTS> {
     // Fixed storage, neither allocated nor filled in advance (a zeroed array
     // of them was a 2 KiB memset per mesh slot per step). More touching
     // triangles than this (a fan around one vertex) share few distinct
     // points anyway.
-    let mut found = ArrayVec::<Touch, MAX_TOUCHING_TRIANGLES>::new();
+    let mut found = ArrayVec::<ContactPoint, MAX_TOUCHING_TRIANGLES>::new();
     for &t in candidates {
         if found.is_full() {
             break;
@@ -377,7 +376,7 @@ fn mesh_touches(
             let n = (b - a).cross(c - a).normalize();
             -n
         };
-        found.push(Touch {
+        found.push(ContactPoint {
             point: q,
             normal,
             lever: dist,
@@ -400,7 +399,7 @@ fn mesh_touches(
         }
         let same_point = kept
             .iter()
-            .any(|k: &Touch| k.point.distance_squared(t.point) <= tol * tol);
+            .any(|k: &ContactPoint| k.point.distance_squared(t.point) <= tol * tol);
         // An edge or vertex point is a ghost when another touching triangle
         // contains it but has a closer point of its own: the sphere then faces
         // that triangle's interior, not the feature. Every triangle containing
@@ -426,15 +425,15 @@ fn mesh_touches(
 /// instead of once per slot (a plane's pose is one quaternion rotation of
 /// its point and normal; the floor of a packing has hundreds of slots).
 #[derive(Clone, Copy)]
-struct Placed<'w> {
+struct PosedWall<'w> {
     wall: &'w Wall,
     /// [`Wall::plane`], for a plane wall.
     plane: Option<(DVec3, DVec3)>,
 }
 
-impl<'w> Placed<'w> {
+impl<'w> PosedWall<'w> {
     fn of(wall: &'w Wall) -> Self {
-        Placed {
+        PosedWall {
             wall,
             plane: wall.plane(),
         }
@@ -444,12 +443,12 @@ impl<'w> Placed<'w> {
 /// The point of the wall closest to the centre `x` of a body (a plane's
 /// foot, or the closest point of the candidate triangles of a mesh), as a
 /// touch whether or not the body reaches it.
-fn closest_touch(placed: Placed, candidates: &[u32], x: DVec3) -> Touch {
+fn closest_touch(placed: PosedWall, candidates: &[u32], x: DVec3) -> ContactPoint {
     match &placed.wall.shape {
         WallShape::Plane { .. } => {
             let (p, n) = placed.plane.expect("plane");
             let h = (x - p).dot(n);
-            Touch {
+            ContactPoint {
                 point: x - n * h,
                 normal: -n,
                 lever: h,
@@ -474,7 +473,7 @@ fn closest_touch(placed: Placed, candidates: &[u32], x: DVec3) -> Touch {
                 let [a, b, c] = mesh.corners(triangle as usize);
                 -(b - a).cross(c - a).normalize()
             };
-            Touch {
+            ContactPoint {
                 point,
                 normal,
                 lever,
@@ -498,7 +497,7 @@ pub struct WallInputs<'a> {
 }
 
 /// The wall stage as a kernel visitor.
-pub struct WallStage<'a, 'b> {
+pub struct WallPass<'a, 'b> {
     /// Inputs.
     pub inputs: &'b WallInputs<'a>,
     /// Candidates.
@@ -513,13 +512,13 @@ pub struct WallStage<'a, 'b> {
     pub out: &'b mut [WallOutput],
 }
 
-impl KernelVisitor for WallStage<'_, '_> {
+impl KernelVisitor for WallPass<'_, '_> {
     type Output = ();
 
     fn visit<L: NormalLaw, E: Effects>(self) {
         let inp = self.inputs;
         let (slots, triangles, old) = (self.slots, self.triangles, self.history_old);
-        let placed: Vec<Placed> = inp.walls.iter().map(Placed::of).collect();
+        let placed: Vec<PosedWall> = inp.walls.iter().map(PosedWall::of).collect();
         self.out
             .par_iter_mut()
             .zip(self.history_new.par_iter_mut())
@@ -543,7 +542,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                 let mut weight = 0.0;
                 let (v, w) = (bodies.velocity[b], bodies.angular_velocity[b]);
                 let pivot = wall.pivot + wall.pose.offset;
-                let geometry = |t: &Touch| ContactGeom {
+                let geometry = |t: &ContactPoint| ContactGeom {
                     normal: t.normal,
                     overlap: r - t.lever,
                     rel_vel: wall.velocity_at(t.point) - (v + w.cross(t.normal * t.lever)),
@@ -551,7 +550,7 @@ impl KernelVisitor for WallStage<'_, '_> {
                     r_star: r,
                     m_star: 1.0 / (bodies.inv_mass[b] + wall.compliance_at(t.point, t.normal)),
                 };
-                let mut add = |o: &mut WallOutput, t: &Touch, f: &ContactForce| {
+                let mut add = |o: &mut WallOutput, t: &ContactPoint, f: &ContactForce| {
                     o.force += f.force;
                     o.torque += (t.normal * t.lever).cross(f.force) + f.rolling;
                     o.wall_moment += (t.point - pivot).cross(-f.force) - f.rolling;

@@ -6,7 +6,6 @@ use glam::DVec3;
 use super::config::{choose_time_step, WorldConfig};
 use super::timestep::critical_time_step;
 use super::{Scratch, World};
-use crate::dem::body::{Bodies, SphereSpec};
 use crate::dem::clump::rigid::{ClumpSpec, Clumps, FREE};
 use crate::dem::clump::surface::ClumpSurfaces;
 use crate::dem::contact::active::ActiveEffects;
@@ -16,7 +15,8 @@ use crate::dem::contact::params::{PairParams, PairTable};
 use crate::dem::contact::walls::WallStore;
 use crate::dem::error::DemError;
 use crate::dem::material::{Interaction, Material};
-use crate::dem::timers::StageTimers;
+use crate::dem::spheres::{SphereSpec, Spheres};
+use crate::dem::timers::StepTimers;
 use crate::dem::wall::Wall;
 
 /// Collects materials, interactions, bodies and walls, then checks and builds a [`World`].
@@ -92,7 +92,7 @@ impl WorldBuilder {
                 PairParams::new(&self.materials[*a], &self.materials[*b], law),
             );
         }
-        let mut bodies = Bodies::default();
+        let mut bodies = Spheres::default();
         let mut clumps = Clumps::default();
         let mut surfaces = ClumpSurfaces::default();
         append_bodies(
@@ -130,7 +130,7 @@ impl WorldBuilder {
             materials: self.materials,
             table,
             laws,
-            bodies,
+            spheres: bodies,
             clumps,
             surfaces,
             walls: self.walls,
@@ -138,12 +138,12 @@ impl WorldBuilder {
             critical,
             time: 0.0,
             steps: 0,
-            pairs: PairLists::default(),
+            neighbours: PairLists::default(),
             wall_store: WallStore::default(),
             position_at_build: Vec::new(),
             needs_rebuild: true,
             scratch: Scratch::default(),
-            timers: StageTimers::default(),
+            timers: StepTimers::default(),
         };
         for w in &mut world.walls {
             w.update_geometry();
@@ -171,7 +171,7 @@ pub(super) fn append_bodies(
     spheres: &[SphereSpec],
     specs: &[ClumpSpec],
     materials: &[Material],
-    bodies: &mut Bodies,
+    bodies: &mut Spheres,
     (clumps, surfaces): (&mut Clumps, &mut ClumpSurfaces),
 ) -> Result<(), DemError> {
     let n_mat = materials.len();
@@ -306,7 +306,7 @@ pub(super) fn check_walls(
 
 /// Every material pair that can touch needs an interaction.
 pub(super) fn check_interactions(
-    bodies: &Bodies,
+    bodies: &Spheres,
     walls: &[Wall],
     materials: &[Material],
     table: &PairTable,

@@ -10,14 +10,14 @@ use super::World;
 use crate::dem::contact::active::ActiveEffects;
 use crate::dem::contact::dispatch::{dispatch, LawSet};
 use crate::dem::contact::law::BodyView;
-use crate::dem::contact::pairs::{PairHistory, PairInputs, PairStage};
+use crate::dem::contact::pairs::{PairHistory, PairInputs, PairPass};
 use crate::dem::contact::params::PairTable;
 use crate::dem::contact::store::{PairState, PairStore, PairSums};
-use crate::dem::contact::walls::{WallHistory, WallInputs, WallStage, WallStore};
+use crate::dem::contact::walls::{WallHistory, WallInputs, WallPass, WallStore};
 use crate::dem::error::DemError;
 use crate::dem::grid::Periodicity;
 use crate::dem::integrate::{sum_is_finite, Moved};
-use crate::dem::timers::Stage;
+use crate::dem::timers::StepPart;
 use crate::dem::wall::Wall;
 
 /// The gather skips the pairs that do not touch when fewer than one listed
@@ -37,7 +37,7 @@ impl World {
     ) -> Result<bool, DemError> {
         let started = std::time::Instant::now();
         let rebuild = self.rebuild_if_needed(displaced);
-        self.timers.add(Stage::Neighbour, started.elapsed());
+        self.timers.add(StepPart::Neighbour, started.elapsed());
         let rebuild = rebuild?;
         if rebuild {
             self.timers.rebuilds += 1;
@@ -49,7 +49,7 @@ impl World {
             dt,
         };
         let s = &mut self.scratch;
-        let bodies = &self.bodies;
+        let bodies = &self.spheres;
         let view = BodyView {
             position: &s.position,
             velocity: &s.velocity,
@@ -59,11 +59,11 @@ impl World {
             material: &bodies.material,
         };
         let period = Periodicity::of(&self.config.domain);
-        let touching = self.timers.time(Stage::Contacts, || {
-            pair_stage(&ctx, view, period, &mut self.pairs.store, &mut s.pairs)
+        let touching = self.timers.time(StepPart::Contacts, || {
+            pair_stage(&ctx, view, period, &mut self.neighbours.store, &mut s.pairs)
         });
         if !self.walls.is_empty() {
-            self.timers.time(Stage::Walls, || {
+            self.timers.time(StepPart::Walls, || {
                 wall_stage(
                     &ctx,
                     view,
@@ -75,10 +75,10 @@ impl World {
         }
         // skipping the pairs that do not touch costs a look at a flag each,
         // and a mispredicted branch wherever touching and not mix
-        let sparse = touching < self.pairs.store.pairs.len() / SPARSE_BELOW;
-        let forces_finite = self.timers.time(Stage::Contacts, || {
+        let sparse = touching < self.neighbours.store.pairs.len() / SPARSE_BELOW;
+        let forces_finite = self.timers.time(StepPart::Contacts, || {
             gather(
-                &self.pairs.store,
+                &self.neighbours.store,
                 sparse.then_some(&s.pairs.touching[..]),
                 &self.wall_store,
                 &bodies.radius,
@@ -86,7 +86,7 @@ impl World {
                 &mut s.torque,
             )
         });
-        self.timers.time(Stage::Walls, || {
+        self.timers.time(StepPart::Walls, || {
             for w in &mut self.walls {
                 w.force = DVec3::ZERO;
                 w.moment = DVec3::ZERO;
@@ -109,11 +109,12 @@ impl World {
 
     pub(super) fn start_forces(&mut self, make_bonds: bool) -> Result<(), DemError> {
         let s = &mut self.scratch;
-        s.position.clone_from(&self.bodies.position);
-        s.velocity.clone_from(&self.bodies.velocity);
-        s.angular_velocity.clone_from(&self.bodies.angular_velocity);
-        s.force.resize(self.bodies.len(), DVec3::ZERO);
-        s.torque.resize(self.bodies.len(), DVec3::ZERO);
+        s.position.clone_from(&self.spheres.position);
+        s.velocity.clone_from(&self.spheres.velocity);
+        s.angular_velocity
+            .clone_from(&self.spheres.angular_velocity);
+        s.force.resize(self.spheres.len(), DVec3::ZERO);
+        s.torque.resize(self.spheres.len(), DVec3::ZERO);
         self.rebuild_if_needed(None)?;
         if make_bonds && self.active.bonds {
             self.create_bonds();
@@ -126,12 +127,13 @@ impl World {
         // with dt = 0 no history advanced; the touching flags and wall
         // contacts of the initial state are real state
         let s = &mut self.scratch;
-        std::mem::swap(&mut self.bodies.position, &mut s.position);
-        std::mem::swap(&mut self.bodies.force, &mut s.force);
-        std::mem::swap(&mut self.bodies.torque, &mut s.torque);
-        std::mem::swap(&mut self.pairs.store.state, &mut s.pairs);
+        std::mem::swap(&mut self.spheres.position, &mut s.position);
+        std::mem::swap(&mut self.spheres.force, &mut s.force);
+        std::mem::swap(&mut self.spheres.torque, &mut s.torque);
+        std::mem::swap(&mut self.neighbours.store.state, &mut s.pairs);
         std::mem::swap(&mut self.wall_store.history, &mut s.wall_history);
-        self.clumps.gather(&self.bodies.force, &self.bodies.torque);
+        self.clumps
+            .gather(&self.spheres.force, &self.spheres.torque);
         Ok(())
     }
 }
@@ -167,7 +169,7 @@ fn pair_stage(
         dt: ctx.dt,
         simd: fearless_simd::Level::new(),
     };
-    let stage = PairStage {
+    let stage = PairPass {
         inputs: &inputs,
         history: PairHistory {
             pairs,
@@ -201,7 +203,7 @@ fn wall_stage(
         out,
         ..
     } = store;
-    let stage = WallStage {
+    let stage = WallPass {
         inputs: &inputs,
         slots,
         triangles,

@@ -8,12 +8,12 @@ use super::build::{append_bodies, check_interactions, check_walls};
 use super::config::choose_time_step;
 use super::timestep::critical_time_step;
 use super::{TimeStep, World};
-use crate::dem::body::SphereSpec;
 use crate::dem::buffers::resize_tight;
 use crate::dem::clump::rigid::ClumpSpec;
 use crate::dem::contact::active::ActiveEffects;
 use crate::dem::effects::EffectSwitches;
 use crate::dem::error::DemError;
+use crate::dem::spheres::SphereSpec;
 use crate::dem::wall::{Motion, Wall};
 
 /// Bodies and walls to add to a running world ([`World::extend`]).
@@ -31,7 +31,7 @@ impl World {
     /// Changes the time step (same rules as at build: refused above critical unless `force`).
     pub fn set_time_step(&mut self, choice: TimeStep) -> Result<(), DemError> {
         self.critical = critical_time_step(
-            &self.bodies,
+            &self.spheres,
             &self.clumps,
             &self.materials,
             &self.table,
@@ -55,7 +55,7 @@ impl World {
     /// δ̇/2 part is rescaled too; it is small where the forces are balanced,
     /// and the one-step prediction error it leaves is of order δ̇ dt.
     fn rescale_rate_memories(&mut self, ratio: f64) {
-        for m in &mut self.pairs.store.state.rate_memory {
+        for m in &mut self.neighbours.store.state.rate_memory {
             *m *= ratio;
         }
         for h in &mut self.wall_store.history {
@@ -88,19 +88,19 @@ impl World {
         let friction_off = self.active.friction && !active.friction;
         self.active = active;
         // bonds are made from the whole Verlet list, so the near list goes
-        if self.near_skin().is_none() && !self.pairs.widen() {
+        if self.near_skin().is_none() && !self.neighbours.widen() {
             self.needs_rebuild = true;
         }
         let keep = active.histories();
-        let n = self.pairs.store.pairs.len();
-        self.pairs.store.state.resize(n, keep);
+        let n = self.neighbours.store.pairs.len();
+        self.neighbours.store.state.resize(n, keep);
         resize_tight(
-            &mut self.pairs.store.rolling_out,
+            &mut self.neighbours.store.rolling_out,
             if keep.rolling { n } else { 0 },
             DVec3::ZERO,
         );
         if friction_off {
-            self.pairs.store.state.release_springs();
+            self.neighbours.store.state.release_springs();
             for h in &mut self.wall_store.history {
                 h.release_springs();
             }
@@ -197,13 +197,13 @@ impl World {
             &add.spheres,
             &add.clumps,
             &self.materials,
-            &mut self.bodies,
+            &mut self.spheres,
             (&mut self.clumps, &mut self.surfaces),
         )?;
         let first = self.walls.len();
         check_walls(&add.walls, first, &self.materials)?;
         self.walls.extend(add.walls);
-        check_interactions(&self.bodies, &self.walls, &self.materials, &self.table)?;
+        check_interactions(&self.spheres, &self.walls, &self.materials, &self.table)?;
         for w in first..self.walls.len() {
             self.walls[w].update_geometry();
             let motion = self.walls[w].motion.clone();

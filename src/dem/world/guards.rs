@@ -51,7 +51,7 @@ impl World {
     }
 
     pub(super) fn blow_up(&self, step: u64, body: usize, what: &str) -> DemError {
-        let r = self.bodies.radius[body];
+        let r = self.spheres.radius[body];
         let deepest = self
             .pair_contacts()
             .filter(|c| c.0 == body || c.1 == body)

@@ -21,7 +21,6 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use super::body::Bodies;
 use super::clump::rigid::Clumps;
 use super::clump::step::ClumpScratch;
 use super::clump::surface::ClumpSurfaces;
@@ -33,7 +32,8 @@ use super::contact::store::PairState;
 use super::contact::walls::{WallHistory, WallStore};
 use super::error::DemError;
 use super::material::Material;
-use super::timers::StageTimers;
+use super::spheres::Spheres;
+use super::timers::StepTimers;
 use super::wall::{Wall, WallMotionState};
 
 mod build;
@@ -83,7 +83,7 @@ pub struct World {
     laws: LawSet,
     active: ActiveEffects,
     /// Spheres: free ones, then clump members.
-    pub bodies: Bodies,
+    pub spheres: Spheres,
     /// Rigid clumps (their members are spheres in `bodies`).
     pub clumps: Clumps,
     /// The surfaces clumps are drawn with (apart from `clumps`, which each
@@ -95,7 +95,7 @@ pub struct World {
     critical: Critical,
     time: f64,
     steps: u64,
-    pairs: PairLists,
+    neighbours: PairLists,
     wall_store: WallStore,
     position_at_build: Vec<DVec3>,
     needs_rebuild: bool,
@@ -103,7 +103,7 @@ pub struct World {
     scratch: Scratch,
     /// Stage timers (not saved).
     #[serde(skip)]
-    pub timers: StageTimers,
+    pub timers: StepTimers,
 }
 
 impl World {

@@ -5,12 +5,12 @@
 use rayon::prelude::*;
 
 use super::{World, WorldConfig, PAR_MIN};
-use crate::dem::body::Bodies;
 use crate::dem::clump::rigid::Clumps;
 use crate::dem::contact::near::{near_skin, VerletInputs};
 use crate::dem::error::DemError;
 use crate::dem::grid::Periodicity;
 use crate::dem::integrate::{Moved, VerletCheck};
+use crate::dem::spheres::Spheres;
 
 impl World {
     /// The near skin ([`near_skin`]) of this world, m; `None` where the
@@ -29,7 +29,7 @@ impl World {
         let near_skin = self.near_skin();
         let moved = displaced.unwrap_or_else(|| {
             let position = &self.scratch.position;
-            let near = near_skin.map(|skin| (self.pairs.position_at_filter(), skin));
+            let near = near_skin.map(|skin| (self.neighbours.position_at_filter(), skin));
             let verlet = VerletCheck::new(
                 &self.position_at_build,
                 self.config.skin,
@@ -57,16 +57,16 @@ impl World {
         if !(rebuild || moved.beyond_half_near_skin) {
             return Ok(false);
         }
-        let lists = &mut self.pairs;
+        let lists = &mut self.neighbours;
         if !lists.verlet_current() {
             // read from a snapshot: the list is the one built where the
             // bodies were at the last build
-            let inputs = verlet_inputs(&self.bodies, &self.config, &self.clumps);
+            let inputs = verlet_inputs(&self.spheres, &self.config, &self.clumps);
             lists.build_verlet(&self.position_at_build, inputs)?;
         }
         let s = &mut self.scratch;
         lists.list_near(
-            (&s.position, &self.bodies.radius),
+            (&s.position, &self.spheres.radius),
             (Periodicity::of(&self.config.domain), near_skin),
             self.active.histories(),
             &mut s.pairs,
@@ -87,15 +87,15 @@ impl World {
                 .with_min_len(PAR_MIN)
                 .for_each(|p| *p = domain.wrap(*p));
         }
-        let lists = &mut self.pairs;
-        let inputs = verlet_inputs(&self.bodies, &self.config, &self.clumps);
+        let lists = &mut self.neighbours;
+        let inputs = verlet_inputs(&self.spheres, &self.config, &self.clumps);
         lists.build_verlet(&s.position, inputs)?;
         if !keeps_near_list {
-            lists.list_all(self.bodies.len(), self.active.histories(), &mut s.pairs);
+            lists.list_all(self.spheres.len(), self.active.histories(), &mut s.pairs);
         }
         self.wall_store.rebuild(
             &s.position,
-            &self.bodies.radius,
+            &self.spheres.radius,
             &self.walls,
             self.config.skin,
         );
@@ -112,9 +112,9 @@ impl World {
     /// the build checks the creation gap does not exceed it).
     pub(super) fn create_bonds(&mut self) {
         let period = Periodicity::of(&self.config.domain);
-        let b = &self.bodies;
-        let state = &mut self.pairs.store.state;
-        for (p, [i, j]) in self.pairs.store.pairs.iter().enumerate() {
+        let b = &self.spheres;
+        let state = &mut self.neighbours.store.state;
+        for (p, [i, j]) in self.neighbours.store.pairs.iter().enumerate() {
             let (i, j) = (*i as usize, *j as usize);
             let params = self
                 .table
@@ -141,7 +141,7 @@ impl World {
 /// What a world's Verlet list is built from besides positions, taken from
 /// its parts (so that its scratch and lists can be borrowed besides).
 fn verlet_inputs<'a>(
-    bodies: &'a Bodies,
+    bodies: &'a Spheres,
     config: &'a WorldConfig,
     clumps: &'a Clumps,
 ) -> VerletInputs<'a> {

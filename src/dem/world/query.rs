@@ -35,13 +35,13 @@ impl World {
     /// Touching sphere–sphere pairs at the last step: (first, second, force on first, overlap).
     pub fn pair_contacts(&self) -> impl Iterator<Item = (usize, usize, DVec3, f64)> + '_ {
         let period = Periodicity::of(&self.config.domain);
-        let b = &self.bodies;
-        self.pairs
+        let b = &self.spheres;
+        self.neighbours
             .store
             .pairs
             .iter()
-            .zip(&self.pairs.store.out)
-            .zip(&self.pairs.store.state.touching)
+            .zip(&self.neighbours.store.out)
+            .zip(&self.neighbours.store.state.touching)
             .filter(|(_, &t)| t)
             .map(move |(([i, j], o), _)| {
                 let (i, j) = (*i as usize, *j as usize);
@@ -63,12 +63,12 @@ impl World {
 
     /// Intact contact bonds: (first, second, force on first).
     pub fn bonds(&self) -> impl Iterator<Item = (usize, usize, DVec3)> + '_ {
-        let st = &self.pairs.store.state;
-        self.pairs
+        let st = &self.neighbours.store.state;
+        self.neighbours
             .store
             .pairs
             .iter()
-            .zip(&self.pairs.store.out)
+            .zip(&self.neighbours.store.out)
             .zip(&st.bonded)
             .filter(|(_, &b)| b)
             .map(|(([i, j], o), _)| (*i as usize, *j as usize, o.force))
@@ -90,12 +90,12 @@ impl World {
     /// of the Verlet list (`contact::near`), or all of it in a world with
     /// bonds.
     pub fn neighbour_pairs(&self) -> usize {
-        self.pairs.store.pairs.len()
+        self.neighbours.store.pairs.len()
     }
 
     /// Number of touching contacts (pairs plus sphere–wall contacts).
     pub fn contact_count(&self) -> usize {
-        self.pairs.store.touching()
+        self.neighbours.store.touching()
             + self
                 .wall_store
                 .out
@@ -118,8 +118,8 @@ impl World {
     pub fn heap_bytes(&self) -> usize {
         let v3 = std::mem::size_of::<DVec3>();
         let s = &self.scratch;
-        self.bodies.heap_bytes()
-            + self.pairs.heap_bytes()
+        self.spheres.heap_bytes()
+            + self.neighbours.heap_bytes()
             + self.wall_store.heap_bytes()
             + self.position_at_build.capacity() * v3
             + (s.position.capacity()
@@ -134,7 +134,7 @@ impl World {
 
     /// Kinetic, gravitational and elastic (normal springs) energy.
     pub fn energy(&self) -> Energy {
-        let b = &self.bodies;
+        let b = &self.spheres;
         let c = &self.clumps;
         let potential = (0..b.len())
             .map(|i| -b.mass[i] * self.config.gravity.dot(b.position[i]))
@@ -145,7 +145,7 @@ impl World {
         let period = Periodicity::of(&self.config.domain);
         let spring = MixedLaw::elastic_energy;
         let mut elastic = 0.0;
-        for [i, j] in &self.pairs.store.pairs {
+        for [i, j] in &self.neighbours.store.pairs {
             let (i, j) = (*i as usize, *j as usize);
             let d = period.min_image(b.position[j] - b.position[i]).length();
             let reach = b.radius[i] + b.radius[j];
@@ -177,11 +177,11 @@ impl World {
     /// Bodies: free spheres plus clumps (a clump's members are one body).
     pub fn body_count(&self) -> usize {
         let members: usize = self.clumps.count.iter().map(|&n| n as usize).sum();
-        self.bodies.len() - members + self.clumps.len()
+        self.spheres.len() - members + self.clumps.len()
     }
 
     /// Kinetic energy of spheres and clumps, J.
     pub fn kinetic_energy(&self) -> f64 {
-        self.bodies.kinetic_energy() + self.clumps.kinetic_energy()
+        self.spheres.kinetic_energy() + self.clumps.kinetic_energy()
     }
 }

@@ -5,20 +5,20 @@ use glam::DVec3;
 
 use super::guards::non_finite_unless;
 use super::{World, WorldConfig};
-use crate::dem::body::Bodies;
 use crate::dem::contact::active::ActiveEffects;
 use crate::dem::error::DemError;
 use crate::dem::integrate::{
     kick, kick_drift, AllFree, DriftCheck, Drifted, KickInputs, StepStart, VerletCheck,
 };
-use crate::dem::timers::Stage;
+use crate::dem::spheres::Spheres;
+use crate::dem::timers::StepPart;
 use crate::dem::wall::Wall;
 
 impl World {
     /// The first half kick and the drift of every body into scratch, with
     /// what the drift found of the bodies' travel since the last build.
     pub(super) fn kick_and_drift(&mut self, dt: f64) -> DriftCheck {
-        let n = self.bodies.len();
+        let n = self.spheres.len();
         let near = self.near_skin();
         let s = &mut self.scratch;
         for v in [
@@ -30,11 +30,11 @@ impl World {
         ] {
             v.resize(n, DVec3::ZERO);
         }
-        let kick_inputs = kick_inputs(&self.bodies, &self.config, &self.active);
-        let b = &self.bodies;
-        let near = near.map(|skin| (self.pairs.position_at_filter(), skin));
+        let kick_inputs = kick_inputs(&self.spheres, &self.config, &self.active);
+        let b = &self.spheres;
+        let near = near.map(|skin| (self.neighbours.position_at_filter(), skin));
         let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, near, n);
-        self.timers.time(Stage::Integrate, || {
+        self.timers.time(StepPart::Integrate, || {
             let start = StepStart {
                 position: &b.position,
                 velocity: &b.velocity,
@@ -65,7 +65,7 @@ impl World {
         s.wall_state
             .extend(self.walls.iter().map(Wall::motion_state));
         let gravity = self.config.gravity;
-        self.timers.time(Stage::Walls, || {
+        self.timers.time(StepPart::Walls, || {
             for w in &mut self.walls {
                 w.move_first_half(t_new, dt, gravity);
             }
@@ -88,9 +88,9 @@ impl World {
         }
         self.check_rigid_walls(step, dt)?;
         let s = &mut self.scratch;
-        let kick_inputs = kick_inputs(&self.bodies, &self.config, &self.active);
+        let kick_inputs = kick_inputs(&self.spheres, &self.config, &self.active);
         let gravity = self.config.gravity;
-        let velocities_finite = self.timers.time(Stage::Integrate, || {
+        let velocities_finite = self.timers.time(StepPart::Integrate, || {
             let forces = (&s.force[..], &s.torque[..]);
             let velocities = (&mut s.velocity[..], &mut s.angular_velocity[..]);
             let clumps = &self.clumps;
@@ -116,13 +116,13 @@ impl World {
     /// Makes the scratch state the world's: the step at `t_new` is done.
     pub(super) fn commit(&mut self, t_new: f64) {
         let s = &mut self.scratch;
-        let b = &mut self.bodies;
+        let b = &mut self.spheres;
         std::mem::swap(&mut b.position, &mut s.position);
         std::mem::swap(&mut b.velocity, &mut s.velocity);
         std::mem::swap(&mut b.angular_velocity, &mut s.angular_velocity);
         std::mem::swap(&mut b.force, &mut s.force);
         std::mem::swap(&mut b.torque, &mut s.torque);
-        std::mem::swap(&mut self.pairs.store.state, &mut s.pairs);
+        std::mem::swap(&mut self.neighbours.store.state, &mut s.pairs);
         std::mem::swap(&mut self.wall_store.history, &mut s.wall_history);
         std::mem::swap(&mut self.clumps.motion, &mut s.clumps.motion);
         self.time = t_new;
@@ -136,13 +136,13 @@ impl World {
             w.restore_motion(saved);
         }
         self.needs_rebuild = true;
-        self.pairs.store.clear_outputs();
+        self.neighbours.store.clear_outputs();
     }
 }
 
 /// What both half kicks read of the bodies and the settings.
 fn kick_inputs<'a>(
-    bodies: &'a Bodies,
+    bodies: &'a Spheres,
     config: &WorldConfig,
     active: &ActiveEffects,
 ) -> KickInputs<'a> {

@@ -5,11 +5,11 @@ use glam::DVec3;
 
 use super::guards::{first_non_finite, non_finite_unless};
 use super::*;
-use crate::dem::body::SphereSpec;
 use crate::dem::domain::Domain;
 use crate::dem::grid::Periodicity;
 use crate::dem::integrate::sum_is_finite;
 use crate::dem::material::Interaction;
+use crate::dem::spheres::SphereSpec;
 use crate::dem::wall::WallShape;
 
 /// A builder of `config` with basalt, its Hertz contacts of friction
@@ -62,9 +62,9 @@ fn the_near_list_holds_every_touching_pair_and_is_filtered_between_builds() {
     let period = Periodicity::of(&w.config.domain);
     for _ in 0..3000 {
         w.step().expect("a stable step");
-        let (x, store) = (&w.bodies.position, &w.pairs.store);
-        filters += usize::from(w.pairs.position_at_filter() == &x[..]);
-        shorter += usize::from(store.pairs.len() < w.pairs.verlet.pairs().count());
+        let (x, store) = (&w.spheres.position, &w.neighbours.store);
+        filters += usize::from(w.neighbours.position_at_filter() == &x[..]);
+        shorter += usize::from(store.pairs.len() < w.neighbours.verlet.pairs().count());
         for i in 0..x.len() {
             for j in i + 1..x.len() {
                 if period.min_image(x[j] - x[i]).length() >= 0.02 {
@@ -145,7 +145,13 @@ fn at_zero_friction_the_frictionless_kernel_runs_as_the_frictional_one_capped_at
         w.step().expect("a stable step");
     }
     assert!(w.active.friction);
-    assert!(w.pairs.store.state.shear.iter().any(|s| *s != DVec3::ZERO));
+    assert!(w
+        .neighbours
+        .store
+        .state
+        .shear
+        .iter()
+        .any(|s| *s != DVec3::ZERO));
     assert!(floor_springs_stretched(&w));
     // the frictional kernel with μ = 0, as set_friction left it before
     // it resolved the effects
@@ -153,12 +159,15 @@ fn at_zero_friction_the_frictionless_kernel_runs_as_the_frictional_one_capped_at
     capped.table.update(0, 0, |p| p.friction = 0.0);
     w.set_friction(0, 0, 0.0).expect("a valid friction");
     assert!(!w.active.friction, "the frictionless kernel runs");
-    assert!(w.pairs.store.state.shear.is_empty(), "no pair springs kept");
+    assert!(
+        w.neighbours.store.state.shear.is_empty(),
+        "no pair springs kept"
+    );
     assert!(!floor_springs_stretched(&w), "the floor's springs let go");
     let same = |a: &World, b: &World| {
-        a.bodies.position == b.bodies.position
-            && a.bodies.velocity == b.bodies.velocity
-            && a.bodies.angular_velocity == b.bodies.angular_velocity
+        a.spheres.position == b.spheres.position
+            && a.spheres.velocity == b.spheres.velocity
+            && a.spheres.angular_velocity == b.spheres.angular_velocity
     };
     for _ in 0..300 {
         w.step().expect("a stable step");
@@ -194,7 +203,7 @@ fn a_saved_frictional_kernel_at_zero_friction_resolves_frictionless_when_read() 
     let mut read: World = postcard::from_bytes(&bytes).expect("a decodable world");
     read.resolve_effects();
     assert!(!read.active.friction);
-    assert!(read.pairs.store.state.shear.is_empty());
+    assert!(read.neighbours.store.state.shear.is_empty());
     assert!(!floor_springs_stretched(&read));
 }
 

@@ -3,11 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::dem::body::Bodies;
 use crate::dem::clump::rigid::FREE;
 use crate::dem::clump::Clumps;
 use crate::dem::contact::params::{LawKind, PairParams, PairTable};
 use crate::dem::material::Material;
+use crate::dem::spheres::Spheres;
 use crate::dem::wall::Wall;
 
 /// Largest fraction of the smallest radius the fastest wall may move per step.
@@ -40,7 +40,7 @@ pub fn rayleigh_time(radius: f64, material: &Material) -> f64 {
 /// 1 / (1/M + Σ_k ρ_k² / I_k) over the principal axes k, ρ_k the farthest the
 /// member's surface gets from axis k (a contact's lever about that axis is at
 /// most ρ_k, whatever its normal).
-fn contact_mass(bodies: &Bodies, clumps: &Clumps, i: usize) -> f64 {
+fn contact_mass(bodies: &Spheres, clumps: &Clumps, i: usize) -> f64 {
     match clumps.owner.get(i).copied().unwrap_or(FREE) {
         FREE => bodies.mass[i],
         c => {
@@ -63,7 +63,7 @@ fn contact_mass(bodies: &Bodies, clumps: &Clumps, i: usize) -> f64 {
 /// drives the heavier clump: at the overlap its weight makes, the period
 /// grows as m^(1/3) (as m^(2/5) at the overlap of an impact), so the member's
 /// step is longer; never shorter than the sphere's own.
-fn hertz_time(bodies: &Bodies, clumps: &Clumps, materials: &[Material], i: usize) -> f64 {
+fn hertz_time(bodies: &Spheres, clumps: &Clumps, materials: &[Material], i: usize) -> f64 {
     let material = &materials[bodies.material[i] as usize];
     let r = bodies.radius[i];
     let rayleigh = rayleigh_time(r, material);
@@ -84,7 +84,7 @@ fn hertz_time(bodies: &Bodies, clumps: &Clumps, materials: &[Material], i: usize
 /// mass of each material ([`contact_mass`]) with the stiffest linear pair it
 /// can meet.
 pub fn critical_time_step(
-    bodies: &Bodies,
+    bodies: &Spheres,
     clumps: &Clumps,
     materials: &[Material],
     table: &PairTable,

@@ -33,7 +33,7 @@ impl SphereSpec {
 
 /// All bodies of a world, one vector per quantity, indexed in scene order.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Bodies {
+pub struct Spheres {
     /// Centre of mass, m.
     pub position: Vec<DVec3>,
     /// Velocity, m/s.
@@ -56,7 +56,7 @@ pub struct Bodies {
     pub material: Vec<u16>,
 }
 
-impl Bodies {
+impl Spheres {
     /// Number of bodies.
     pub fn len(&self) -> usize {
         self.position.len()
