@@ -2,7 +2,9 @@
 //! `super::` path in `src/` (comments and test modules left out) points
 //! down the layers or within its own module, and the folders' import graph
 //! has no loop. A new arrow up, or a loop between two folders, fails here
-//! with the file and the path that made it.
+//! with the file and the path that made it. A folder's `mod.rs` naming its
+//! own files by relative paths (`build::build`) is how the folder is made,
+//! not an arrow, so only `crate::` and `super::` paths are read.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};

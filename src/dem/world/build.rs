@@ -1,7 +1,7 @@
 //! [`WorldBuilder`]: what a world is made of, checked and built, and how
 //! bodies are appended (at build, and by [`World::extend`]).
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 
 use super::config::{choose_time_step, WorldConfig};
 use super::timestep::critical_time_step;
@@ -96,8 +96,7 @@ impl WorldBuilder {
         let mut clumps = Clumps::default();
         let mut surfaces = ClumpSurfaces::default();
         append_bodies(
-            &self.spheres,
-            &self.clumps,
+            (&self.spheres, &self.clumps),
             &self.materials,
             &mut bodies,
             (&mut clumps, &mut surfaces),
@@ -164,20 +163,55 @@ fn bad_material(what: &str, i: usize, n_mat: usize) -> DemError {
 }
 
 /// Checks and appends free spheres, then clumps (and their surfaces), after
-/// the bodies already in `bodies` and `clumps`: a world grows only at its
+/// the bodies already in `spheres` and `clumps`: a world grows only at its
 /// end, so every index (contacts, histories, outputs) of what was there
 /// stays valid.
 pub(super) fn append_bodies(
-    spheres: &[SphereSpec],
-    specs: &[ClumpSpec],
+    specs: (&[SphereSpec], &[ClumpSpec]),
     materials: &[Material],
-    bodies: &mut Spheres,
+    spheres: &mut Spheres,
     (clumps, surfaces): (&mut Clumps, &mut ClumpSurfaces),
 ) -> Result<(), DemError> {
+    let (free, clump_specs) = specs;
+    append_spheres(free, materials, spheres)?;
+    if clump_specs.is_empty() && clumps.is_empty() {
+        return Ok(());
+    }
+    // with clumps in the world, every sphere says whether it belongs to one
+    clumps.owner.resize(spheres.len(), FREE);
+    clumps.offset.resize(spheres.len(), DVec3::ZERO);
+    let first_clump = clumps.len();
+    let mut surfaces_seen = Vec::new();
+    for (n, spec) in clump_specs.iter().enumerate() {
+        let k = first_clump + n;
+        let orientation = check_clump(k, spec, materials.len())?;
+        append_members(k, spec, orientation, materials, spheres, clumps)?;
+        let c = &mut *clumps;
+        c.motion.position.push(spec.position);
+        c.motion.velocity.push(spec.velocity);
+        c.motion.orientation.push(orientation);
+        c.motion
+            .momentum
+            .push(spec.inertia * (orientation.inverse() * spec.angular_velocity));
+        c.motion.force.push(DVec3::ZERO);
+        c.motion.torque.push(DVec3::ZERO);
+        c.mass.push(spec.mass);
+        c.inertia.push(spec.inertia);
+        surfaces.push(spec.surface.as_ref(), &mut surfaces_seen);
+    }
+    Ok(())
+}
+
+/// Checks and appends free spheres.
+fn append_spheres(
+    free: &[SphereSpec],
+    materials: &[Material],
+    spheres: &mut Spheres,
+) -> Result<(), DemError> {
     let n_mat = materials.len();
-    let first_body = bodies.len();
-    for (n, s) in spheres.iter().enumerate() {
-        let i = first_body + n;
+    let first = spheres.len();
+    for (n, s) in free.iter().enumerate() {
+        let i = first + n;
         if s.material >= n_mat {
             return Err(bad_material(
                 &format!("body {i} material"),
@@ -201,89 +235,93 @@ pub(super) fn append_bodies(
                 allowed: "finite values".into(),
             });
         }
-        bodies.push_sphere(s, materials[s.material].density);
+        spheres.push_sphere(s, materials[s.material].density);
     }
-    if specs.is_empty() && clumps.is_empty() {
-        return Ok(());
+    Ok(())
+}
+
+/// The error for clump `k`'s `key`.
+fn bad_clump(k: usize, key: &'static str, value: f64, allowed: &str) -> DemError {
+    DemError::InvalidParameter {
+        what: format!("clump {k} {key}"),
+        key,
+        value,
+        allowed: allowed.into(),
     }
-    // with clumps in the world, every sphere says whether it belongs to one
-    let c = clumps;
-    c.owner.resize(bodies.len(), FREE);
-    c.offset.resize(bodies.len(), DVec3::ZERO);
-    let first_clump = c.len();
-    let mut surfaces_seen = Vec::new();
-    for (n, spec) in specs.iter().enumerate() {
-        let k = first_clump + n;
-        let bad = |key: &'static str, value: f64, allowed: &str| DemError::InvalidParameter {
-            what: format!("clump {k} {key}"),
-            key,
-            value,
-            allowed: allowed.into(),
-        };
-        if spec.material >= n_mat {
-            return Err(bad("material", spec.material as f64, "a material index"));
+}
+
+/// Checks clump `k` as a whole; returns its orientation, normalised.
+fn check_clump(k: usize, spec: &ClumpSpec, n_mat: usize) -> Result<DQuat, DemError> {
+    let bad = |key, value, allowed| bad_clump(k, key, value, allowed);
+    if spec.material >= n_mat {
+        return Err(bad("material", spec.material as f64, "a material index"));
+    }
+    if !(spec.mass > 0.0 && spec.mass.is_finite()) {
+        return Err(bad("mass", spec.mass, "> 0 kg"));
+    }
+    if !(spec.inertia.min_element() > 0.0 && spec.inertia.is_finite()) {
+        return Err(bad(
+            "inertia",
+            spec.inertia.min_element(),
+            "> 0 kg m² on every axis",
+        ));
+    }
+    if spec.members.is_empty() {
+        return Err(bad("members", 0.0, "at least one sphere"));
+    }
+    if let Some(surface) = &spec.surface {
+        if !(surface.scale > 0.0 && surface.scale.is_finite()) {
+            return Err(bad("surface scale", surface.scale, "> 0"));
         }
-        if !(spec.mass > 0.0 && spec.mass.is_finite()) {
-            return Err(bad("mass", spec.mass, "> 0 kg"));
-        }
-        if !(spec.inertia.min_element() > 0.0 && spec.inertia.is_finite()) {
-            return Err(bad(
-                "inertia",
-                spec.inertia.min_element(),
-                "> 0 kg m² on every axis",
+    }
+    let q = spec.orientation.normalize();
+    if !(q.is_finite()
+        && spec.position.is_finite()
+        && spec.velocity.is_finite()
+        && spec.angular_velocity.is_finite())
+    {
+        return Err(bad("position", f64::NAN, "finite pose and velocities"));
+    }
+    Ok(q)
+}
+
+/// Appends clump `k`'s member spheres, placed at its pose `q`, each checked.
+fn append_members(
+    k: usize,
+    spec: &ClumpSpec,
+    q: DQuat,
+    materials: &[Material],
+    spheres: &mut Spheres,
+    clumps: &mut Clumps,
+) -> Result<(), DemError> {
+    clumps.first.push(spheres.len() as u32);
+    clumps.count.push(spec.members.len() as u32);
+    for &(offset, radius) in &spec.members {
+        if !(radius > 0.0 && radius.is_finite() && offset.is_finite()) {
+            return Err(bad_clump(
+                k,
+                "members",
+                radius,
+                "finite offsets and radii > 0 m",
             ));
         }
-        if spec.members.is_empty() {
-            return Err(bad("members", 0.0, "at least one sphere"));
-        }
-        if let Some(surface) = &spec.surface {
-            if !(surface.scale > 0.0 && surface.scale.is_finite()) {
-                return Err(bad("surface scale", surface.scale, "> 0"));
-            }
-        }
-        let q = spec.orientation.normalize();
-        if !(q.is_finite()
-            && spec.position.is_finite()
-            && spec.velocity.is_finite()
-            && spec.angular_velocity.is_finite())
-        {
-            return Err(bad("position", f64::NAN, "finite pose and velocities"));
-        }
-        c.first.push(bodies.len() as u32);
-        c.count.push(spec.members.len() as u32);
-        for &(offset, radius) in &spec.members {
-            if !(radius > 0.0 && radius.is_finite() && offset.is_finite()) {
-                return Err(bad("members", radius, "finite offsets and radii > 0 m"));
-            }
-            let arm = q * offset;
-            let member = SphereSpec {
-                radius,
-                material: spec.material,
-                position: spec.position + arm,
-                velocity: spec.velocity + spec.angular_velocity.cross(arm),
-                angular_velocity: spec.angular_velocity,
-            };
-            // members carry no mass of their own (the clump does); their inverse
-            // mass is the clump's, which is what a contact with them feels
-            bodies.push_sphere(&member, materials[spec.material].density);
-            let p = bodies.len() - 1;
-            bodies.mass[p] = 0.0;
-            bodies.inv_mass[p] = 1.0 / spec.mass;
-            bodies.inv_inertia[p] = 0.0;
-            c.owner.push(k as u32);
-            c.offset.push(offset);
-        }
-        c.motion.position.push(spec.position);
-        c.motion.velocity.push(spec.velocity);
-        c.motion.orientation.push(q);
-        c.motion
-            .momentum
-            .push(spec.inertia * (q.inverse() * spec.angular_velocity));
-        c.motion.force.push(DVec3::ZERO);
-        c.motion.torque.push(DVec3::ZERO);
-        c.mass.push(spec.mass);
-        c.inertia.push(spec.inertia);
-        surfaces.push(spec.surface.as_ref(), &mut surfaces_seen);
+        let arm = q * offset;
+        let member = SphereSpec {
+            radius,
+            material: spec.material,
+            position: spec.position + arm,
+            velocity: spec.velocity + spec.angular_velocity.cross(arm),
+            angular_velocity: spec.angular_velocity,
+        };
+        // members carry no mass of their own (the clump does); their inverse
+        // mass is the clump's, which is what a contact with them feels
+        spheres.push_sphere(&member, materials[spec.material].density);
+        let p = spheres.len() - 1;
+        spheres.mass[p] = 0.0;
+        spheres.inv_mass[p] = 1.0 / spec.mass;
+        spheres.inv_inertia[p] = 0.0;
+        clumps.owner.push(k as u32);
+        clumps.offset.push(offset);
     }
     Ok(())
 }

@@ -194,8 +194,7 @@ impl World {
 
     fn try_extend(&mut self, add: Additions) -> Result<std::ops::Range<usize>, DemError> {
         append_bodies(
-            &add.spheres,
-            &add.clumps,
+            (&add.spheres, &add.clumps),
             &self.materials,
             &mut self.spheres,
             (&mut self.clumps, &mut self.surfaces),

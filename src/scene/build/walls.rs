@@ -25,45 +25,21 @@ pub(super) fn wall_keys(kind: WallKind) -> &'static [&'static str] {
     }
 }
 
+/// The engine walls of `spec` (a box is up to six planes), each with its
+/// material, pivot and motion, checked.
 pub(super) fn wall(
     key: &KeyPath,
     spec: &WallSpec,
     names: &[String],
     source: &SceneSource,
 ) -> Checked<Vec<Wall>> {
-    let kind = format!("kind = \"{}\"", kind_name(spec.kind));
-    let given: [(&str, bool); 13] = [
-        ("point", spec.point.is_some()),
-        ("normal", spec.normal.is_some()),
-        ("min", spec.min.is_some()),
-        ("max", spec.max.is_some()),
-        ("open", spec.open.is_some()),
-        ("center", spec.center.is_some()),
-        ("radius", spec.radius.is_some()),
-        ("height", spec.height.is_some()),
-        ("segments", spec.segments.is_some()),
-        ("stl", spec.stl.is_some()),
-        ("scale", spec.scale.is_some()),
-        ("position", spec.position.is_some()),
-        ("orientation", spec.orientation.is_some()),
-    ];
-    if let Some((name, _)) = given
-        .iter()
-        .find(|(n, g)| *g && !wall_keys(spec.kind).contains(n))
-    {
-        return Err(Invalid::at(
-            key.key(name),
-            format!(
-                "not used by {kind} (it takes: {})",
-                wall_keys(spec.kind).join(", ")
-            ),
-        ));
-    }
+    refuse_unused_keys(key, spec)?;
     let material = check::material(key.key("material"), &spec.material, names)?;
     let motion = match &spec.motion {
         Some(m) => motion(&key.key("motion"), m)?,
         None => Motion::Static,
     };
+    let kind = format!("kind = \"{}\"", kind_name(spec.kind));
     let (shapes, default_pivot): (Vec<WallShape>, DVec3) = match spec.kind {
         WallKind::Plane => {
             let point = finite(
@@ -76,81 +52,9 @@ pub(super) fn wall(
             )?;
             (vec![WallShape::Plane { point, normal }], point)
         }
-        WallKind::Box => {
-            let min = finite(key.key("min"), required(key.key("min"), &spec.min, &kind)?)?;
-            let max = finite(key.key("max"), required(key.key("max"), &spec.max, &kind)?)?;
-            if (0..3).any(|a| max[a] <= min[a]) {
-                return Err(Invalid::new(
-                    key.key("max"),
-                    format!("{:?}", max.to_array()),
-                    "allowed: above min on every axis",
-                ));
-            }
-            if !matches!(motion, Motion::Static | Motion::Prescribed { .. }) {
-                return Err(Invalid::at(
-                    key.key("motion"),
-                    "a box moves as six planes: only static or prescribed motion",
-                ));
-            }
-            let open = spec.open.clone().unwrap_or_default();
-            if let Some(bad) = open.iter().find(|f| !BOX_FACES.contains(&f.as_str())) {
-                return Err(Invalid::new(
-                    key.key("open"),
-                    format!("\"{bad}\""),
-                    "allowed faces: \"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"",
-                ));
-            }
-            let planes = closed_faces(&open)
-                .map(|i| {
-                    let axis = DVec3::AXES[i / 2];
-                    let (point, normal) = if i % 2 == 0 {
-                        (min, axis)
-                    } else {
-                        (max, -axis)
-                    };
-                    WallShape::Plane { point, normal }
-                })
-                .collect();
-            (planes, 0.5 * (min + max))
-        }
-        WallKind::Cylinder => {
-            let center = finite(
-                key.key("center"),
-                required(key.key("center"), &spec.center, &kind)?,
-            )?;
-            let radius = positive(
-                key.key("radius"),
-                required(key.key("radius"), &spec.radius, &kind)?,
-                "m",
-            )?;
-            let height = positive(
-                key.key("height"),
-                required(key.key("height"), &spec.height, &kind)?,
-                "m",
-            )?;
-            let segments = spec.segments.unwrap_or(CYLINDER_SEGMENTS);
-            if segments < 3 {
-                return Err(Invalid::new(key.key("segments"), segments, "allowed: >= 3"));
-            }
-            let mesh = TriMesh::from_soup(
-                &cylinder_soup(center, radius, height, segments),
-                1e-9 * radius,
-            )
-            .map_err(|e| check::from_engine(key.clone(), e))?;
-            (vec![WallShape::Mesh(mesh)], center)
-        }
-        WallKind::Mesh => {
-            let stl = required(key.key("stl"), &spec.stl, &kind)?;
-            let scale = check::stl_scale(key.key("scale"), spec.scale)?;
-            let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
-            let orientation = check::orientation(key.key("orientation"), spec.orientation)?;
-            let (soup, size) = source
-                .read_stl(&stl, scale, orientation, position)
-                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
-            let mesh = TriMesh::from_soup(&soup, 1e-9 * size.max(1e-3))
-                .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e.to_string()))?;
-            (vec![WallShape::Mesh(mesh)], position)
-        }
+        WallKind::Box => box_planes(key, spec, &motion, &kind)?,
+        WallKind::Cylinder => cylinder(key, spec, &kind)?,
+        WallKind::Mesh => mesh(key, spec, source, &kind)?,
     };
     let given_pivot = spec
         .pivot
@@ -180,6 +84,130 @@ pub(super) fn wall(
                 .with_motion(motion.clone())
         })
         .collect())
+}
+
+/// Refuses a key the wall's kind does not use, naming the ones it takes.
+fn refuse_unused_keys(key: &KeyPath, spec: &WallSpec) -> Checked<()> {
+    let given: [(&str, bool); 13] = [
+        ("point", spec.point.is_some()),
+        ("normal", spec.normal.is_some()),
+        ("min", spec.min.is_some()),
+        ("max", spec.max.is_some()),
+        ("open", spec.open.is_some()),
+        ("center", spec.center.is_some()),
+        ("radius", spec.radius.is_some()),
+        ("height", spec.height.is_some()),
+        ("segments", spec.segments.is_some()),
+        ("stl", spec.stl.is_some()),
+        ("scale", spec.scale.is_some()),
+        ("position", spec.position.is_some()),
+        ("orientation", spec.orientation.is_some()),
+    ];
+    let Some((name, _)) = given
+        .iter()
+        .find(|(n, g)| *g && !wall_keys(spec.kind).contains(n))
+    else {
+        return Ok(());
+    };
+    Err(Invalid::at(
+        key.key(name),
+        format!(
+            "not used by kind = \"{}\" (it takes: {})",
+            kind_name(spec.kind),
+            wall_keys(spec.kind).join(", ")
+        ),
+    ))
+}
+
+/// A box's closed faces as planes facing in, and its centre.
+fn box_planes(
+    key: &KeyPath,
+    spec: &WallSpec,
+    motion: &Motion,
+    kind: &str,
+) -> Checked<(Vec<WallShape>, DVec3)> {
+    let min = finite(key.key("min"), required(key.key("min"), &spec.min, kind)?)?;
+    let max = finite(key.key("max"), required(key.key("max"), &spec.max, kind)?)?;
+    if (0..3).any(|a| max[a] <= min[a]) {
+        return Err(Invalid::new(
+            key.key("max"),
+            format!("{:?}", max.to_array()),
+            "allowed: above min on every axis",
+        ));
+    }
+    if !matches!(motion, Motion::Static | Motion::Prescribed { .. }) {
+        return Err(Invalid::at(
+            key.key("motion"),
+            "a box moves as six planes: only static or prescribed motion",
+        ));
+    }
+    let open = spec.open.clone().unwrap_or_default();
+    if let Some(bad) = open.iter().find(|f| !BOX_FACES.contains(&f.as_str())) {
+        return Err(Invalid::new(
+            key.key("open"),
+            format!("\"{bad}\""),
+            "allowed faces: \"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"",
+        ));
+    }
+    let planes = closed_faces(&open)
+        .map(|i| {
+            let axis = DVec3::AXES[i / 2];
+            let (point, normal) = if i % 2 == 0 {
+                (min, axis)
+            } else {
+                (max, -axis)
+            };
+            WallShape::Plane { point, normal }
+        })
+        .collect();
+    Ok((planes, 0.5 * (min + max)))
+}
+
+/// A cylinder's side as a triangle mesh, and its base centre.
+fn cylinder(key: &KeyPath, spec: &WallSpec, kind: &str) -> Checked<(Vec<WallShape>, DVec3)> {
+    let center = finite(
+        key.key("center"),
+        required(key.key("center"), &spec.center, kind)?,
+    )?;
+    let radius = positive(
+        key.key("radius"),
+        required(key.key("radius"), &spec.radius, kind)?,
+        "m",
+    )?;
+    let height = positive(
+        key.key("height"),
+        required(key.key("height"), &spec.height, kind)?,
+        "m",
+    )?;
+    let segments = spec.segments.unwrap_or(CYLINDER_SEGMENTS);
+    if segments < 3 {
+        return Err(Invalid::new(key.key("segments"), segments, "allowed: >= 3"));
+    }
+    let mesh = TriMesh::from_soup(
+        &cylinder_soup(center, radius, height, segments),
+        1e-9 * radius,
+    )
+    .map_err(|e| check::from_engine(key.clone(), e))?;
+    Ok((vec![WallShape::Mesh(mesh)], center))
+}
+
+/// A mesh wall read from its STL, placed, and its position.
+fn mesh(
+    key: &KeyPath,
+    spec: &WallSpec,
+    source: &SceneSource,
+    kind: &str,
+) -> Checked<(Vec<WallShape>, DVec3)> {
+    let stl = required(key.key("stl"), &spec.stl, kind)?;
+    let scale = check::stl_scale(key.key("scale"), spec.scale)?;
+    let position = finite(key.key("position"), spec.position.unwrap_or_default())?;
+    let orientation = check::orientation(key.key("orientation"), spec.orientation)?;
+    let (soup, size) = source
+        .read_stl(&stl, scale, orientation, position)
+        .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e))?;
+    let mesh = TriMesh::from_soup(&soup, 1e-9 * size.max(1e-3))
+        .map_err(|e| Invalid::new(key.key("stl"), format!("\"{stl}\""), e.to_string()))?;
+    Ok((vec![WallShape::Mesh(mesh)], position))
 }
 
 pub(super) fn kind_name(kind: WallKind) -> &'static str {
