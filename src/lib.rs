@@ -26,6 +26,7 @@
 //! assert!(world.spheres.velocity[0].length() < 1e-3);
 //! ```
 
+pub mod allocator;
 pub mod bench;
 pub mod check;
 pub mod dem;

@@ -1,6 +1,5 @@
 //! The `ballast` command line.
 
-mod allocator;
 mod app;
 mod cli;
 mod render;
@@ -107,6 +106,11 @@ enum Command {
         /// Times each effect on a small settled packing instead.
         #[arg(long)]
         effects: bool,
+        /// Fits the cost model of `--estimate` on its fit scenes (one thread,
+        /// a few seconds each), then runs its held-out scenes to their end
+        /// and sets their estimates beside their wall times.
+        #[arg(long, conflicts_with_all = ["effects", "render", "export_lammps", "settled"])]
+        cost: bool,
         /// Times the renderer on the packing instead (1280×720 off-screen
         /// frames after --settle-steps; try --settle-steps 20000), then on
         /// 4300 stones as surfaces and as member spheres.
@@ -126,7 +130,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    allocator::fix_large_block_threshold();
+    ballast::allocator::fix_large_block_threshold();
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Run(args)) => cli::run::run(&args),
@@ -166,10 +170,14 @@ fn main() -> ExitCode {
             threads,
             export_lammps,
             effects,
+            cost,
             render,
             settled,
             tiles,
         }) => {
+            if cost {
+                return cli::cost_bench();
+            }
             if render {
                 return cli::render_bench::run(settle_steps, repeats);
             }

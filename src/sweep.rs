@@ -12,9 +12,11 @@ use std::time::Instant;
 use crate::dem::World;
 use crate::io::csv::{number, ReadTable};
 use crate::run::checkpoint;
+use crate::run::estimate::{Estimate, Machine};
 use crate::run::progress::Silent;
 use crate::run::{self, End, RunOptions, CHECKPOINT};
 use crate::scene::{LoadedScene, SceneSource};
+use crate::tamping::span::Span;
 
 /// One varied key and its values (TOML, as `--set` reads them).
 #[derive(Debug, Clone, PartialEq)]
@@ -162,6 +164,60 @@ pub fn sweep(options: &SweepOptions, stop: &AtomicBool) -> Result<Vec<Outcome>, 
     Ok(outcomes)
 }
 
+/// How each run of a sweep runs: into `dir`, from `from`, to its end.
+fn run_options(dir: &Path, from: Option<&Path>) -> RunOptions {
+    RunOptions {
+        out: dir.to_path_buf(),
+        end: End::SceneDuration,
+        resume: None,
+        from: from.map(Path::to_path_buf),
+        stage: None,
+        overwrite: true,
+    }
+}
+
+/// What a sweep will cost, said without running it: each run's estimate
+/// (as if it ran alone), and the whole with `jobs` runs at once sharing the
+/// machine, so taking the sum over the jobs.
+pub fn estimate(options: &SweepOptions, machine: Machine) -> Result<SweepEstimate, String> {
+    let runs = combinations(&options.vary)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let sets: Vec<String> = options.sets.iter().cloned().chain(c).collect();
+            let loaded = LoadedScene::load(options.source.clone(), &sets)
+                .map_err(|e| format!("with --set {}: {e}", sets.join(" --set ")))?;
+            let dir = options.out.join(format!("run_{:03}", i + 1));
+            let estimate = run::estimate_run(
+                &loaded,
+                &run_options(&dir, options.from.as_deref()),
+                machine,
+            )
+            .map_err(|e| format!("run_{:03}: {e}", i + 1))?;
+            Ok((sets, estimate))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    let at_once = options.jobs.clamp(1, runs.len().max(1)) as f64;
+    let sum = |f: fn(&Estimate) -> f64| runs.iter().map(|(_, e)| f(e)).sum::<f64>() / at_once;
+    Ok(SweepEstimate {
+        total: Span {
+            low: sum(|e| e.total.low),
+            likely: sum(|e| e.total.likely),
+            high: sum(|e| e.total.high),
+        },
+        runs,
+    })
+}
+
+/// What a sweep will cost.
+#[derive(Debug, Clone)]
+pub struct SweepEstimate {
+    /// Each run's `--set`s and estimate.
+    pub runs: Vec<(Vec<String>, Estimate)>,
+    /// Wall-clock seconds of the whole sweep.
+    pub total: Span,
+}
+
 /// One run of a sweep into `dir`, summarised.
 fn one(
     loaded: &LoadedScene,
@@ -197,14 +253,7 @@ fn one(
             (built.world, s)
         }
     };
-    let options = RunOptions {
-        out: dir.to_path_buf(),
-        end: End::SceneDuration,
-        resume: None,
-        from: from.map(Path::to_path_buf),
-        stage: None,
-        overwrite: true,
-    };
+    let options = run_options(dir, from);
     let started = Instant::now();
     let summary = run::run(loaded, &options, stop, &mut Silent).map_err(|e| e.to_string())?;
     if summary.outcome == run::Outcome::Interrupted {

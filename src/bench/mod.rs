@@ -7,6 +7,8 @@
 //! with ±2 mm seeded jitter, settled, then timed. The same initial state can be
 //! written as a LAMMPS/LIGGGHTS data file so both codes start identically.
 
+pub mod cost;
+
 use std::io::Write;
 use std::time::{Duration, Instant};
 

@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use ballast::dem::World;
+use ballast::run::estimate::Estimate;
 use ballast::run::history::Marks;
 use ballast::run::Progress;
 use ballast::view::{default_particle_scale, Camera, Frame, FrameOptions, FrameStyle};
@@ -105,6 +106,14 @@ impl Progress for FrameWriter<'_> {
 
     fn criteria(&mut self, unmet: &[String]) {
         self.inner.criteria(unmet);
+    }
+
+    fn wants_estimate(&self) -> bool {
+        self.inner.wants_estimate()
+    }
+
+    fn estimate(&mut self, estimate: &Estimate) {
+        self.inner.estimate(estimate);
     }
 
     fn finish(&mut self) {

@@ -45,6 +45,40 @@ impl SceneArg {
     }
 }
 
+/// `ballast bench --cost`: the cost model's fit, then its held-out scenes.
+pub fn cost_bench() -> ExitCode {
+    use ballast::bench::cost;
+    let log = |line: &str| eprintln!("{line}");
+    let fitted = match cost::fit_scenes(log) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    print!("{}", cost::describe(&fitted));
+    match cost::held_out_scenes(1, log) {
+        Ok(rows) => {
+            println!("held-out scenes (the model compiled in, not the fit above): estimated and measured wall time");
+            for r in rows {
+                println!(
+                    "  {:<18} {} thread(s)  {:>8.2} s  {:>8.2} s  ratio {:.2}",
+                    r.name,
+                    r.threads,
+                    r.estimated,
+                    r.measured,
+                    r.estimated / r.measured
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 /// `ballast examples [NAME]`.
 pub fn examples(name: Option<&str>) -> ExitCode {
     match name {

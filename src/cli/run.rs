@@ -9,6 +9,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use ballast::dem::awake::with_pool_awake;
+use ballast::run::estimate::Machine;
 use ballast::run::progress::{Bar, Lines};
 use ballast::run::{End, Outcome, Progress, RunOptions};
 use ballast::scene::LoadedScene;
@@ -53,6 +54,10 @@ pub struct RunArgs {
     /// Replaces the results of an earlier run in the output folder.
     #[arg(long, conflicts_with = "resume")]
     pub overwrite: bool,
+    /// Prints what the run will cost (wall time of each stage and of the
+    /// whole, steps, time step, what dominates) and exits without running.
+    #[arg(long)]
+    pub estimate: bool,
 }
 
 impl RunArgs {
@@ -70,6 +75,7 @@ impl RunArgs {
             threads: None,
             // the main job is a demonstration, rerun at will
             overwrite: true,
+            estimate: false,
         }
     }
 }
@@ -111,6 +117,12 @@ fn run_inner(args: &RunArgs) -> Result<ExitCode, String> {
         stage: args.stage.clone(),
         overwrite: args.overwrite,
     };
+    if args.estimate {
+        let estimate = ballast::run::estimate_run(&loaded, &options, Machine::cached())
+            .map_err(|e| e.to_string())?;
+        println!("{estimate}");
+        return Ok(ExitCode::SUCCESS);
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))

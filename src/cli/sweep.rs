@@ -31,6 +31,10 @@ pub struct SweepArgs {
     /// Runs at once (default: one per two cores, at least one).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Prints what each run and the whole sweep will cost, and exits
+    /// without running.
+    #[arg(long)]
+    pub estimate: bool,
 }
 
 /// Runs `ballast sweep`.
@@ -64,6 +68,24 @@ fn run_inner(args: &SweepArgs) -> Result<(), String> {
         out: args.out.clone(),
         jobs,
     };
+    if args.estimate {
+        let machine = ballast::run::estimate::Machine::cached();
+        let e = ballast::sweep::estimate(&options, machine)?;
+        for (i, (sets, run)) in e.runs.iter().enumerate() {
+            let varied = &sets[sets.len() - options.vary.len()..];
+            println!(
+                "run_{:03} [{}]: {:.0} s likely ({:.0} to {:.0} s)",
+                i + 1,
+                varied.join(" "),
+                run.total.likely,
+                run.total.low,
+                run.total.high
+            );
+        }
+        println!("{jobs} at once");
+        println!("{}", ballast::run::estimate::wall_time(e.total));
+        return Ok(());
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))

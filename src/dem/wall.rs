@@ -471,6 +471,23 @@ impl Wall {
         translation + lever.dot(reduced.inverse() * lever)
     }
 
+    /// Triangles of its mesh (none for a plane): what posing it and finding
+    /// its candidates cost grows with.
+    pub fn triangle_count(&self) -> usize {
+        match &self.shape {
+            WallShape::Mesh(mesh) => mesh.triangles.len(),
+            WallShape::Plane { .. } => 0,
+        }
+    }
+
+    /// The box its mesh fills at its current pose (none for a plane).
+    pub fn mesh_bounds(&self) -> Option<(DVec3, DVec3)> {
+        match &self.shape {
+            WallShape::Mesh(mesh) => Some(mesh.world_bounds()),
+            WallShape::Plane { .. } => None,
+        }
+    }
+
     /// Whether the wall has been taken out of the world ([`Motion::Withdrawn`]).
     pub fn is_withdrawn(&self) -> bool {
         matches!(self.motion, Motion::Withdrawn)

@@ -4,6 +4,7 @@
 
 pub mod checkpoint;
 mod compat;
+pub mod estimate;
 pub mod history;
 pub mod outputs;
 pub mod progress;
@@ -161,6 +162,9 @@ pub fn run(
     progress: &mut dyn Progress,
 ) -> Result<Summary, RunError> {
     let mut runner = Runner::start(loaded, options)?;
+    if progress.wants_estimate() {
+        progress.estimate(&runner.estimate(estimate::Machine::cached())?);
+    }
     runner.show_start(progress);
     let outcome = loop {
         if !runner.enter_stage()? || runner.at_end() {
@@ -180,6 +184,17 @@ pub fn run(
         }
     };
     runner.finish(outcome, progress)
+}
+
+/// What a run of `loaded` as `options` say will cost, said without running
+/// it and without writing anything: the world is built (or read) as the run
+/// would, and nothing else is done with it.
+pub fn estimate_run(
+    loaded: &LoadedScene,
+    options: &RunOptions,
+    machine: estimate::Machine,
+) -> Result<estimate::Estimate, RunError> {
+    runner::estimate(loaded, options, machine)
 }
 
 /// A warning when the tines of the next crib (periodic images) leave a gap

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::dem::World;
+use crate::run::estimate::Estimate;
 use crate::run::history::Marks;
 
 /// Told about the world after every chunk of steps.
@@ -25,6 +26,14 @@ pub trait Progress {
     /// its criteria hold, so a log should show how far they are; the default
     /// shows nothing.
     fn criteria(&mut self, _unmet: &[String]) {}
+    /// Whether the run should say what it will cost before it starts (the
+    /// probe that times the machine runs once per build; the default asks
+    /// for nothing).
+    fn wants_estimate(&self) -> bool {
+        false
+    }
+    /// What the run will cost, before its first step.
+    fn estimate(&mut self, _estimate: &Estimate) {}
     /// The run is over.
     fn finish(&mut self);
 }
@@ -94,6 +103,14 @@ impl Progress for Bar {
         self.unmet = not_yet(unmet);
     }
 
+    fn wants_estimate(&self) -> bool {
+        true
+    }
+
+    fn estimate(&mut self, estimate: &Estimate) {
+        eprintln!("{estimate}");
+    }
+
     fn finish(&mut self) {
         if let Some(b) = self.bar.take() {
             b.finish_and_clear();
@@ -150,6 +167,14 @@ impl Progress for Lines {
 
     fn criteria(&mut self, unmet: &[String]) {
         self.unmet = not_yet(unmet);
+    }
+
+    fn wants_estimate(&self) -> bool {
+        true
+    }
+
+    fn estimate(&mut self, estimate: &Estimate) {
+        eprintln!("{estimate}");
     }
 
     fn finish(&mut self) {}

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use super::checkpoint::{self, Checkpoint};
 use super::compat::{same_physics, same_until_stage};
+use super::estimate::{self, Estimate, Machine, Planned};
 use super::history::{History, Marks};
 use super::outputs::Outputs;
 use super::{
@@ -78,6 +79,8 @@ pub(super) struct Runner<'a> {
     end_step: Option<u64>,
     /// Index of the stage the run stops after.
     last_stage: usize,
+    /// Wall-clock seconds the world took to build or read.
+    setup_seconds: f64,
     first_step: u64,
     first_stage: Option<usize>,
     started: Instant,
@@ -94,6 +97,7 @@ impl<'a> Runner<'a> {
         refuse_overwrite(options)?;
         let stages = loaded.stages()?;
         let named_walls = loaded.named_walls()?;
+        let clock = Instant::now();
         let Start {
             run,
             resume_step,
@@ -101,6 +105,7 @@ impl<'a> Runner<'a> {
             mut warnings,
             templates,
         } = begin(loaded, options, &stages)?;
+        let setup_seconds = clock.elapsed().as_secs_f64();
         if resume_step.is_none() {
             if let Some(c) = &run.cycle {
                 warnings.extend(crowded_tines(c, &run.world));
@@ -119,14 +124,7 @@ impl<'a> Runner<'a> {
         if resume_step.is_none() && options.from.is_none() {
             outputs.record(&run.world, &run.marks())?;
         }
-        let end_step = match options.end {
-            End::Steps(n) => Some(n),
-            End::Time(t) => Some(steps_until(&run.world, t)),
-            End::SceneDuration if stages.is_empty() => {
-                Some(steps_until(&run.world, loaded.scene.simulation.duration))
-            }
-            End::SceneDuration => None,
-        };
+        let end_step = end_step(loaded, options, &stages, &run.world);
         let last_stage = last_stage(options, &stages, run.stage.as_ref())?;
         Ok(Runner {
             loaded,
@@ -142,9 +140,28 @@ impl<'a> Runner<'a> {
             outputs,
             end_step,
             last_stage,
+            setup_seconds,
             started: Instant::now(),
             stage_clock: Instant::now(),
         })
+    }
+
+    /// What the rest of the run will cost on `machine`.
+    pub(super) fn estimate(&self, machine: Machine) -> Result<Estimate, RunError> {
+        estimate::estimate(
+            &Planned {
+                loaded: self.loaded,
+                stages: &self.stages,
+                world: &self.run.world,
+                stage: self.run.stage.as_ref(),
+                cycle: self.run.cycle.as_ref(),
+                last_stage: self.last_stage,
+                end_step: self.end_step,
+                setup_seconds: self.setup_seconds,
+            },
+            machine,
+        )
+        .map_err(RunError::from)
     }
 
     /// Shows the state the run starts from, before the first step.
@@ -386,6 +403,52 @@ impl<'a> Runner<'a> {
 
 /// Builds the world, or reads it from the checkpoint `--resume` or `--from`
 /// names, checked against the scene.
+/// What a run of `loaded` as `options` say will cost on `machine`, from the
+/// world it would start from; nothing is written.
+pub(super) fn estimate(
+    loaded: &LoadedScene,
+    options: &RunOptions,
+    machine: Machine,
+) -> Result<Estimate, RunError> {
+    let stages = loaded.stages()?;
+    let clock = Instant::now();
+    let start = begin(loaded, options, &stages)?;
+    let setup_seconds = clock.elapsed().as_secs_f64();
+    let world = &start.run.world;
+    estimate::estimate(
+        &Planned {
+            loaded,
+            stages: &stages,
+            world,
+            stage: start.run.stage.as_ref(),
+            cycle: start.run.cycle.as_ref(),
+            last_stage: last_stage(options, &stages, start.run.stage.as_ref())?,
+            end_step: end_step(loaded, options, &stages, world),
+            setup_seconds,
+        },
+        machine,
+    )
+    .map_err(RunError::from)
+}
+
+/// The step the run ends at, when it is known before it runs (a staged
+/// run ends with its stages).
+fn end_step(
+    loaded: &LoadedScene,
+    options: &RunOptions,
+    stages: &[Stage],
+    world: &World,
+) -> Option<u64> {
+    match options.end {
+        End::Steps(n) => Some(n),
+        End::Time(t) => Some(steps_until(world, t)),
+        End::SceneDuration if stages.is_empty() => {
+            Some(steps_until(world, loaded.scene.simulation.duration))
+        }
+        End::SceneDuration => None,
+    }
+}
+
 fn begin(loaded: &LoadedScene, options: &RunOptions, stages: &[Stage]) -> Result<Start, RunError> {
     let staged = !stages.is_empty();
     let (path, resuming) = match (&options.resume, &options.from) {

@@ -123,6 +123,11 @@ impl ClumpTemplate {
         self.volume
     }
 
+    /// How many spheres each clump of it has.
+    pub fn member_count(&self) -> usize {
+        self.members.len()
+    }
+
     /// Radius of its largest member, m.
     pub fn largest_member(&self) -> f64 {
         self.members.iter().map(|m| m.1).fold(0.0, f64::max)

@@ -307,47 +307,8 @@ pub fn place<B: FillKind>(
 ) -> Checked<Vec<Fitted<B::Pose>>> {
     let (existing, walls, domain) = (around.bodies, around.walls, around.domain);
     let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
-    let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
-    if spec.max_attempts == 0 {
-        return Err(Invalid::new(key.key("max_attempts"), 0, "allowed: >= 1"));
-    }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut sampler = gradation.sampler();
-    let volume_factors = bodies.volume_factors().to_vec();
-    let mut diameters: Vec<(f64, usize)> = Vec::new();
-    let sphere = SPHERE_FACTORS[0];
-    let mut draw = |n: usize, rng: &mut ChaCha8Rng| {
-        let kind = n % volume_factors.len();
-        (sampler.next(rng, volume_factors[kind] / sphere), kind)
-    };
-    match (spec.count, spec.solid_fraction) {
-        (Some(n), None) if n > 0 => diameters.extend((0..n).map(|i| draw(i, &mut rng))),
-        (None, Some(f)) if f > 0.0 && f <= MAX_SOLID_FRACTION => {
-            let target = f * region.volume();
-            let mut volume = 0.0;
-            while volume < target {
-                let (d, kind) = draw(diameters.len(), &mut rng);
-                volume += volume_factors[kind] * d * d * d;
-                diameters.push((d, kind));
-            }
-        }
-        (Some(0), None) => return Err(Invalid::new(key.key("count"), 0, "allowed: >= 1")),
-        (None, Some(f)) => {
-            return Err(Invalid::new(
-                key.key("solid_fraction"),
-                f,
-                format!("allowed: 0 < solid_fraction <= {MAX_SOLID_FRACTION}"),
-            ))
-        }
-        _ => {
-            return Err(Invalid::at(
-                key.clone(),
-                "give exactly one of count or solid_fraction",
-            ))
-        }
-    }
-    // largest first: small bodies fill the gaps big ones leave, not the reverse
-    diameters.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let diameters = draw_sizes(key, spec, &region, bodies.volume_factors(), &mut rng)?;
     let largest = existing
         .iter()
         .map(|p| p.radius)
@@ -397,4 +358,70 @@ pub fn place<B: FillKind>(
         });
     }
     Ok(placed)
+}
+
+/// The sizes and kinds fill `spec` draws from `seed`, largest first, placing
+/// none of them: what the fill will hold, known before a run places it (the
+/// cost estimate counts a stage's bodies so, without the bed they fall on).
+pub fn sizes(
+    key: &KeyPath,
+    spec: &FillSpec,
+    domain: &Domain,
+    seed: u64,
+    volume_factors: &[f64],
+) -> Checked<Vec<(f64, usize)>> {
+    let region = Region::from_spec(key.key("region"), &spec.region, domain)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    draw_sizes(key, spec, &region, volume_factors, &mut rng)
+}
+
+/// Draws the fill's sizes and kinds (by count or up to its solid fraction of
+/// `region`) from `rng`, largest first: small bodies fill the gaps big ones
+/// leave, not the reverse.
+fn draw_sizes(
+    key: &KeyPath,
+    spec: &FillSpec,
+    region: &Region,
+    volume_factors: &[f64],
+    rng: &mut ChaCha8Rng,
+) -> Checked<Vec<(f64, usize)>> {
+    let gradation = Gradation::from_spec(key.key("gradation"), &spec.gradation)?;
+    if spec.max_attempts == 0 {
+        return Err(Invalid::new(key.key("max_attempts"), 0, "allowed: >= 1"));
+    }
+    let mut sampler = gradation.sampler();
+    let mut diameters: Vec<(f64, usize)> = Vec::new();
+    let sphere = SPHERE_FACTORS[0];
+    let mut draw = |n: usize, rng: &mut ChaCha8Rng| {
+        let kind = n % volume_factors.len();
+        (sampler.next(rng, volume_factors[kind] / sphere), kind)
+    };
+    match (spec.count, spec.solid_fraction) {
+        (Some(n), None) if n > 0 => diameters.extend((0..n).map(|i| draw(i, rng))),
+        (None, Some(f)) if f > 0.0 && f <= MAX_SOLID_FRACTION => {
+            let target = f * region.volume();
+            let mut volume = 0.0;
+            while volume < target {
+                let (d, kind) = draw(diameters.len(), rng);
+                volume += volume_factors[kind] * d * d * d;
+                diameters.push((d, kind));
+            }
+        }
+        (Some(0), None) => return Err(Invalid::new(key.key("count"), 0, "allowed: >= 1")),
+        (None, Some(f)) => {
+            return Err(Invalid::new(
+                key.key("solid_fraction"),
+                f,
+                format!("allowed: 0 < solid_fraction <= {MAX_SOLID_FRACTION}"),
+            ))
+        }
+        _ => {
+            return Err(Invalid::at(
+                key.clone(),
+                "give exactly one of count or solid_fraction",
+            ))
+        }
+    }
+    diameters.sort_by(|a, b| b.0.total_cmp(&a.0));
+    Ok(diameters)
 }

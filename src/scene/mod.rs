@@ -150,6 +150,12 @@ impl LoadedScene {
             .map_err(|e| self.locator.locate(e))
     }
 
+    /// What each stage adds to the world, counted without placing anything
+    /// (one entry for a scene without stages).
+    pub fn stage_loads(&self) -> Result<Vec<build::StageLoad>, SceneError> {
+        build::stage_loads(&self.scene, &self.source).map_err(|e| self.locator.locate(e))
+    }
+
     /// The scene as TOML, with every default written out.
     pub fn to_toml(&self) -> String {
         toml::to_string(&self.scene).expect("a scene always serialises")

@@ -15,6 +15,7 @@ use super::model::tamping::{SqueezeSpec, TampingSpec, VibrationSpec};
 use super::rigid::{self, axes};
 use super::source::SceneSource;
 use crate::dem::{Motion, RigidWall, TriMesh, Wall, WallShape};
+use crate::tamping::span::{cycle_span, Span};
 use crate::tamping::{
     tine, CycleInputs, CycleState, SqueezeMotion, Tamping, TinePlacement, Vibration,
 };
@@ -33,6 +34,13 @@ impl BuiltTamping {
     /// The cycle's inputs, checked (what the app plots the trajectory from).
     pub fn inputs(&self) -> &CycleInputs {
         &self.tamping.inputs
+    }
+
+    /// How long the cycle lasts from the start of its stage (or of the run),
+    /// known before it runs.
+    pub fn span(&self) -> Span {
+        let t = &self.tamping;
+        Span::exactly(t.start_time) + cycle_span(&t.inputs, &t.tines)
     }
 
     /// The cycle, with the sleeper at engine wall `sleeper` and the tines at

@@ -5,6 +5,7 @@
 //! velocity that takes each tine exactly to its pose at the end of the step.
 
 pub mod cycle;
+pub mod span;
 pub mod tine;
 pub mod traffic;
 pub mod vibration;

@@ -14,6 +14,7 @@ mod clumps;
 mod clumps_from_spheres;
 mod determinism;
 mod energy;
+mod estimate;
 mod fills;
 mod half_track;
 mod hertz_impact;

@@ -5,10 +5,12 @@
 //! at the start and when a stage begins.
 
 mod bodies;
+mod load;
 mod physics;
 mod recording;
 mod walls;
 
+pub use load::{stage_loads, MeshBox, StageLoad};
 pub use physics::{physics, Physics};
 pub use recording::{frame_style, recording};
 
@@ -139,17 +141,7 @@ pub fn stage_additions(
     }
     let stages = super::stage::plan(scene)?;
     let names = scene.material_names();
-    let mut walls = Vec::new();
-    for (i, spec) in scene.walls.iter().enumerate() {
-        if enters(&stages, &spec.stage) == index {
-            walls.extend(wall(
-                &KeyPath::root("walls").index(i),
-                spec,
-                &names,
-                source,
-            )?);
-        }
-    }
+    let mut walls = stage_walls(scene, source, &stages, index)?;
     let sleeper = match &scene.tamping {
         Some(spec) if enters(&stages, &spec.sleeper.stage) == index => {
             walls.push(crate::scene::tamping::sleeper(spec, &names)?.0);
@@ -185,6 +177,28 @@ pub fn stage_additions(
         walls,
     };
     Ok((additions, sleeper, templates))
+}
+
+/// The scene's `[[walls]]` that enter in stage `index`.
+fn stage_walls(
+    scene: &Scene,
+    source: &SceneSource,
+    stages: &[crate::stages::Stage],
+    index: usize,
+) -> Checked<Vec<Wall>> {
+    let names = scene.material_names();
+    let mut walls = Vec::new();
+    for (i, spec) in scene.walls.iter().enumerate() {
+        if enters(stages, &spec.stage) == index {
+            walls.extend(wall(
+                &KeyPath::root("walls").index(i),
+                spec,
+                &names,
+                source,
+            )?);
+        }
+    }
+    Ok(walls)
 }
 
 /// Places an engine error from the final build under the key it comes from.
