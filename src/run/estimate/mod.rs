@@ -179,12 +179,14 @@ fn run_span(from: &Planned) -> Span {
     let Some(cycle) = from.cycle.filter(|c| !c.done()) else {
         return Span::exactly(to_end);
     };
-    let span = Span::exactly(cycle.start_time - world.time().min(cycle.start_time))
-        + crate::tamping::span::cycle_span(&cycle.inputs, &cycle.tines);
+    // from now: the wait for the cycle, or less what of it has run
+    let now = world.time() - cycle.start_time;
+    let span = crate::tamping::span::cycle_span(&cycle.inputs, &cycle.tines);
+    let left = |t: f64| (t - now).clamp(0.0, to_end);
     Span {
-        low: span.low.min(to_end),
-        likely: span.likely.min(to_end),
-        high: span.high.min(to_end),
+        low: left(span.low),
+        likely: left(span.likely),
+        high: left(span.high),
     }
 }
 
