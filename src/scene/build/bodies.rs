@@ -178,29 +178,7 @@ pub(super) fn clump_fill(
     cache: &mut TemplateCache,
     templates: &mut Vec<String>,
 ) -> Checked<Vec<ClumpSpec>> {
-    if f.stones.is_empty() {
-        return Err(Invalid::at(
-            key.key("stones"),
-            "missing; shape = \"clump\" fills need at least one stone STL",
-        ));
-    }
-    let scale = check::stl_scale(key.key("scale"), f.scale)?;
-    let pack = pack_spec(f.min_radius_ratio, f.smoothness);
-    let stones = f
-        .stones
-        .iter()
-        .enumerate()
-        .map(|(k, stl)| {
-            cache.get(
-                &key.key("stones").index(k),
-                stl,
-                scale,
-                pack,
-                stage_bodies.source,
-                [key.key("min_radius_ratio"), key.key("smoothness")],
-            )
-        })
-        .collect::<Checked<Vec<_>>>()?;
+    let (stones, factors) = fill_stones(key, f, stage_bodies.source, cache)?;
     for (k, t) in stones.iter().enumerate() {
         templates.push(format!(
             "{key}.stones[{k}]: template of {}",
@@ -210,10 +188,7 @@ pub(super) fn clump_fill(
     let density = stage_bodies.scene.materials[material].density;
     let velocity = DVec3::from_array(f.velocity);
     let mut bodies = StoneFill {
-        factors: stones
-            .iter()
-            .map(|t| t.template.volume() / t.sieve_size.powi(3))
-            .collect(),
+        factors,
         stones: &stones,
         turn: ChaCha8Rng::seed_from_u64(seed ^ 0x9e37_79b9_7f4a_7c15),
     };
@@ -232,6 +207,44 @@ pub(super) fn clump_fill(
         );
     }
     Ok(clumps)
+}
+
+/// The stones of clump fill `f` (at key `key`), packed once each through
+/// `cache`, and V / sieve size³ of each (the fill draws them in turn).
+pub(super) fn fill_stones(
+    key: &KeyPath,
+    f: &crate::scene::model::FillSpec,
+    source: &SceneSource,
+    cache: &mut TemplateCache,
+) -> Checked<(Vec<Rc<StoneTemplate>>, Vec<f64>)> {
+    if f.stones.is_empty() {
+        return Err(Invalid::at(
+            key.key("stones"),
+            "missing; shape = \"clump\" fills need at least one stone STL",
+        ));
+    }
+    let scale = check::stl_scale(key.key("scale"), f.scale)?;
+    let pack = pack_spec(f.min_radius_ratio, f.smoothness);
+    let stones = f
+        .stones
+        .iter()
+        .enumerate()
+        .map(|(k, stl)| {
+            cache.get(
+                &key.key("stones").index(k),
+                stl,
+                scale,
+                pack,
+                source,
+                [key.key("min_radius_ratio"), key.key("smoothness")],
+            )
+        })
+        .collect::<Checked<Vec<_>>>()?;
+    let factors = stones
+        .iter()
+        .map(|t| t.template.volume() / t.sieve_size.powi(3))
+        .collect();
+    Ok((stones, factors))
 }
 
 /// A clump fill's stones, used in turn, each enlarged so that it passes

@@ -7,13 +7,14 @@ use glam::DVec3;
 
 use crate::dem::Wall;
 use crate::scene::check::{self, Checked};
-use crate::scene::clump::{clump_body, pack_spec, TemplateCache};
+use crate::scene::clump::{clump_body, TemplateCache};
 use crate::scene::fill;
 use crate::scene::key::KeyPath;
 use crate::scene::model::{BodyShape, Scene};
 use crate::scene::source::SceneSource;
 use crate::stages::{Stage, StageKind};
 
+use super::bodies::fill_stones;
 use super::physics::world_config;
 use super::{enters, stage_walls};
 
@@ -112,22 +113,7 @@ fn bodies(
             }
             continue;
         }
-        let scale = check::stl_scale(key.key("scale"), f.scale)?;
-        let pack = pack_spec(f.min_radius_ratio, f.smoothness);
-        let detail = [key.key("min_radius_ratio"), key.key("smoothness")];
-        let stones = f
-            .stones
-            .iter()
-            .enumerate()
-            .map(|(k, stl)| {
-                let at = key.key("stones").index(k);
-                cache.get(&at, stl, scale, pack, source, detail.clone())
-            })
-            .collect::<Checked<Vec<_>>>()?;
-        let factors: Vec<f64> = stones
-            .iter()
-            .map(|t| t.template.volume() / t.sieve_size.powi(3))
-            .collect();
+        let (stones, factors) = fill_stones(&key, f, source, cache)?;
         for (d, kind) in fill::sizes(&key, f, &domain, seed, &factors)? {
             load.clumps += 1;
             load.members += stones[kind].template.member_count();
