@@ -14,7 +14,7 @@ use crate::io::csv::{number, ReadTable};
 use crate::run::checkpoint;
 use crate::run::estimate::{Estimate, Machine};
 use crate::run::progress::Silent;
-use crate::run::{self, End, RunOptions, CHECKPOINT};
+use crate::run::{self, RunOptions, CHECKPOINT};
 use crate::scene::{LoadedScene, SceneSource};
 use crate::tamping::span::Span;
 
@@ -167,12 +167,9 @@ pub fn sweep(options: &SweepOptions, stop: &AtomicBool) -> Result<Vec<Outcome>, 
 /// How each run of a sweep runs: into `dir`, from `from`, to its end.
 fn run_options(dir: &Path, from: Option<&Path>) -> RunOptions {
     RunOptions {
-        out: dir.to_path_buf(),
-        end: End::SceneDuration,
-        resume: None,
         from: from.map(Path::to_path_buf),
-        stage: None,
         overwrite: true,
+        ..RunOptions::whole(dir.to_path_buf())
     }
 }
 
@@ -284,15 +281,12 @@ fn one(
 /// footprint and of the others.
 fn gains(loaded: &LoadedScene, start: &World, end: &World) -> Result<(f64, f64), String> {
     let spheres = loaded.recording().map_err(|e| e.to_string())?;
-    let footprint = loaded.scene.tamping.as_ref().map(|t| {
-        let (c, s) = (t.sleeper.bottom_center, t.sleeper.size);
-        move |x: glam::DVec3| (x.x - c[0]).abs() < 0.5 * s[0] && (x.y - c[1]).abs() < 0.5 * s[1]
-    });
+    let sleeper = loaded.scene.tamping.as_ref().map(|t| &t.sleeper);
     let (mut under, mut crib) = (Vec::new(), Vec::new());
     for m in &spheres {
         let gain = m.sample(end).solid_fraction - m.sample(start).solid_fraction;
-        match &footprint {
-            Some(inside) if inside(m.center) => under.push(gain),
+        match sleeper {
+            Some(s) if s.covers(m.center.to_array()) => under.push(gain),
             _ => crib.push(gain),
         }
     }

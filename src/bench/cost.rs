@@ -14,7 +14,7 @@ use crate::dem::awake::with_pool_awake;
 use crate::dem::World;
 use crate::run::estimate::{CostModel, Load, Machine, TERM_NAMES};
 use crate::run::history::Marks;
-use crate::run::{End, Progress, RunOptions};
+use crate::run::{Progress, RunOptions};
 use crate::scene::{LoadedScene, SceneSource};
 
 /// The scenes the model is fitted on (embedded examples, with `--set`s):
@@ -112,12 +112,8 @@ pub fn example(name: &str, sets: &[&str]) -> Result<LoadedScene, String> {
 
 fn options(out: &Path) -> RunOptions {
     RunOptions {
-        out: out.to_path_buf(),
-        end: End::SceneDuration,
-        resume: None,
-        from: None,
-        stage: None,
         overwrite: true,
+        ..RunOptions::whole(out.to_path_buf())
     }
 }
 

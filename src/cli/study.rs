@@ -6,7 +6,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
+use ballast::run::estimate::{duration, Machine};
 use ballast::run::progress::Lines;
+use ballast::scene::SceneSource;
+use ballast::study::fidelity::{self, FidelityStudy};
 use ballast::study::ShapeStudy;
 
 /// The studies.
@@ -37,17 +40,148 @@ pub enum Study {
         #[arg(long, conflicts_with = "resume")]
         report: bool,
     },
+    /// What accuracy costs in time: a ladder of cheaper levels of a tamping
+    /// scene (stone shape, Young's modulus, time step, contact law, skin),
+    /// each run through all stages, against the reference and its
+    /// seed-to-seed scatter; writes report.md, fidelity.csv and PNG charts.
+    Fidelity {
+        /// The reference tamping scene (its last stage of kind "tamp");
+        /// default: the embedded half_track_stones.
+        scene: Option<PathBuf>,
+        /// Share of the reference's stones, (0, 1]; they grow by its inverse
+        /// cube root, so the bed keeps its depth.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Only these levels (comma separated; the reference always runs):
+        /// spheres, spheres_rolling, clumps_3, clumps_5, clumps_8, clumps_16,
+        /// e_0.3, e_0.1, e_0.01, dt_0.1, dt_0.4, dt_0.7, dt_1, linear,
+        /// skin_0.5, skin_2.
+        #[arg(long, value_delimiter = ',')]
+        levels: Vec<String>,
+        /// Fills of the reference, for its scatter.
+        #[arg(long, default_value_t = 3)]
+        seeds: usize,
+        /// Output folder.
+        #[arg(long, default_value = "study_fidelity")]
+        out: PathBuf,
+        /// Continues a study that was cut off in --out.
+        #[arg(long)]
+        resume: bool,
+        /// Only writes the report of the runs finished in --out.
+        #[arg(long, conflicts_with = "resume")]
+        report: bool,
+        /// Prints what the study will cost and runs nothing.
+        #[arg(long, conflicts_with_all = ["resume", "report"])]
+        estimate: bool,
+    },
 }
 
 /// Runs `ballast study ...`.
 pub fn run(study: &Study) -> ExitCode {
+    match study {
+        Study::Shapes { .. } => shapes(study),
+        Study::Fidelity { .. } => fidelity(study),
+    }
+}
+
+/// A stop flag that Ctrl-C sets, and a study's progress lines; None (the
+/// error said) when Ctrl-C cannot be caught.
+fn stop_and_progress() -> Option<(Arc<AtomicBool>, Lines)> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+        eprintln!("error: cannot catch Ctrl-C: {e}");
+        return None;
+    }
+    Some((stop, Lines::new(Duration::from_secs(30))))
+}
+
+fn fidelity(study: &Study) -> ExitCode {
+    let Study::Fidelity {
+        scene,
+        scale,
+        levels,
+        seeds,
+        out,
+        resume,
+        report,
+        estimate,
+    } = study
+    else {
+        unreachable!("called for the fidelity study")
+    };
+    let source = match scene {
+        Some(path) => SceneSource::from_file(path),
+        None => SceneSource::example(fidelity::DEFAULT_SCENE),
+    };
+    let source = match source {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let options = FidelityStudy {
+        source,
+        scale: *scale,
+        levels: levels.clone(),
+        seeds: *seeds,
+        out: out.clone(),
+        resume: *resume,
+        report_only: *report,
+    };
+    if *estimate {
+        return match fidelity::estimate(&options, Machine::cached()) {
+            Ok(e) => {
+                for (name, run) in &e.runs {
+                    match run {
+                        Ok(r) => println!("{name}: {}", duration(r.total.likely)),
+                        Err(why) => println!("{name}: no estimate: {why}"),
+                    }
+                }
+                println!(
+                    "estimated wall time: {:.0} s ({} likely, {} to {})",
+                    e.total.likely,
+                    duration(e.total.likely),
+                    duration(e.total.low),
+                    duration(e.total.high)
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    let Some((stop, mut progress)) = stop_and_progress() else {
+        return ExitCode::FAILURE;
+    };
+    match fidelity::fidelity(&options, &stop, &mut progress) {
+        Ok(results) => {
+            let done = results.iter().filter(|r| r.finished().is_some()).count();
+            println!("{done} of {} runs finished", results.len());
+            println!("report: {}", out.join("report.md").display());
+            ExitCode::SUCCESS
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn shapes(study: &Study) -> ExitCode {
     let Study::Shapes {
         scale,
         out,
         only,
         resume,
         report,
-    } = study;
+    } = study
+    else {
+        unreachable!("called for the shape study")
+    };
     let options = ShapeStudy {
         out: out.clone(),
         scale: *scale,
@@ -55,13 +189,9 @@ pub fn run(study: &Study) -> ExitCode {
         resume: *resume,
         report_only: *report,
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
-        eprintln!("error: cannot catch Ctrl-C: {e}");
+    let Some((stop, mut progress)) = stop_and_progress() else {
         return ExitCode::FAILURE;
-    }
-    let mut progress = Lines::new(Duration::from_secs(30));
+    };
     match ballast::study::shapes(&options, &stop, &mut progress) {
         Ok(results) => {
             for r in &results {

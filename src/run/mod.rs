@@ -62,6 +62,21 @@ pub struct RunOptions {
     pub overwrite: bool,
 }
 
+impl RunOptions {
+    /// A fresh run of every stage to the scene's end into `out`, refusing a
+    /// folder that holds results (change a field to run otherwise).
+    pub fn whole(out: PathBuf) -> RunOptions {
+        RunOptions {
+            out,
+            end: End::SceneDuration,
+            resume: None,
+            from: None,
+            stage: None,
+            overwrite: false,
+        }
+    }
+}
+
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Outcome {

@@ -16,7 +16,7 @@ use super::key::KeyPath;
 use super::model::BodySpec;
 use super::source::SceneSource;
 use crate::dem::clump::{
-    bubble_pack, union_mass_properties, ClumpSpec, MassProperties, PackError, PackSpec,
+    bubble_pack, union_mass_properties, ClumpSpec, MassProperties, PackError, PackReport, PackSpec,
     ScaledSurface, Solid, Surface,
 };
 use crate::stones::measure;
@@ -221,6 +221,34 @@ impl StoneTemplate {
             sieve_size: measure(&solid).sieve_size,
         })
     }
+}
+
+/// Sieve size over volume-equivalent diameter of the closed STL at `stl`
+/// (what a fill of spheres standing in for these stones divides its sieve
+/// sizes by to keep their volume); the STL is read, not packed.
+pub fn sieve_ratio(source: &SceneSource, stl: &str) -> Result<f64, String> {
+    let (soup, size) = source.read_stl(stl, 1.0, DQuat::IDENTITY, DVec3::ZERO)?;
+    let solid = Solid::from_soup(&soup, 1e-9 * size)
+        .map_err(|e| format!("{stl}: not a closed solid: {e}"))?;
+    let volume = solid.mass_properties().volume;
+    let equivalent = (6.0 * volume / std::f64::consts::PI).cbrt();
+    Ok(measure(&solid).sieve_size / equivalent)
+}
+
+/// How well the template of the closed STL at `stl` (STL units times
+/// `scale` to metres) packed as `pack` says represents the stone.
+pub fn pack_report(
+    source: &SceneSource,
+    stl: &str,
+    scale: f64,
+    pack: PackSpec,
+) -> Result<PackReport, String> {
+    let (soup, size) = source.read_stl(stl, scale, DQuat::IDENTITY, DVec3::ZERO)?;
+    let solid = Solid::from_soup(&soup, 1e-9 * size)
+        .map_err(|e| format!("{stl}: not a closed solid: {e}"))?;
+    bubble_pack(&solid, pack)
+        .map(|p| p.report)
+        .map_err(|e| format!("{stl}: cannot pack it: {e:?}"))
 }
 
 /// The stone templates of one build, so that a stone several bodies or fills

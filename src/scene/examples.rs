@@ -22,6 +22,7 @@ const ASSETS: &[(&str, &[u8])] = &[
     asset!("assets/scenes/assorted_stones.toml"),
     asset!("assets/scenes/tamp_bed.toml"),
     asset!("assets/scenes/half_track_small.toml"),
+    asset!("assets/scenes/half_track_stones.toml"),
     asset!("assets/meshes/ridge.stl"),
     asset!("assets/stones/s01.stl"),
     asset!("assets/stones/s02.stl"),

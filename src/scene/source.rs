@@ -55,6 +55,16 @@ impl SceneSource {
         }
     }
 
+    /// Another scene text named `name` whose relative paths point where
+    /// this one's do.
+    pub fn with_text(&self, name: &str, text: &str) -> Self {
+        SceneSource {
+            name: name.to_string(),
+            text: text.to_string(),
+            base: self.base.clone(),
+        }
+    }
+
     /// One of the embedded example scenes.
     pub fn example(name: &str) -> Result<Self, SceneError> {
         let text = examples::scene_text(name).ok_or_else(|| SceneError {

@@ -5,19 +5,25 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::Once;
 
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Chart size, pixels.
 const SIZE: (u32, u32) = (900, 520);
 
-/// Line colours, one per series in turn.
-const COLOURS: [RGBColor; 4] = [
+/// Line colours, one per series in turn (matplotlib's ten, so a study of
+/// many levels repeats them late).
+const COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 static FONT: Once = Once::new();
@@ -225,11 +231,112 @@ fn plot_lines(
     Ok(())
 }
 
-/// A chart on a bitmap with f64 axes.
-type Chart<'a, 'b> =
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+/// A labelled point of [`error_against_time`]: level, wall seconds, error.
+pub type Cost = (String, f64, f64);
 
-fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
+/// Errors against wall time on log axes, one labelled point per level, the
+/// Pareto front (no other level both faster and closer) joined by a line,
+/// and the reference's scatter as a horizontal line where it is known.
+/// Errors of exactly zero are drawn at `floor`, the axis' bottom.
+pub fn error_against_time(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    points: &[Cost],
+    scatter: Option<f64>,
+) -> Result<(), String> {
+    register_font();
+    let floor = points
+        .iter()
+        .map(|p| p.2)
+        .chain(scatter)
+        .filter(|e| *e > 0.0 && e.is_finite())
+        .fold(f64::INFINITY, f64::min)
+        .min(1.0)
+        * 0.5;
+    let shown: Vec<Cost> = points
+        .iter()
+        .filter(|p| p.1 > 0.0 && p.2.is_finite())
+        .map(|(l, t, e)| (l.clone(), *t, e.max(floor)))
+        .collect();
+    let span = |values: Vec<f64>| {
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        match lo.is_finite() {
+            true => lo / 1.5..hi * 1.5,
+            false => 1.0..10.0,
+        }
+    };
+    let x = span(shown.iter().map(|p| p.1).collect());
+    let y = span(shown.iter().map(|p| p.2).chain(scatter).collect());
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(path, e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
+        .map_err(|e| error(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time, s")
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .draw()
+        .map_err(|e| error(path, e))?;
+    if let Some(s) = scatter.filter(|s| *s > 0.0) {
+        chart
+            .draw_series(LineSeries::new(
+                [(x.start, s), (x.end, s)],
+                BLACK.mix(0.5).stroke_width(1),
+            ))
+            .map_err(|e| error(path, e))?
+            .label("reference's seed-to-seed scatter")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.mix(0.5)));
+    }
+    let front = pareto_front(&shown);
+    chart
+        .draw_series(LineSeries::new(
+            front.iter().map(|&i| (shown[i].1, shown[i].2)),
+            COLOURS[3].stroke_width(2),
+        ))
+        .map_err(|e| error(path, e))?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], COLOURS[3].stroke_width(2)));
+    for (label, t, e) in &shown {
+        chart
+            .draw_series([Circle::new((*t, *e), 5, COLOURS[0].filled())])
+            .map_err(|e| error(path, e))?;
+        chart
+            .draw_series([Text::new(label.clone(), (*t, *e), ("sans-serif", 14))])
+            .map_err(|e| error(path, e))?;
+    }
+    legend(&mut chart).map_err(|e| error(path, e))?;
+    root.present().map_err(|e| error(path, e))
+}
+
+/// Indices of the points no other point beats on both wall time and error
+/// (the second and third fields), fastest first.
+pub fn pareto_front(points: &[Cost]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].1.total_cmp(&points[b].1));
+    let mut front = Vec::new();
+    let mut best = f64::INFINITY;
+    // fastest first: a point is on the front when every faster one is further off
+    for i in order {
+        if points[i].2 < best {
+            best = points[i].2;
+            front.push(i);
+        }
+    }
+    front
+}
+
+/// Draws the legend of `chart`'s labelled series, on linear or log axes.
+fn legend<'a, 'b: 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+) -> Result<(), String> {
     chart
         .configure_series_labels()
         .label_font(("sans-serif", 16))
@@ -265,7 +372,16 @@ fn padded(values: impl Iterator<Item = f64>) -> Range<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::padded;
+    use super::{padded, pareto_front};
+
+    #[test]
+    fn the_front_keeps_each_point_no_faster_one_beats() {
+        let p = |t: f64, e: f64| (String::new(), t, e);
+        // fast and rough, slower and closer, slower still but worse, slowest and exact
+        let points = [p(10.0, 0.5), p(100.0, 0.1), p(200.0, 0.3), p(1000.0, 0.01)];
+        assert_eq!(pareto_front(&points), vec![0, 1, 3]);
+        assert!(pareto_front(&[]).is_empty());
+    }
 
     #[test]
     fn a_span_has_room_in_proportion_to_its_values() {

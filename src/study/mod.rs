@@ -2,6 +2,7 @@
 //! (`ballast study NAME`).
 
 pub mod charts;
+pub mod fidelity;
 pub mod metrics;
 mod report;
 pub mod shapes;

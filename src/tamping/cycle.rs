@@ -395,6 +395,13 @@ struct Reading {
     sleeper_bottom: f64,
 }
 
+/// The insertion has arrived once the tip is this close above its end, m.
+/// The last step leaves the tip at `origin + travel`, which rounding may put
+/// an ulp above the end; every later step is then shorter than an ulp of the
+/// travel, changes nothing, and the tines would insert for ever (a bed
+/// whose sleeper sank far enough that the end lay just there did so).
+const ARRIVED: f64 = 1e-9;
+
 /// Moves one tine through the step ending at `end` (s since the cycle
 /// started); returns the phase it enters, if it leaves its own.
 fn advance_tine(
@@ -417,7 +424,7 @@ fn advance_tine(
             let tip = place.origin.z + t.travel.z;
             let down = (tip - tip_end).max(0.0).min(inputs.insertion_velocity * dt);
             t.travel.z -= down;
-            (place.origin.z + t.travel.z <= tip_end).then_some(Phase::Squeeze)
+            (place.origin.z + t.travel.z <= tip_end + ARRIVED).then_some(Phase::Squeeze)
         }
         Phase::Squeeze => {
             if let SqueezeMotion::Pivot { height } = inputs.squeeze_motion {
@@ -478,5 +485,62 @@ fn move_towards(s: &mut TineState, place: &TinePlacement, motion: SqueezeMotion,
     match motion {
         SqueezeMotion::Parallel => s.travel += place.toward() * step,
         SqueezeMotion::Pivot { height } => s.angle += step / height,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Insertions from many heights to many ends each arrive within the
+    /// steps their distance takes, plus one: none is left an ulp short for ever.
+    #[test]
+    fn every_insertion_arrives_in_the_steps_its_distance_takes() {
+        let (dt, velocity) = (1.4e-5, 1.0);
+        let inputs = CycleInputs {
+            lift: 0.005,
+            lift_velocity: 0.1,
+            squeeze_motion: SqueezeMotion::Parallel,
+            vibration: Vibration::Linear { axis: DVec3::X },
+            frequency: 35.0,
+            amplitude: 0.004,
+            insertion_velocity: velocity,
+            insertion_depth: 0.005,
+            squeeze_force: 150.0,
+            hold_time: 0.03,
+            release_velocity: 0.5,
+            withdrawal_velocity: 1.0,
+            squeeze_velocity: 0.3,
+            squeeze_gain: 0.5,
+            lowering_time: 0.02,
+        };
+        for k in 0..2000 {
+            // tips from 0.2 to 0.3 m, sleeper bottoms 0.1 to 0.15 m lower, in uneven steps
+            let origin = 0.2 + 0.1 * ((k as f64 * 0.618_034) % 1.0);
+            let sleeper_bottom = origin - 0.1 - 0.05 * ((k as f64 * 0.414_214) % 1.0);
+            let place = TinePlacement {
+                origin: DVec3::new(0.0, 0.0, origin),
+                frame: DQuat::IDENTITY,
+                blade_height: 0.085,
+                limit_x: 0.03,
+                sleeper_bottom,
+            };
+            let reading = Reading {
+                force: DVec3::ZERO,
+                stiffness: 0.0,
+                sleeper_bottom,
+            };
+            let mut tine = CycleState::new(0.0, 1).tines.remove(0);
+            tine.phase = Phase::Insertion;
+            let distance = origin - (sleeper_bottom - inputs.insertion_depth - place.blade_height);
+            let steps = (distance / (velocity * dt)).ceil() as usize + 1;
+            let arrived = (0..steps).position(|_| {
+                advance_tine(&mut tine, &inputs, &place, reading, 0.0, dt) == Some(Phase::Squeeze)
+            });
+            assert!(
+                arrived.is_some(),
+                "tip {origin} to an end {distance} m lower never arrived"
+            );
+        }
     }
 }

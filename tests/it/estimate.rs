@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::Command;
 
 use ballast::run::estimate::{Load, Machine};
-use ballast::run::{estimate_run, End, RunOptions};
+use ballast::run::{estimate_run, RunOptions};
 use ballast::scene::{LoadedScene, SceneSource};
 
 fn scene(name: &str, sets: &[&str]) -> LoadedScene {
@@ -18,14 +18,7 @@ fn scene(name: &str, sets: &[&str]) -> LoadedScene {
 }
 
 fn options(out: &Path) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        end: End::SceneDuration,
-        resume: None,
-        from: None,
-        stage: None,
-        overwrite: false,
-    }
+    RunOptions::whole(out.to_path_buf())
 }
 
 /// A machine that steps the probe as the fit's machine did, with two

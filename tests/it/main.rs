@@ -38,6 +38,7 @@ mod stages;
 mod static_stack;
 mod stone_library;
 mod stone_surfaces;
+mod study_fidelity;
 mod study_shapes;
 mod tamping_bed;
 mod tamping_cycle;

@@ -242,6 +242,15 @@ pub enum VibrationSpec {
     },
 }
 
+impl SleeperSpec {
+    /// Whether the point `x` lies over or under the sleeper's footprint (its
+    /// bottom face's extent across and along the track), where it starts.
+    pub fn covers(&self, x: [f64; 3]) -> bool {
+        let (c, s) = (self.bottom_center, self.size);
+        (x[0] - c[0]).abs() < 0.5 * s[0] && (x[1] - c[1]).abs() < 0.5 * s[1]
+    }
+}
+
 impl Default for VibrationSpec {
     fn default() -> Self {
         VibrationSpec::Linear {

@@ -1,0 +1,329 @@
+//! The fidelity study's ladder: each level changes one knob of the reference
+//! scene, the way a user would trade accuracy for time.
+
+use crate::scene::model::{BodyShape, Dt, FillSpec, GradationSpec, ModelName};
+use crate::scene::Scene;
+
+/// What a level changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Knob {
+    /// The reference itself.
+    Reference,
+    /// Every clump fill as spheres of its stones' volume, with or without
+    /// rolling resistance (the common substitute for the shape).
+    Spheres {
+        /// Turn rolling resistance on (μ_r = [`ROLLING_FRICTION`] where an
+        /// interaction gives none).
+        rolling: bool,
+    },
+    /// Every clump fill packed coarser (`min_radius_ratio`, `smoothness`),
+    /// aiming at about `members` spheres per stone.
+    Clumps {
+        /// Spheres per stone aimed at (the library stones' mean).
+        members: usize,
+        /// `min_radius_ratio`.
+        ratio: f64,
+        /// `smoothness`.
+        smoothness: f64,
+    },
+    /// Every material's Young's modulus times this (the time step grows as
+    /// its inverse square root).
+    Stiffness(f64),
+    /// `simulation.dt_safety`.
+    DtSafety(f64),
+    /// Hertz–Mindlin interactions as linear springs of Hertz's secant
+    /// stiffness at an overlap of [`LINEAR_OVERLAP`] of the mean radius.
+    Linear,
+    /// `simulation.skin` times this.
+    Skin(f64),
+}
+
+/// One level of the ladder.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Level {
+    /// Folder and `--levels` name.
+    pub name: &'static str,
+    /// Which knob family it belongs to (a report groups by it).
+    pub family: &'static str,
+    /// What it changes.
+    pub knob: Knob,
+}
+
+/// The rolling friction coefficient the spheres-with-rolling-resistance level
+/// gives an interaction that has none: half_track_small's.
+pub const ROLLING_FRICTION: f64 = 0.1;
+
+/// The linear level's springs match Hertz at an overlap of this share of the
+/// mean radius: about 300 N between two 40 mm basalt stones, the order of a
+/// contact force under the tines.
+pub const LINEAR_OVERLAP: f64 = 1e-3;
+
+/// The finest template, the default reference's (`half_track_stones`).
+pub const FINEST: (f64, f64) = (0.3, 60.0);
+
+/// Every level, in the report's order.
+pub const LADDER: [Level; 17] = [
+    level("reference", "reference", Knob::Reference),
+    level("spheres", "shape", Knob::Spheres { rolling: false }),
+    level("spheres_rolling", "shape", Knob::Spheres { rolling: true }),
+    clumps("clumps_3", 3, 0.8),
+    clumps("clumps_5", 5, 0.75),
+    clumps("clumps_8", 8, 0.65),
+    clumps("clumps_16", 16, 0.47),
+    level("e_0.3", "Young's modulus", Knob::Stiffness(0.3)),
+    level("e_0.1", "Young's modulus", Knob::Stiffness(0.1)),
+    level("e_0.01", "Young's modulus", Knob::Stiffness(0.01)),
+    level("dt_0.1", "time step", Knob::DtSafety(0.1)),
+    level("dt_0.4", "time step", Knob::DtSafety(0.4)),
+    level("dt_0.7", "time step", Knob::DtSafety(0.7)),
+    level("dt_1", "time step", Knob::DtSafety(1.0)),
+    level("linear", "contact law", Knob::Linear),
+    level("skin_0.5", "neighbour skin", Knob::Skin(0.5)),
+    level("skin_2", "neighbour skin", Knob::Skin(2.0)),
+];
+
+const fn level(name: &'static str, family: &'static str, knob: Knob) -> Level {
+    Level { name, family, knob }
+}
+
+/// Member counts measured on the 17 library stones: min_radius_ratio 0.8,
+/// 0.75, 0.65 and 0.47 (smoothness 60) give 2.9, 4.7, 7.5 and 15.9 spheres a
+/// stone, the finest template 36.
+const fn clumps(name: &'static str, members: usize, ratio: f64) -> Level {
+    level(
+        name,
+        "shape",
+        Knob::Clumps {
+            members,
+            ratio,
+            smoothness: FINEST.1,
+        },
+    )
+}
+
+/// The levels `--levels` names (comma separated; empty: all), the reference
+/// always first.
+pub fn chosen(names: &[String]) -> Result<Vec<Level>, String> {
+    if names.is_empty() {
+        return Ok(LADDER.to_vec());
+    }
+    let mut levels = vec![LADDER[0]];
+    for n in names {
+        let found = LADDER.iter().find(|l| l.name == n).ok_or_else(|| {
+            let all: Vec<&str> = LADDER.iter().map(|l| l.name).collect();
+            format!("--levels {n}: no such level; allowed: {}", all.join(", "))
+        })?;
+        if !levels.contains(found) {
+            levels.push(*found);
+        }
+    }
+    Ok(levels)
+}
+
+impl Level {
+    /// What the level does, in words, for the report.
+    pub fn describe(&self) -> String {
+        match self.knob {
+            Knob::Reference => "the reference scene as given".into(),
+            Knob::Spheres { rolling: false } => "stones as spheres of their volume".into(),
+            Knob::Spheres { rolling: true } => format!(
+                "stones as spheres of their volume, rolling resistance on (μ_r {ROLLING_FRICTION} \
+                 where the scene gives none)"
+            ),
+            Knob::Clumps {
+                members,
+                ratio,
+                smoothness,
+            } => format!(
+                "clumps of about {members} spheres (min_radius_ratio {ratio}, smoothness {smoothness})"
+            ),
+            Knob::Stiffness(f) => format!("Young's modulus × {f}"),
+            Knob::DtSafety(f) => format!("time-step safety factor {f}"),
+            Knob::Linear => format!(
+                "linear springs of Hertz's secant stiffness at an overlap of {} % of the mean radius",
+                100.0 * LINEAR_OVERLAP
+            ),
+            Knob::Skin(f) => format!("neighbour skin × {f}"),
+        }
+    }
+
+    /// Changes `scene` (the reference) into this level; `Err` says why the
+    /// level does not apply to it (spheres where it has no clumps, a knob
+    /// already at the reference's value).
+    pub fn apply(&self, scene: &mut Scene, stone_ratio: f64) -> Result<(), String> {
+        let clump_fills = || scene.fills.iter().any(is_clump_fill);
+        match self.knob {
+            Knob::Reference => Ok(()),
+            Knob::Spheres { rolling } => {
+                if !clump_fills() && !rolling {
+                    return Err("the reference's fills are spheres already".into());
+                }
+                if rolling && scene.effects.rolling_resistance && !clump_fills() {
+                    return Err("the reference is spheres with rolling resistance already".into());
+                }
+                for fill in scene.fills.iter_mut().filter(|f| is_clump_fill(f)) {
+                    as_spheres(fill, stone_ratio);
+                }
+                scene.effects.rolling_resistance = rolling;
+                if rolling {
+                    for i in scene.interactions.iter_mut() {
+                        if i.rolling_friction == 0.0 {
+                            i.rolling_friction = ROLLING_FRICTION;
+                        }
+                    }
+                }
+                Ok(())
+            }
+            Knob::Clumps {
+                ratio, smoothness, ..
+            } => {
+                if !clump_fills() {
+                    return Err("the reference's fills are spheres, not stones".into());
+                }
+                for fill in scene.fills.iter_mut().filter(|f| is_clump_fill(f)) {
+                    fill.min_radius_ratio = Some(ratio);
+                    fill.smoothness = Some(smoothness);
+                }
+                Ok(())
+            }
+            Knob::Stiffness(f) => {
+                for m in scene.materials.iter_mut() {
+                    m.youngs_modulus *= f;
+                }
+                Ok(())
+            }
+            Knob::DtSafety(_) if scene.simulation.dt != Dt::Auto => {
+                Err("the reference gives its time step (dt is not \"auto\")".into())
+            }
+            Knob::DtSafety(f) => {
+                if scene.simulation.dt_safety == f {
+                    return Err(format!("the reference's dt_safety is {f} already"));
+                }
+                scene.simulation.dt_safety = f;
+                Ok(())
+            }
+            Knob::Linear => linear(scene),
+            Knob::Skin(f) => {
+                scene.simulation.skin *= f;
+                Ok(())
+            }
+        }
+    }
+}
+
+fn is_clump_fill(fill: &FillSpec) -> bool {
+    fill.shape == BodyShape::Clump
+}
+
+/// Makes a clump fill a fill of spheres of its stones' volume: each drawn
+/// sieve size over `stone_ratio` (sieve size / volume-equivalent diameter).
+fn as_spheres(fill: &mut FillSpec, stone_ratio: f64) {
+    fill.shape = BodyShape::Sphere;
+    fill.stones.clear();
+    fill.scale = None;
+    fill.min_radius_ratio = None;
+    fill.smoothness = None;
+    scale_sizes(&mut fill.gradation, 1.0 / stone_ratio);
+}
+
+/// Multiplies every size of a gradation by `factor`; a named curve has no
+/// sizes of its own to change, so it is refused.
+pub fn scale_sizes(g: &mut GradationSpec, factor: f64) -> bool {
+    match g {
+        GradationSpec::Fixed { diameter } => *diameter *= factor,
+        GradationSpec::Gaussian { bands } => {
+            for b in bands.iter_mut() {
+                b.min *= factor;
+                b.max *= factor;
+            }
+        }
+        GradationSpec::Sieve { sizes, .. } => sizes.iter_mut().for_each(|s| *s *= factor),
+        GradationSpec::Curve { .. } => return false,
+    }
+    true
+}
+
+/// Every Hertz interaction as a linear one of the same friction and damping,
+/// its springs Hertz's secant stiffness F/δ = (4/3) E* √(R* δ) at δ =
+/// [`LINEAR_OVERLAP`] R for two bodies of the fills' mean radius R (R* = R/2),
+/// and k_s / k_n = 2(1 − ν)/(2 − ν) as Mindlin's ratio at the start of a contact.
+fn linear(scene: &mut Scene) -> Result<(), String> {
+    let radius = mean_radius(&scene.fills).ok_or(
+        "the reference has no fill of fixed, Gaussian or sieve sizes to size the springs by",
+    )?;
+    let materials = scene.materials.clone();
+    let find = |name: &str| materials.iter().find(|m| m.name == name);
+    let mut changed = 0;
+    for i in scene.interactions.iter_mut() {
+        if i.model != ModelName::Hertz {
+            continue;
+        }
+        let (Some(a), Some(b)) = (find(&i.between[0]), find(&i.between[1])) else {
+            continue;
+        };
+        let plane = |m: &crate::scene::model::MaterialSpec| {
+            (1.0 - m.poisson * m.poisson) / m.youngs_modulus
+        };
+        let e_star = 1.0 / (plane(a) + plane(b));
+        let r_star = 0.5 * radius;
+        let overlap = LINEAR_OVERLAP * radius;
+        let k_n = 4.0 / 3.0 * e_star * (r_star * overlap).sqrt();
+        let nu = 0.5 * (a.poisson + b.poisson);
+        i.model = ModelName::Linear;
+        i.stiffness = None;
+        i.normal_stiffness = Some(k_n);
+        i.shear_stiffness = Some(k_n * 2.0 * (1.0 - nu) / (2.0 - nu));
+        changed += 1;
+    }
+    match changed {
+        0 => Err("the reference has no Hertz interaction".into()),
+        _ => Ok(()),
+    }
+}
+
+/// Mean radius of the fills' bodies, m: the middle of each fill's sizes,
+/// weighted by its count (1 where it gives a solid fraction).
+fn mean_radius(fills: &[FillSpec]) -> Option<f64> {
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for f in fills {
+        let diameter = match &f.gradation {
+            GradationSpec::Fixed { diameter } => *diameter,
+            GradationSpec::Gaussian { bands } => bands
+                .iter()
+                .map(|b| b.fraction * 0.5 * (b.min + b.max))
+                .sum(),
+            GradationSpec::Sieve { sizes, .. } => 0.5 * (sizes[0] + sizes[sizes.len() - 1]),
+            GradationSpec::Curve { .. } => continue,
+        };
+        let w = f.count.unwrap_or(1) as f64;
+        sum += w * 0.5 * diameter;
+        weight += w;
+    }
+    (weight > 0.0).then(|| sum / weight)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_reference_comes_first_and_names_are_checked() {
+        let picked = chosen(&["e_0.1".into(), "spheres".into(), "e_0.1".into()]).unwrap();
+        let names: Vec<&str> = picked.iter().map(|l| l.name).collect();
+        assert_eq!(names, ["reference", "e_0.1", "spheres"]);
+        let err = chosen(&["e_2".into()]).unwrap_err();
+        assert!(err.contains("e_2") && err.contains("allowed: reference, spheres"));
+        assert_eq!(chosen(&[]).unwrap().len(), LADDER.len());
+    }
+
+    #[test]
+    fn sizes_scale_except_a_named_curve() {
+        let mut g = GradationSpec::Fixed { diameter: 0.04 };
+        assert!(scale_sizes(&mut g, 1.5));
+        assert_eq!(g, GradationSpec::Fixed { diameter: 0.06 });
+        let mut curve = GradationSpec::Curve {
+            name: "arema_24".into(),
+        };
+        assert!(!scale_sizes(&mut curve, 1.5));
+    }
+}
