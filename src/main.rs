@@ -186,9 +186,16 @@ fn main() -> ExitCode {
                     eprintln!("{line}")
                 }) {
                     Ok(costs) => {
-                        println!("cost of each effect (1728 settled spheres, {timed_steps} steps, median of {repeats}):");
+                        println!("cost of each effect alone (1728 settled spheres, {timed_steps} steps, median of {repeats}):");
+                        let base = costs[0].seconds;
                         for c in costs {
-                            println!("  {:<34} {:.3} M particle-steps/s", c.name, c.rate / 1e6);
+                            println!(
+                                "  {:<46} {:>8.2} µs  {:>+7.1} % of the baseline step  {:>7.3} M particle-steps/s",
+                                c.name,
+                                c.seconds * 1e6,
+                                100.0 * (c.seconds - base) / base,
+                                c.rate / 1e6
+                            );
                         }
                         ExitCode::SUCCESS
                     }

@@ -419,18 +419,24 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     })
 }
 
-/// Particle-steps per second of one effect set on a settled packing.
+/// What one effect costs on a settled packing.
 #[derive(Debug, Clone)]
 pub struct EffectCost {
-    /// Which effects were on.
+    /// The effect, or what was timed.
     pub name: &'static str,
-    /// Median particle-steps per second.
+    /// Median seconds per step (for an output: per sample).
+    pub seconds: f64,
+    /// Median particle-steps per second (for an output: particles read per
+    /// second).
     pub rate: f64,
 }
 
-/// The cost of each effect: a 1728-sphere packing (12 × 12 × 12 lattice)
-/// settled with every default effect, then timed for `steps` steps with
-/// effects added one at a time, on the current thread pool.
+/// The cost of each effect alone: a 1728-sphere packing (12 × 12 × 12
+/// lattice) settled with every default effect, then timed for `steps` steps
+/// with nothing but elastic frictionless contacts, with each effect alone
+/// added to that, and with all of them; then what each output costs per
+/// sample (a measurement sphere's reading, the force chains' segments), on
+/// the current thread pool. Medians of `repeats`.
 pub fn effect_costs(
     steps: u64,
     repeats: usize,
@@ -447,33 +453,37 @@ pub fn effect_costs(
         local_damping: 0.0,
     };
     let variants = [
-        ("elastic, frictionless", none),
+        ("elastic, frictionless (baseline)", none),
         (
-            "+ viscous damping",
+            "+ viscous damping alone",
             EffectSwitches {
                 viscous_damping: true,
                 ..none
             },
         ),
         (
-            "+ friction (tangential history)",
+            "+ friction alone (tangential history)",
             EffectSwitches {
-                viscous_damping: true,
                 friction: true,
                 ..none
             },
         ),
         (
-            "+ rolling resistance",
+            "+ rolling resistance alone",
             EffectSwitches {
-                viscous_damping: true,
-                friction: true,
                 rolling_resistance: true,
                 ..none
             },
         ),
         (
-            "+ local damping 0.3",
+            "+ local damping 0.3 alone",
+            EffectSwitches {
+                local_damping: 0.3,
+                ..none
+            },
+        ),
+        (
+            "all of them",
             EffectSwitches {
                 viscous_damping: true,
                 friction: true,
@@ -484,21 +494,63 @@ pub fn effect_costs(
         ),
     ];
     let n = settled.spheres.len() as f64;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
     let mut out = Vec::new();
+    let mut report = |name: &'static str, seconds: f64, log: &mut dyn FnMut(&str)| {
+        let rate = n / seconds;
+        log(&format!(
+            "{name}: {:.2} µs per step, {:.3} M particle-steps/s",
+            seconds * 1e6,
+            rate / 1e6
+        ));
+        out.push(EffectCost {
+            name,
+            seconds,
+            rate,
+        });
+    };
     for (name, switches) in variants {
-        let mut rates = Vec::new();
-        for _ in 0..repeats {
+        let mut times = Vec::new();
+        for _ in 0..repeats.max(1) {
             let mut w = settled.clone();
             w.set_effects(switches)?;
             let t0 = Instant::now();
             w.run(steps)?;
-            rates.push(n * steps as f64 / t0.elapsed().as_secs_f64());
+            times.push(t0.elapsed().as_secs_f64() / steps as f64);
         }
-        rates.sort_by(f64::total_cmp);
-        let rate = rates[rates.len() / 2];
-        log(&format!("{name}: {:.3} M particle-steps/s", rate / 1e6));
-        out.push(EffectCost { name, rate });
+        report(name, median(times), &mut log);
     }
+    let sphere = crate::measure::MeasureSphere {
+        center: settled.config.domain.min
+            + 0.5 * (settled.config.domain.max - settled.config.domain.min),
+        radius: 0.1,
+    };
+    let samples = 100;
+    let per_sample = |f: &dyn Fn()| {
+        let times: Vec<f64> = (0..repeats.max(1))
+            .map(|_| {
+                let t0 = Instant::now();
+                (0..samples).for_each(|_| f());
+                t0.elapsed().as_secs_f64() / samples as f64
+            })
+            .collect();
+        median(times)
+    };
+    let reading = per_sample(&|| {
+        std::hint::black_box(sphere.sample(&settled));
+    });
+    report(
+        "a measurement sphere's reading (per sample)",
+        reading,
+        &mut log,
+    );
+    let chains = per_sample(&|| {
+        std::hint::black_box(crate::measure::chains::segments(&settled));
+    });
+    report("force-chain segments (per sample)", chains, &mut log);
     Ok(out)
 }
 

@@ -13,6 +13,7 @@ mod checkpoints;
 mod clumps;
 mod clumps_from_spheres;
 mod determinism;
+mod effect_twins;
 mod energy;
 mod estimate;
 mod fills;
