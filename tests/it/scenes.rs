@@ -29,7 +29,7 @@ const TRAJECTORY: &str = "step,time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz
 #[test]
 fn every_example_runs_and_writes_design_columns() {
     let names: Vec<&str> = examples::names().collect();
-    assert_eq!(names.len(), 7, "{names:?}");
+    assert_eq!(names.len(), 8, "{names:?}");
     for name in names {
         // write every output often so each one is exercised
         let sets = [
