@@ -39,6 +39,9 @@ pub enum Study {
         /// nothing: reads a study while it still runs, or after it stopped.
         #[arg(long, conflicts_with = "resume")]
         report: bool,
+        /// Prints what the study will cost and runs nothing.
+        #[arg(long, conflicts_with_all = ["resume", "report"])]
+        estimate: bool,
     },
     /// What accuracy costs in time: a ladder of cheaper levels of a tamping
     /// scene (stone shape, Young's modulus, time step, contact law, skin),
@@ -178,6 +181,7 @@ fn shapes(study: &Study) -> ExitCode {
         only,
         resume,
         report,
+        estimate,
     } = study
     else {
         unreachable!("called for the shape study")
@@ -189,6 +193,25 @@ fn shapes(study: &Study) -> ExitCode {
         resume: *resume,
         report_only: *report,
     };
+    if *estimate {
+        return match ballast::study::estimate_shapes(&options, Machine::cached()) {
+            Ok(gradations) => {
+                let total: f64 = gradations.iter().map(|(_, e)| e.total.likely).sum();
+                for (name, e) in &gradations {
+                    println!("{name}:\n{e}");
+                }
+                println!(
+                    "estimated wall time: {total:.0} s ({} likely)",
+                    duration(total)
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let Some((stop, mut progress)) = stop_and_progress() else {
         return ExitCode::FAILURE;
     };

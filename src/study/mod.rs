@@ -10,6 +10,7 @@ pub mod shapes;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::run::estimate::{Estimate, Machine};
 use crate::run::Progress;
 pub use metrics::GradationResult;
 pub use shapes::{Gradation, GradationRun, Setup, GRADATIONS};
@@ -43,18 +44,7 @@ pub fn shapes(
     progress: &mut dyn Progress,
 ) -> Result<Vec<GradationResult>, String> {
     let setup = Setup::at(study.scale)?;
-    let chosen: Vec<&Gradation> = match study.only.as_slice() {
-        [] => GRADATIONS.iter().collect(),
-        names => names
-            .iter()
-            .map(|n| {
-                GRADATIONS.iter().find(|g| g.name == n).ok_or_else(|| {
-                    let all: Vec<&str> = GRADATIONS.iter().map(|g| g.name).collect();
-                    format!("--only {n}: no such gradation; allowed: {}", all.join(", "))
-                })
-            })
-            .collect::<Result<_, _>>()?,
-    };
+    let chosen = chosen(&study.only)?;
     let runs: Vec<GradationRun> = chosen
         .iter()
         .map(|g| GradationRun {
@@ -113,6 +103,35 @@ pub fn shapes(
             study.out.display()
         )),
     }
+}
+
+/// The gradations `--only` names (all four when none).
+fn chosen(only: &[String]) -> Result<Vec<&'static Gradation>, String> {
+    match only {
+        [] => Ok(GRADATIONS.iter().collect()),
+        names => names
+            .iter()
+            .map(|n| {
+                GRADATIONS.iter().find(|g| g.name == n).ok_or_else(|| {
+                    let all: Vec<&str> = GRADATIONS.iter().map(|g| g.name).collect();
+                    format!("--only {n}: no such gradation; allowed: {}", all.join(", "))
+                })
+            })
+            .collect(),
+    }
+}
+
+/// What the shape study will cost, running and writing nothing: each
+/// chosen gradation's estimate, by name.
+pub fn estimate_shapes(
+    study: &ShapeStudy,
+    machine: Machine,
+) -> Result<Vec<(&'static str, Estimate)>, String> {
+    let setup = Setup::at(study.scale)?;
+    chosen(&study.only)?
+        .into_iter()
+        .map(|g| Ok((g.name, shapes::estimate(g, &setup, machine)?)))
+        .collect()
 }
 
 /// Writes the report of the stages of `runs` that finished, each checked

@@ -15,6 +15,7 @@ use std::sync::atomic::AtomicBool;
 
 use crate::dem::World;
 use crate::run::checkpoint;
+use crate::run::estimate::{Estimate, Machine};
 use crate::run::{self, End, Outcome, Progress, RunOptions};
 use crate::scene::{examples, LoadedScene, SceneSource};
 use crate::tamping::tine::TineDesign;
@@ -367,19 +368,7 @@ pub fn run_gradation(
     progress: &mut dyn Progress,
 ) -> Result<GradationRun, String> {
     let at = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-    std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
-    let tine_path = dir.join("tine.stl");
-    std::fs::write(&tine_path, tine(setup).stl_bytes()).map_err(|e| at(&tine_path, e))?;
-    if let Shape::Clumps(stones) = g.shape {
-        let stone_dir = dir.join("stones");
-        std::fs::create_dir_all(&stone_dir).map_err(|e| at(&stone_dir, e))?;
-        for s in stones {
-            let bytes = examples::asset(&format!("assets/stones/{s}.stl"))
-                .ok_or_else(|| format!("stone {s} is not among the embedded assets"))?;
-            let path = stone_dir.join(format!("{s}.stl"));
-            std::fs::write(&path, bytes).map_err(|e| at(&path, e))?;
-        }
-    }
+    write_files(g, setup, dir)?;
     let done = GradationRun {
         gradation: *g,
         dir: dir.to_path_buf(),
@@ -425,6 +414,39 @@ pub fn run_gradation(
         before = Some(loaded);
     }
     Ok(done)
+}
+
+/// Writes the files the scene of `g` names into `dir`: its tine and stones.
+fn write_files(g: &Gradation, setup: &Setup, dir: &Path) -> Result<(), String> {
+    let at = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(dir).map_err(|e| at(dir, e))?;
+    let tine_path = dir.join("tine.stl");
+    std::fs::write(&tine_path, tine(setup).stl_bytes()).map_err(|e| at(&tine_path, e))?;
+    if let Shape::Clumps(stones) = g.shape {
+        let stone_dir = dir.join("stones");
+        std::fs::create_dir_all(&stone_dir).map_err(|e| at(&stone_dir, e))?;
+        for s in stones {
+            let bytes = examples::asset(&format!("assets/stones/{s}.stl"))
+                .ok_or_else(|| format!("stone {s} is not among the embedded assets"))?;
+            let path = stone_dir.join(format!("{s}.stl"));
+            std::fs::write(&path, bytes).map_err(|e| at(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// What gradation `g` will cost at `setup`, running nothing: its scene
+/// with the lid and the tine where they stand before they are placed
+/// (which changes no stage's length), built in a temporary folder that
+/// holds its files and is removed after.
+pub fn estimate(g: &Gradation, setup: &Setup, machine: Machine) -> Result<Estimate, String> {
+    let dir = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+    write_files(g, setup, dir.path())?;
+    let text = scene_text(g, setup, LidAndTine::default());
+    let source = SceneSource::from_text(&format!("{} (shape study)", g.name), &text, dir.path());
+    let loaded = LoadedScene::load(source, &[]).map_err(|e| e.to_string())?;
+    run::estimate_run(&loaded, &RunOptions::whole(dir.path().join("out")), machine)
+        .map_err(|e| format!("{}: {e}", g.name))
 }
 
 /// The scene text of stage `k` of the run in `done`: from the compact stage

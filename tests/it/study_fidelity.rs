@@ -91,6 +91,7 @@ fn fidelity_study_runs_its_levels_and_writes_every_column_and_chart() {
         "wall_seconds",
         "speed_up",
         "estimated_seconds",
+        "thrown_speed",
         "tine_force_l2",
         "tamp_wall_seconds",
     ] {

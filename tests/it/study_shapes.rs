@@ -367,3 +367,27 @@ fn a_cut_off_study_resumes_bitwise() {
     assert!(e.contains("written from another scene"), "{e}");
     assert!(report_only(cut.path(), 0.04).unwrap()[0].is_complete());
 }
+
+/// `--estimate` says each gradation's stages and writes nothing.
+#[test]
+fn the_shape_study_estimate_gives_each_stage_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let options = ShapeStudy {
+        out: dir.path().join("study"),
+        scale: 0.04,
+        only: vec!["identical_spheres".into(), "identical_irregular".into()],
+        resume: false,
+        report_only: false,
+    };
+    let machine = ballast::run::estimate::Machine::cached();
+    let estimates = study::estimate_shapes(&options, machine).unwrap();
+    let names: Vec<&str> = estimates.iter().map(|e| e.0).collect();
+    assert_eq!(names, ["identical_spheres", "identical_irregular"]);
+    for (name, e) in &estimates {
+        assert_eq!(e.stages.len(), 3, "{name}");
+        assert!(e.total.likely > 0.0, "{name}");
+    }
+    // stones cost more than spheres of their size
+    assert!(estimates[1].1.total.likely > estimates[0].1.total.likely);
+    assert!(!options.out.exists(), "an estimate writes nothing");
+}

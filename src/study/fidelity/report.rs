@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::reading::{interpolate, l2_distance, mean, Values, METRICS};
-use super::results::{LevelResult, RunResult, State};
+use super::results::{LevelResult, RunResult, State, THROWN_SPEED};
 use super::scenes::{Reference, StudyRun};
 use crate::io::csv::number;
 use crate::study::charts;
@@ -83,11 +83,18 @@ pub fn write(
 }
 
 fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
-    let seeds: Vec<&LevelResult> = results
+    let finished: Vec<&LevelResult> = results
         .iter()
         .filter(|r| r.run.is_reference())
         .filter_map(RunResult::finished)
         .collect();
+    // a seed that threw a stone is no reference while another is left
+    let clean: Vec<&LevelResult> = finished
+        .iter()
+        .copied()
+        .filter(|s| s.thrown().is_none())
+        .collect();
+    let seeds = if clean.is_empty() { finished } else { clean };
     if seeds.is_empty() {
         return None;
     }
@@ -208,6 +215,7 @@ fn csv(results: &[RunResult], a: Option<&Analysis>) -> String {
         "steps",
         "particle_steps_per_second",
         "speed_up",
+        "thrown_speed",
     ]
     .map(String::from)
     .to_vec();
@@ -257,10 +265,11 @@ fn csv(results: &[RunResult], a: Option<&Analysis>) -> String {
                     f.steps().to_string(),
                     number(f.particle_steps_per_second()),
                     cell(a.map(|a| a.wall / f.wall_seconds())),
+                    cell(f.thrown().map(|t| t.1)),
                 ]);
                 row.extend(f.reading.values.iter().map(|&v| number(v)));
             }
-            None => row.extend(std::iter::repeat_n(String::new(), 11 + METRICS.len())),
+            None => row.extend(std::iter::repeat_n(String::new(), 12 + METRICS.len())),
         }
         match (row_of, a) {
             (Some(x), Some(a)) => {
@@ -393,6 +402,7 @@ fn markdown(reference: &Reference, results: &[RunResult], a: Option<&Analysis>) 
         );
         return m;
     };
+    thrown(&mut m, a);
     recommendation(&mut m, a);
     cost_table(&mut m, a);
     error_table(&mut m, a);
@@ -412,6 +422,29 @@ fn markdown(reference: &Reference, results: &[RunResult], a: Option<&Analysis>) 
         "![tine force L2](error_tine_force_l2.png)\n\n![tine force](tine_force.png)\n"
     );
     m
+}
+
+/// Warns of the runs in which a body was thrown.
+fn thrown(m: &mut String, a: &Analysis) {
+    let lines: Vec<String> = a
+        .rows
+        .iter()
+        .filter_map(|r| {
+            let (stage, speed) = r.result.thrown()?;
+            Some(format!(
+                "- **{}**: a body left stage {stage} at {speed:.1} m/s (above {THROWN_SPEED} m/s): a \
+                 stone caught and thrown, so its metrics and its time are suspect{}",
+                r.run.name,
+                match r.run.is_reference() {
+                    true => "; left out of the reference's mean and scatter while a seed without one is left",
+                    false => "",
+                }
+            ))
+        })
+        .collect();
+    if !lines.is_empty() {
+        let _ = writeln!(m, "## Runs with a thrown body\n\n{}\n", lines.join("\n"));
+    }
 }
 
 fn recommendation(m: &mut String, a: &Analysis) {
@@ -476,13 +509,17 @@ fn cost_table(m: &mut String, a: &Analysis) {
             f.particle_steps_per_second() / 1e6
         );
     }
-    let _ =
-        writeln!(
+    let _ = writeln!(
         m,
-        "\nWall seconds on this machine ({} worker thread{}); the estimate is the cost model's \
-         (`--estimate`) before the run.\n",
+        "\nWall seconds on this machine, each run on the worker threads it was given \
+         (RAYON_NUM_THREADS, or every core; this report was written with {} thread{}); the \
+         estimate is the cost model's (`--estimate`) before the run, for those threads.\n",
         rayon::current_num_threads(),
-        if rayon::current_num_threads() == 1 { "" } else { "s" }
+        if rayon::current_num_threads() == 1 {
+            ""
+        } else {
+            "s"
+        }
     );
 }
 

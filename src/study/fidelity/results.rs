@@ -19,6 +19,8 @@ pub struct StageCost {
     pub steps: u64,
     /// Simulated seconds.
     pub sim_seconds: f64,
+    /// Speed of the fastest body at its end, m/s.
+    pub end_max_speed: f64,
 }
 
 /// How well a level's clump templates represent the stones (means over
@@ -52,7 +54,21 @@ pub struct LevelResult {
     pub reading: Reading,
 }
 
+/// A body faster than this at the end of a stage was thrown by a contact
+/// (nothing in a tamping scene drives one faster than a few m/s): the run's
+/// metrics are suspect, and so is its time.
+pub const THROWN_SPEED: f64 = 10.0;
+
 impl LevelResult {
+    /// The first stage that ended with a body faster than [`THROWN_SPEED`],
+    /// and that speed.
+    pub fn thrown(&self) -> Option<(&str, f64)> {
+        self.stages
+            .iter()
+            .find(|s| s.end_max_speed > THROWN_SPEED)
+            .map(|s| (s.name.as_str(), s.end_max_speed))
+    }
+
     /// Wall-clock seconds of all stages.
     pub fn wall_seconds(&self) -> f64 {
         self.stages.iter().map(|s| s.wall_seconds).sum()
@@ -140,6 +156,7 @@ fn read_finished(run: &StudyRun, reference: &Reference) -> Result<LevelResult, S
             wall_seconds: r.wall_seconds,
             steps: r.end.0 - r.start.0,
             sim_seconds: r.end.1 - r.start.1,
+            end_max_speed: r.reading.max_speed,
         })
         .collect();
     let spheres = loaded.recording().map_err(|e| e.to_string())?;
