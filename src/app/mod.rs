@@ -19,6 +19,7 @@ mod tests;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use ballast::run::estimate::{duration, Estimate};
 use ballast::run::RunOptions;
 use ballast::scene::SceneSource;
 use ballast::view::{default_particle_scale, ClumpLook, ColourBy, Cut, NamedView};
@@ -514,11 +515,15 @@ impl BallastApp {
                 ui.label(format!("phase {p}"));
             }
             ui.label(format!("{:.0} steps/s", s.rate));
-            if let Some(end) = s.end_step {
-                let left = end.saturating_sub(s.step) as f64 / s.rate.max(1e-9);
-                if s.rate > 0.0 {
-                    ui.label(format!("to the end of the stage: {}", duration(left)));
-                }
+            let stage_left = s
+                .end_step
+                .filter(|_| s.rate > 0.0)
+                .map(|end| end.saturating_sub(s.step) as f64 / s.rate);
+            if let Some(left) = stage_left {
+                ui.label(format!("to the end of the stage: {}", duration(left)));
+            }
+            if let Some(e) = self.sim.as_ref().and_then(Simulation::estimate) {
+                ui.label(estimate_label(&e, s, stage_left));
             }
             let timers: Vec<String> = s
                 .timers
@@ -764,6 +769,30 @@ impl eframe::App for BallastApp {
     }
 }
 
+/// The cost model's word on the run: its whole before the first step, then
+/// what is left to the end: the current stage's rest (from the steps left
+/// at the speed lately, else the estimate's) and the later stages' estimates.
+fn estimate_label(e: &Estimate, s: &Snapshot, stage_left: Option<f64>) -> String {
+    if s.step == 0 {
+        return format!(
+            "estimated wall time: {} ({} to {})",
+            duration(e.total.likely),
+            duration(e.total.low),
+            duration(e.total.high)
+        );
+    }
+    let current = e.stages.iter().position(|st| st.name == s.stage);
+    let later: f64 = match current {
+        Some(k) => e.stages[k + 1..].iter().map(|st| st.seconds.likely).sum(),
+        None => 0.0,
+    };
+    let here = stage_left.or_else(|| current.map(|k| e.stages[k].seconds.likely));
+    format!(
+        "to the end of the run: about {}",
+        duration(here.unwrap_or(0.0) + later)
+    )
+}
+
 /// What happened last: plain, or in the error colour for a problem.
 fn show_message(ui: &mut egui::Ui, message: &Option<Result<String, String>>) {
     match message {
@@ -801,17 +830,6 @@ fn legend(ui: &mut egui::Ui, l: &ballast::view::Legend) {
         }
         ui.label(format!("{:.3} {}", l.max, l.unit));
     });
-}
-
-/// `s` seconds as h/min/s.
-fn duration(s: f64) -> String {
-    if s >= 3600.0 {
-        format!("{:.1} h", s / 3600.0)
-    } else if s >= 60.0 {
-        format!("{:.1} min", s / 60.0)
-    } else {
-        format!("{s:.0} s")
-    }
 }
 
 /// This session's output folder: `app-<unix seconds>` under the scene's

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use ballast::dem::World;
 use ballast::measure::MeasureSphere;
+use ballast::run::estimate::Estimate;
 use ballast::run::history::Marks;
 use ballast::run::{Progress, RunOptions};
 use ballast::scene::LoadedScene;
@@ -127,6 +128,8 @@ pub struct Shared {
     /// Ends the run (it saves its checkpoint).
     pub stop: AtomicBool,
     repaint: Mutex<Option<eframe::egui::Context>>,
+    /// What the run will cost, once its start has been estimated.
+    estimate: Mutex<Option<Estimate>>,
 }
 
 /// A poisoned lock only means a panic elsewhere already ended the run; its
@@ -204,6 +207,12 @@ impl Simulation {
             self.shared.wake.notify_all();
         }
         taken
+    }
+
+    /// What the run will cost (the cost model's estimate at its start),
+    /// once it has been made.
+    pub fn estimate(&self) -> Option<Estimate> {
+        lock(&self.shared.estimate).clone()
     }
 
     /// Whether the run has ended (finished, stopped or failed).
@@ -463,6 +472,15 @@ impl Progress for Viewer {
 
     fn criteria(&mut self, unmet: &[String]) {
         self.unmet = unmet.to_vec();
+    }
+
+    fn wants_estimate(&self) -> bool {
+        true
+    }
+
+    fn estimate(&mut self, estimate: &Estimate) {
+        *lock(&self.shared.estimate) = Some(estimate.clone());
+        self.repaint();
     }
 
     fn allowance(&mut self) -> u64 {

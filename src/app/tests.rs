@@ -408,3 +408,22 @@ fn a_scene_damped_by_ratios_edits_its_ratios() {
     };
     assert!(refusal.contains("damping_normal"), "{refusal}");
 }
+
+/// Before Play the app shows what the run will cost, and once it runs, what
+/// is left of it.
+#[test]
+fn the_estimate_shows_before_play_and_the_time_left_after() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut h = app("settle_box", dir.path());
+    wait_for(&mut h, "the estimate", |a| {
+        a.sim.as_ref().unwrap().estimate().is_some()
+    });
+    let e = h.state().sim.as_ref().unwrap().estimate().unwrap();
+    assert!(e.total.likely > 0.0 && e.total.low <= e.total.likely);
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("estimated wall time").is_some());
+    h.get_by_label("Step N").click();
+    wait_for(&mut h, "100 steps", |a| a.snapshot.step == 100);
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("to the end of the run").is_some());
+}
