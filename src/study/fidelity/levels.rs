@@ -13,7 +13,7 @@ pub enum Knob {
     /// rolling resistance (the common substitute for the shape).
     Spheres {
         /// Turn rolling resistance on (μ_r = [`ROLLING_FRICTION`] where an
-        /// interaction gives none).
+        /// interaction with friction gives none).
         rolling: bool,
     },
     /// Every clump fill packed coarser (`min_radius_ratio`, `smoothness`),
@@ -128,7 +128,7 @@ impl Level {
             Knob::Spheres { rolling: false } => "stones as spheres of their volume".into(),
             Knob::Spheres { rolling: true } => format!(
                 "stones as spheres of their volume, rolling resistance on (μ_r {ROLLING_FRICTION} \
-                 where the scene gives none)"
+                 where a contact with friction has none)"
             ),
             Knob::Clumps {
                 members,
@@ -166,7 +166,8 @@ impl Level {
                 }
                 scene.effects.rolling_resistance = rolling;
                 if rolling {
-                    for i in scene.interactions.iter_mut() {
+                    // a frictionless contact (a symmetry wall) stays free to roll
+                    for i in scene.interactions.iter_mut().filter(|i| i.friction > 0.0) {
                         if i.rolling_friction == 0.0 {
                             i.rolling_friction = ROLLING_FRICTION;
                         }
@@ -314,6 +315,35 @@ mod tests {
         let err = chosen(&["e_2".into()]).unwrap_err();
         assert!(err.contains("e_2") && err.contains("allowed: reference, spheres"));
         assert_eq!(chosen(&[]).unwrap().len(), LADDER.len());
+    }
+
+    #[test]
+    fn spheres_with_rolling_resistance_keep_the_stones_volume_and_a_free_symmetry_wall() {
+        let source = crate::scene::SceneSource::example("half_track_stones").unwrap();
+        let mut scene = crate::scene::LoadedScene::load(source, &[]).unwrap().scene;
+        let rolling = LADDER.iter().find(|l| l.name == "spheres_rolling").unwrap();
+        rolling.apply(&mut scene, 0.928).unwrap();
+        assert!(scene.effects.rolling_resistance);
+        for fill in &scene.fills {
+            assert_eq!(fill.shape, BodyShape::Sphere);
+            assert!(fill.stones.is_empty() && fill.min_radius_ratio.is_none());
+            // a 37.1 mm sieve size over 0.928: the 40 mm sphere of the stone's volume
+            let GradationSpec::Fixed { diameter } = fill.gradation else {
+                panic!("fixed sizes")
+            };
+            assert!((diameter - 0.0371 / 0.928).abs() < 1e-12);
+        }
+        for i in &scene.interactions {
+            let expected = if i.friction > 0.0 {
+                ROLLING_FRICTION
+            } else {
+                0.0
+            };
+            assert_eq!(i.rolling_friction, expected, "{:?}", i.between);
+        }
+        // the spheres level does not apply to spheres
+        let spheres = LADDER.iter().find(|l| l.name == "spheres").unwrap();
+        assert!(spheres.apply(&mut scene.clone(), 1.0).is_err());
     }
 
     #[test]
