@@ -119,12 +119,7 @@ pub fn packing(seed: u64, lattice: [usize; 3], mu_r: f64) -> World {
         time_step: TimeStep::Fixed(DT),
         ..WorldConfig::default()
     });
-    let basalt = b.material(Material {
-        name: "basalt".into(),
-        density: 2750.0,
-        youngs_modulus: 50e9,
-        poisson: 0.2,
-    });
+    let basalt = b.material(Material::basalt());
     let mut law = Interaction::hertz(0.6, 0.5);
     law.rolling_friction = mu_r;
     b.interaction(basalt, basalt, law);

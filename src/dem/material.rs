@@ -24,6 +24,17 @@ pub struct Material {
 }
 
 impl Material {
+    /// The thesis' basalt (Table 4.1: 2750 kg/m³, E 50 GPa, ν 0.2): the
+    /// ballast of the benchmark and of the cost model's probe.
+    pub fn basalt() -> Material {
+        Material {
+            name: "basalt".into(),
+            density: 2750.0,
+            youngs_modulus: 50e9,
+            poisson: 0.2,
+        }
+    }
+
     /// Shear modulus G = E / (2 (1 + ν)), Pa.
     pub fn shear_modulus(&self) -> f64 {
         self.youngs_modulus / (2.0 * (1.0 + self.poisson))

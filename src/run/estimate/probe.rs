@@ -203,12 +203,7 @@ pub fn probe_world(edge: usize) -> World {
         time_step: TimeStep::Auto,
         ..WorldConfig::default()
     });
-    let basalt = b.material(Material {
-        name: "basalt".into(),
-        density: 2750.0,
-        youngs_modulus: 50e9,
-        poisson: 0.2,
-    });
+    let basalt = b.material(Material::basalt());
     b.interaction(basalt, basalt, Interaction::hertz(0.6, 0.5));
     for i in 0..edge * edge * edge {
         let (x, y, z) = (i % edge, (i / edge) % edge, i / (edge * edge));
