@@ -105,18 +105,9 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
     });
     let histories: Vec<&[(f64, f64)]> = seeds.iter().map(|s| &s.reading.tine_force[..]).collect();
     let history = mean_history(&histories);
-    let history_scatter = match histories.len() {
-        1 => f64::NAN,
-        _ => (0..histories.len())
-            .map(|k| {
-                let others: Vec<&[(f64, f64)]> = (0..histories.len())
-                    .filter(|&j| j != k)
-                    .map(|j| histories[j])
-                    .collect();
-                l2_distance(histories[k], &mean_history(&others))
-            })
-            .fold(0.0, f64::max),
-    };
+    let history_scatter = leave_one_out(&histories, |one, others| {
+        l2_distance(one, &mean_history(others))
+    });
     let wall = mean(&seeds.iter().map(|s| s.wall_seconds()).collect::<Vec<_>>());
     let rows = results
         .iter()
@@ -138,14 +129,15 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
     })
 }
 
-/// The largest `distance(one, others)` over the values (NaN for one value).
-fn leave_one_out(values: &[f64], distance: impl Fn(f64, &[f64]) -> f64) -> f64 {
+/// The largest `distance(one, others)` over the values, each against the
+/// rest (NaN for one value): a metric's or a history's seed scatter.
+fn leave_one_out<T: Copy>(values: &[T], distance: impl Fn(T, &[T]) -> f64) -> f64 {
     if values.len() < 2 {
         return f64::NAN;
     }
     (0..values.len())
         .map(|k| {
-            let others: Vec<f64> = (0..values.len())
+            let others: Vec<T> = (0..values.len())
                 .filter(|&j| j != k)
                 .map(|j| values[j])
                 .collect();
