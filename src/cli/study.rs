@@ -81,25 +81,29 @@ pub enum Study {
 
 /// Runs `ballast study ...`.
 pub fn run(study: &Study) -> ExitCode {
-    match study {
+    let done = match study {
         Study::Shapes { .. } => shapes(study),
         Study::Fidelity { .. } => fidelity(study),
+    };
+    match done {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-/// A stop flag that Ctrl-C sets, and a study's progress lines; None (the
-/// error said) when Ctrl-C cannot be caught.
-fn stop_and_progress() -> Option<(Arc<AtomicBool>, Lines)> {
+/// A stop flag that Ctrl-C sets, and a study's progress lines.
+fn stop_and_progress() -> Result<(Arc<AtomicBool>, Lines), String> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
-        eprintln!("error: cannot catch Ctrl-C: {e}");
-        return None;
-    }
-    Some((stop, Lines::new(Duration::from_secs(30))))
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .map_err(|e| format!("cannot catch Ctrl-C: {e}"))?;
+    Ok((stop, Lines::new(Duration::from_secs(30))))
 }
 
-fn fidelity(study: &Study) -> ExitCode {
+fn fidelity(study: &Study) -> Result<(), String> {
     let Study::Fidelity {
         scene,
         scale,
@@ -116,14 +120,8 @@ fn fidelity(study: &Study) -> ExitCode {
     let source = match scene {
         Some(path) => SceneSource::from_file(path),
         None => SceneSource::example(fidelity::DEFAULT_SCENE),
-    };
-    let source = match source {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
+    }
+    .map_err(|e| e.to_string())?;
     let options = FidelityStudy {
         source,
         scale: *scale,
@@ -134,47 +132,31 @@ fn fidelity(study: &Study) -> ExitCode {
         report_only: *report,
     };
     if *estimate {
-        return match fidelity::estimate(&options, Machine::cached()) {
-            Ok(e) => {
-                for (name, run) in &e.runs {
-                    match run {
-                        Ok(r) => println!("{name}: {}", duration(r.total.likely)),
-                        Err(why) => println!("{name}: no estimate: {why}"),
-                    }
-                }
-                println!(
-                    "estimated wall time: {:.0} s ({} likely, {} to {})",
-                    e.total.likely,
-                    duration(e.total.likely),
-                    duration(e.total.low),
-                    duration(e.total.high)
-                );
-                ExitCode::SUCCESS
+        let e = fidelity::estimate(&options, Machine::cached())?;
+        for (name, run) in &e.runs {
+            match run {
+                Ok(r) => println!("{name}: {}", duration(r.total.likely)),
+                Err(why) => println!("{name}: no estimate: {why}"),
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        };
-    }
-    let Some((stop, mut progress)) = stop_and_progress() else {
-        return ExitCode::FAILURE;
-    };
-    match fidelity::fidelity(&options, &stop, &mut progress) {
-        Ok(results) => {
-            let done = results.iter().filter(|r| r.finished().is_some()).count();
-            println!("{done} of {} runs finished", results.len());
-            println!("report: {}", out.join("report.md").display());
-            ExitCode::SUCCESS
         }
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
+        println!(
+            "estimated wall time: {:.0} s ({} likely, {} to {})",
+            e.total.likely,
+            duration(e.total.likely),
+            duration(e.total.low),
+            duration(e.total.high)
+        );
+        return Ok(());
     }
+    let (stop, mut progress) = stop_and_progress()?;
+    let results = fidelity::fidelity(&options, &stop, &mut progress)?;
+    let done = results.iter().filter(|r| r.finished().is_some()).count();
+    println!("{done} of {} runs finished", results.len());
+    println!("report: {}", out.join("report.md").display());
+    Ok(())
 }
 
-fn shapes(study: &Study) -> ExitCode {
+fn shapes(study: &Study) -> Result<(), String> {
     let Study::Shapes {
         scale,
         out,
@@ -194,52 +176,36 @@ fn shapes(study: &Study) -> ExitCode {
         report_only: *report,
     };
     if *estimate {
-        return match ballast::study::estimate_shapes(&options, Machine::cached()) {
-            Ok(gradations) => {
-                let total: f64 = gradations.iter().map(|(_, e)| e.total.likely).sum();
-                for (name, e) in &gradations {
-                    println!("{name}:\n{e}");
-                }
-                println!(
-                    "estimated wall time: {total:.0} s ({} likely)",
-                    duration(total)
-                );
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        };
-    }
-    let Some((stop, mut progress)) = stop_and_progress() else {
-        return ExitCode::FAILURE;
-    };
-    match ballast::study::shapes(&options, &stop, &mut progress) {
-        Ok(results) => {
-            for r in &results {
-                let compacted = r.compacted.as_ref();
-                let walls: Vec<String> = r
-                    .stages
-                    .iter()
-                    .map(|s| format!("{:.0}", s.wall_seconds))
-                    .collect();
-                println!(
-                    "{}: solid fraction {:.2} % → {}, coordination {:.2} → {}, wall time {} s",
-                    r.run.gradation.name,
-                    100.0 * r.settled.solid.stone,
-                    compacted.map_or("—".into(), |c| format!("{:.2} %", 100.0 * c.solid.stone)),
-                    r.settled.coordination,
-                    compacted.map_or("—".into(), |c| format!("{:.2}", c.coordination)),
-                    walls.join(" / ")
-                );
-            }
-            println!("report: {}", out.join("report.md").display());
-            ExitCode::SUCCESS
+        let gradations = ballast::study::estimate_shapes(&options, Machine::cached())?;
+        let total: f64 = gradations.iter().map(|(_, e)| e.total.likely).sum();
+        for (name, e) in &gradations {
+            println!("{name}:\n{e}");
         }
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::FAILURE
-        }
+        println!(
+            "estimated wall time: {total:.0} s ({} likely)",
+            duration(total)
+        );
+        return Ok(());
     }
+    let (stop, mut progress) = stop_and_progress()?;
+    let results = ballast::study::shapes(&options, &stop, &mut progress)?;
+    for r in &results {
+        let compacted = r.compacted.as_ref();
+        let walls: Vec<String> = r
+            .stages
+            .iter()
+            .map(|s| format!("{:.0}", s.wall_seconds))
+            .collect();
+        println!(
+            "{}: solid fraction {:.2} % → {}, coordination {:.2} → {}, wall time {} s",
+            r.run.gradation.name,
+            100.0 * r.settled.solid.stone,
+            compacted.map_or("—".into(), |c| format!("{:.2} %", 100.0 * c.solid.stone)),
+            r.settled.coordination,
+            compacted.map_or("—".into(), |c| format!("{:.2}", c.coordination)),
+            walls.join(" / ")
+        );
+    }
+    println!("report: {}", out.join("report.md").display());
+    Ok(())
 }
