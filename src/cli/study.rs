@@ -58,7 +58,8 @@ pub enum Study {
         /// Only these levels (comma separated; the reference always runs):
         /// spheres, spheres_rolling, clumps_3, clumps_5, clumps_8, clumps_16,
         /// e_0.3, e_0.1, e_0.01, dt_0.1, dt_0.4, dt_0.7, dt_1, linear,
-        /// skin_0.5, skin_2.
+        /// skin_0.5, skin_2, or several of different kinds together joined
+        /// by + (clumps_8+e_0.1).
         #[arg(long, value_delimiter = ',')]
         levels: Vec<String>,
         /// Fills of the reference, for its scatter.

@@ -148,6 +148,39 @@ fn fidelity_study_runs_its_levels_and_writes_every_column_and_chart() {
     // without --resume a folder with results is refused
     let err = fidelity::fidelity(&options, &AtomicBool::new(false), &mut Silent).unwrap_err();
     assert!(err.contains("--resume"), "{err}");
+
+    // a combined level run later into the same study joins its report,
+    // the levels run before it kept there
+    let combined = FidelityStudy {
+        levels: vec!["e_0.1+spheres".into()],
+        resume: true,
+        ..options.clone()
+    };
+    let with_pair = fidelity::fidelity(&combined, &AtomicBool::new(false), &mut Silent).unwrap();
+    let names: Vec<&str> = with_pair.iter().map(|r| r.run.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["reference", "reference_seed2", "spheres", "spheres+e_0.1"]
+    );
+    assert_eq!(with_pair[..3], results[..]);
+    let pair = with_pair[3]
+        .finished()
+        .expect("the combined level finished");
+    // spheres at a tenth of the modulus: the bed's step, set by the
+    // spheres' Rayleigh time, longer by √10 (the tamping's is cut by the
+    // tines' speed, so it gains less)
+    let bed_dt = |f: &fidelity::LevelResult| f.stages[0].sim_seconds / f.stages[0].steps as f64;
+    let ratio = bed_dt(pair) / bed_dt(spheres);
+    assert!((ratio - 10f64.sqrt()).abs() < 1e-3, "{ratio}");
+    assert!(pair.tamp_dt >= spheres.tamp_dt);
+    let every = FidelityStudy {
+        report_only: true,
+        ..options.clone()
+    };
+    let read = fidelity::fidelity(&every, &AtomicBool::new(false), &mut Silent).unwrap();
+    assert_eq!(read, with_pair);
+    let csv = std::fs::read_to_string(dir.path().join("fidelity.csv")).unwrap();
+    assert!(csv.contains("spheres+e_0.1,combined,"), "{csv}");
 }
 
 /// Splits a CSV line at commas outside quotes.

@@ -1,5 +1,9 @@
-//! The fidelity study's ladder: each level changes one knob of the reference
-//! scene, the way a user would trade accuracy for time.
+//! The fidelity study's ladder: each rung changes one knob of the reference
+//! scene, the way a user would trade accuracy for time; a level is one rung,
+//! or rungs of different knobs together (`--levels clumps_8+e_0.1`), since
+//! speed-ups multiply but errors need not add.
+
+use std::path::Path;
 
 use crate::scene::model::{BodyShape, Dt, FillSpec, GradationSpec, ModelName};
 use crate::scene::Scene;
@@ -38,15 +42,27 @@ pub enum Knob {
     Skin(f64),
 }
 
-/// One level of the ladder.
+/// One rung of the ladder: one knob at one setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Level {
-    /// Folder and `--levels` name.
+pub struct Rung {
+    /// `--levels` name.
     pub name: &'static str,
-    /// Which knob family it belongs to (a report groups by it).
+    /// Which knob family it belongs to (a report groups by it, and a
+    /// combined level takes at most one rung of each).
     pub family: &'static str,
     /// What it changes.
     pub knob: Knob,
+}
+
+/// One level of the study: the reference, one rung, or rungs of different
+/// families together.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Level {
+    /// Folder and `--levels` name: the rungs' names joined by `+`.
+    pub name: String,
+    /// Its rungs, in the ladder's order (so a softened modulus comes before
+    /// the linear springs sized from it).
+    pub rungs: Vec<Rung>,
 }
 
 /// The rolling friction coefficient the spheres-with-rolling-resistance level
@@ -61,36 +77,36 @@ pub const LINEAR_OVERLAP: f64 = 1e-3;
 /// The finest template, the default reference's (`half_track_stones`).
 pub const FINEST: (f64, f64) = (0.3, 60.0);
 
-/// Every level, in the report's order.
-pub const LADDER: [Level; 17] = [
-    level("reference", "reference", Knob::Reference),
-    level("spheres", "shape", Knob::Spheres { rolling: false }),
-    level("spheres_rolling", "shape", Knob::Spheres { rolling: true }),
+/// Every rung, in the report's order.
+pub const LADDER: [Rung; 17] = [
+    rung("reference", "reference", Knob::Reference),
+    rung("spheres", "shape", Knob::Spheres { rolling: false }),
+    rung("spheres_rolling", "shape", Knob::Spheres { rolling: true }),
     clumps("clumps_3", 3, 0.8),
     clumps("clumps_5", 5, 0.75),
     clumps("clumps_8", 8, 0.65),
     clumps("clumps_16", 16, 0.47),
-    level("e_0.3", "Young's modulus", Knob::Stiffness(0.3)),
-    level("e_0.1", "Young's modulus", Knob::Stiffness(0.1)),
-    level("e_0.01", "Young's modulus", Knob::Stiffness(0.01)),
-    level("dt_0.1", "time step", Knob::DtSafety(0.1)),
-    level("dt_0.4", "time step", Knob::DtSafety(0.4)),
-    level("dt_0.7", "time step", Knob::DtSafety(0.7)),
-    level("dt_1", "time step", Knob::DtSafety(1.0)),
-    level("linear", "contact law", Knob::Linear),
-    level("skin_0.5", "neighbour skin", Knob::Skin(0.5)),
-    level("skin_2", "neighbour skin", Knob::Skin(2.0)),
+    rung("e_0.3", "Young's modulus", Knob::Stiffness(0.3)),
+    rung("e_0.1", "Young's modulus", Knob::Stiffness(0.1)),
+    rung("e_0.01", "Young's modulus", Knob::Stiffness(0.01)),
+    rung("dt_0.1", "time step", Knob::DtSafety(0.1)),
+    rung("dt_0.4", "time step", Knob::DtSafety(0.4)),
+    rung("dt_0.7", "time step", Knob::DtSafety(0.7)),
+    rung("dt_1", "time step", Knob::DtSafety(1.0)),
+    rung("linear", "contact law", Knob::Linear),
+    rung("skin_0.5", "neighbour skin", Knob::Skin(0.5)),
+    rung("skin_2", "neighbour skin", Knob::Skin(2.0)),
 ];
 
-const fn level(name: &'static str, family: &'static str, knob: Knob) -> Level {
-    Level { name, family, knob }
+const fn rung(name: &'static str, family: &'static str, knob: Knob) -> Rung {
+    Rung { name, family, knob }
 }
 
 /// Member counts measured on the 17 library stones: min_radius_ratio 0.8,
 /// 0.75, 0.65 and 0.47 (smoothness 60) give 2.9, 4.7, 7.5 and 15.9 spheres a
 /// stone, the finest template 36.
-const fn clumps(name: &'static str, members: usize, ratio: f64) -> Level {
-    level(
+const fn clumps(name: &'static str, members: usize, ratio: f64) -> Rung {
+    rung(
         name,
         "shape",
         Knob::Clumps {
@@ -101,28 +117,112 @@ const fn clumps(name: &'static str, members: usize, ratio: f64) -> Level {
     )
 }
 
-/// The levels `--levels` names (comma separated; empty: all), the reference
-/// always first.
+/// The levels `--levels` names (comma separated, rungs of a combined level
+/// joined by `+`; empty: every rung alone), the reference always first.
 pub fn chosen(names: &[String]) -> Result<Vec<Level>, String> {
-    if names.is_empty() {
-        return Ok(LADDER.to_vec());
-    }
-    let mut levels = vec![LADDER[0]];
+    let mut levels = vec![Level::of(vec![LADDER[0]])];
+    let single: Vec<String>;
+    let names = match names.is_empty() {
+        true => {
+            single = LADDER[1..].iter().map(|r| r.name.to_string()).collect();
+            &single[..]
+        }
+        false => names,
+    };
     for n in names {
-        let found = LADDER.iter().find(|l| l.name == n).ok_or_else(|| {
-            let all: Vec<&str> = LADDER.iter().map(|l| l.name).collect();
-            format!("--levels {n}: no such level; allowed: {}", all.join(", "))
-        })?;
-        if !levels.contains(found) {
-            levels.push(*found);
+        let level = combined(n)?;
+        if !levels.contains(&level) {
+            levels.push(level);
         }
     }
     Ok(levels)
 }
 
+/// The combined levels an earlier call ran into `out` (folders named
+/// `a+b`), by name.
+pub fn combined_in(out: &Path) -> Vec<Level> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|n| n.contains('+'))
+        .collect();
+    names.sort();
+    names.iter().filter_map(|n| combined(n).ok()).collect()
+}
+
+/// The level `name` names: rungs joined by `+`, at most one of each family.
+fn combined(name: &str) -> Result<Level, String> {
+    let mut rungs: Vec<Rung> = Vec::new();
+    for part in name.split('+') {
+        let found = LADDER.iter().find(|r| r.name == part).ok_or_else(|| {
+            let all: Vec<&str> = LADDER.iter().map(|r| r.name).collect();
+            format!(
+                "--levels {name}: no level {part:?}; allowed: {}, or several of different \
+                 kinds joined by + (e.g. clumps_8+e_0.1)",
+                all.join(", ")
+            )
+        })?;
+        if let Some(other) = rungs.iter().find(|r| r.family == found.family) {
+            return Err(format!(
+                "--levels {name}: {} and {} both set the {}; a combined level takes one of each kind",
+                other.name, found.name, found.family
+            ));
+        }
+        rungs.push(*found);
+    }
+    if rungs.len() > 1 && rungs.iter().any(|r| r.knob == Knob::Reference) {
+        return Err(format!(
+            "--levels {name}: the reference is every study's first level and combines with nothing"
+        ));
+    }
+    let place = |r: &Rung| LADDER.iter().position(|l| l == r);
+    rungs.sort_by_key(place);
+    Ok(Level::of(rungs))
+}
+
 impl Level {
+    /// The level of these rungs, named by them.
+    fn of(rungs: Vec<Rung>) -> Level {
+        let names: Vec<&str> = rungs.iter().map(|r| r.name).collect();
+        Level {
+            name: names.join("+"),
+            rungs,
+        }
+    }
+
+    /// Whether this is the reference itself.
+    pub fn is_reference(&self) -> bool {
+        self.rungs.iter().all(|r| r.knob == Knob::Reference)
+    }
+
+    /// The knob family it belongs to ("combined" for several).
+    pub fn family(&self) -> &'static str {
+        match self.rungs[..] {
+            [one] => one.family,
+            _ => "combined",
+        }
+    }
+
     /// What the level does, in words, for the report.
     pub fn describe(&self) -> String {
+        let parts: Vec<String> = self.rungs.iter().map(Rung::describe).collect();
+        parts.join("; ")
+    }
+
+    /// Changes `scene` (the reference) into this level, rung by rung; `Err`
+    /// says why a rung does not apply to it.
+    pub fn apply(&self, scene: &mut Scene, stone_ratio: f64) -> Result<(), String> {
+        self.rungs
+            .iter()
+            .try_for_each(|r| r.apply(scene, stone_ratio))
+    }
+}
+
+impl Rung {
+    /// What the rung does, in words.
+    fn describe(&self) -> String {
         match self.knob {
             Knob::Reference => "the reference scene as given".into(),
             Knob::Spheres { rolling: false } => "stones as spheres of their volume".into(),
@@ -147,10 +247,10 @@ impl Level {
         }
     }
 
-    /// Changes `scene` (the reference) into this level; `Err` says why the
-    /// level does not apply to it (spheres where it has no clumps, a knob
-    /// already at the reference's value).
-    pub fn apply(&self, scene: &mut Scene, stone_ratio: f64) -> Result<(), String> {
+    /// Changes `scene` as this rung does; `Err` says why the rung does not
+    /// apply to it (spheres where it has no clumps, a knob already at the
+    /// reference's value).
+    fn apply(&self, scene: &mut Scene, stone_ratio: f64) -> Result<(), String> {
         let clump_fills = || scene.fills.iter().any(is_clump_fill);
         match self.knob {
             Knob::Reference => Ok(()),
@@ -310,11 +410,57 @@ mod tests {
     #[test]
     fn the_reference_comes_first_and_names_are_checked() {
         let picked = chosen(&["e_0.1".into(), "spheres".into(), "e_0.1".into()]).unwrap();
-        let names: Vec<&str> = picked.iter().map(|l| l.name).collect();
+        let names: Vec<&str> = picked.iter().map(|l| l.name.as_str()).collect();
         assert_eq!(names, ["reference", "e_0.1", "spheres"]);
         let err = chosen(&["e_2".into()]).unwrap_err();
         assert!(err.contains("e_2") && err.contains("allowed: reference, spheres"));
         assert_eq!(chosen(&[]).unwrap().len(), LADDER.len());
+    }
+
+    #[test]
+    fn rungs_of_different_kinds_combine_in_the_ladders_order() {
+        let picked = chosen(&["e_0.1+clumps_8".into(), "clumps_8+e_0.1".into()]).unwrap();
+        assert_eq!(picked.len(), 2, "one level, however its rungs are ordered");
+        let pair = &picked[1];
+        assert_eq!(pair.name, "clumps_8+e_0.1");
+        assert_eq!(pair.family(), "combined");
+        assert!(!pair.is_reference());
+        assert!(pair.describe().contains("clumps of about 8") && pair.describe().contains("× 0.1"));
+        let same_kind = chosen(&["clumps_8+spheres".into()]).unwrap_err();
+        assert!(
+            same_kind.contains("clumps_8 and spheres both set the shape"),
+            "{same_kind}"
+        );
+        assert!(chosen(&["reference+e_0.1".into()]).is_err());
+        assert!(chosen(&["e_0.1+".into()])
+            .unwrap_err()
+            .contains("no level \"\""));
+    }
+
+    #[test]
+    fn a_combined_level_applies_each_rung_and_sizes_springs_from_the_softened_modulus() {
+        let source = crate::scene::SceneSource::example("half_track_stones").unwrap();
+        let scene = crate::scene::LoadedScene::load(source, &[]).unwrap().scene;
+        let level = |name: &str| chosen(&[name.into()]).unwrap().pop().unwrap();
+        let normal_stiffness = |s: &Scene| {
+            let i = s.interactions.iter().find(|i| i.model == ModelName::Linear);
+            i.and_then(|i| i.normal_stiffness).unwrap()
+        };
+        let mut alone = scene.clone();
+        level("linear").apply(&mut alone, 1.0).unwrap();
+        let mut pair = scene.clone();
+        level("e_0.1+linear").apply(&mut pair, 1.0).unwrap();
+        // Hertz's secant stiffness grows with E*: a tenth of the modulus, a tenth of the spring
+        let ratio = normal_stiffness(&pair) / normal_stiffness(&alone);
+        assert!((ratio - 0.1).abs() < 1e-12, "{ratio}");
+        let mut coarse_soft = scene.clone();
+        level("clumps_8+e_0.1")
+            .apply(&mut coarse_soft, 1.0)
+            .unwrap();
+        let fill = coarse_soft.fills.iter().find(|f| is_clump_fill(f)).unwrap();
+        assert_eq!(fill.min_radius_ratio, Some(0.65));
+        let basalt = |s: &Scene| s.materials[0].youngs_modulus;
+        assert_eq!(basalt(&coarse_soft), 0.1 * basalt(&scene));
     }
 
     #[test]

@@ -67,7 +67,7 @@ pub fn fidelity(
             }
         }
         let cut_off = run_all(&reference, &runs, &study.out, stop, progress)?;
-        let results = report::write(&study.out, &reference, &runs)?;
+        let results = report::write(&study.out, &reference, &shown(&reference, &runs, study)?)?;
         return match cut_off {
             None => Ok(results),
             Some(why) => Err(format!(
@@ -76,7 +76,7 @@ pub fn fidelity(
             )),
         };
     }
-    let results = report::write(&study.out, &reference, &runs)?;
+    let results = report::write(&study.out, &reference, &shown(&reference, &runs, study)?)?;
     match results.iter().any(|r| r.finished().is_some()) {
         true => Ok(results),
         false => Err(format!(
@@ -92,6 +92,40 @@ fn planned(study: &FidelityStudy) -> Result<(Reference, Vec<StudyRun>), String> 
     let levels = levels::chosen(&study.levels)?;
     let runs = scenes::plan(&reference, &levels, study.seeds, &study.out)?;
     Ok((reference, runs))
+}
+
+/// The runs the report shows, in the ladder's order: those planned, and
+/// every other level's run that `out` holds from a call with other
+/// `--levels` or `--seeds`, so that no run is lost from the report.
+fn shown(
+    reference: &Reference,
+    runs: &[StudyRun],
+    study: &FidelityStudy,
+) -> Result<Vec<StudyRun>, String> {
+    let mut every = levels::chosen(&[])?;
+    every.extend(levels::combined_in(&study.out));
+    let seeds_held = (1..)
+        .take_while(|k| study.out.join(format!("reference_seed{}", k + 1)).exists())
+        .count();
+    let all = scenes::plan(
+        reference,
+        &every,
+        study.seeds.max(1 + seeds_held),
+        &study.out,
+    )?;
+    let planned = |r: &StudyRun| runs.iter().any(|p| p.name == r.name);
+    let mut shown: Vec<StudyRun> = all
+        .into_iter()
+        .filter(|r| planned(r) || r.dir.exists())
+        .collect();
+    // a combined level named now that has no folder yet
+    let unlisted: Vec<StudyRun> = runs
+        .iter()
+        .filter(|r| !shown.iter().any(|s| s.name == r.name))
+        .cloned()
+        .collect();
+    shown.extend(unlisted);
+    Ok(shown)
 }
 
 /// Runs every level that has not finished; returns why it stopped early,

@@ -235,8 +235,8 @@ fn csv(results: &[RunResult], a: Option<&Analysis>) -> String {
         };
         let mut row = vec![
             r.run.name.clone(),
-            r.run.level.name.into(),
-            r.run.level.family.into(),
+            r.run.level.name.clone(),
+            r.run.level.family().into(),
             quoted(&r.run.level.describe()),
             state.into(),
             quoted(why.lines().next().unwrap_or("")),
@@ -472,9 +472,48 @@ fn recommendation(m: &mut String, a: &Analysis) {
     }
     let _ = writeln!(
         m,
-        "Levels change one knob each; their speed-ups roughly multiply when knobs are combined, \
-         their errors do not simply add.\n"
+        "Levels change one knob each (but those named a+b); their speed-ups roughly multiply \
+         when knobs are combined, their errors do not simply add: measure a pair with \
+         `--levels a+b` (the study's other levels stay in its report) before trusting it.\n"
     );
+    if let Some((pair, speedup)) = untried_pair(&candidates, a) {
+        let _ = writeln!(
+            m,
+            "Worth measuring next: **{pair}**, the fastest quick-study levels of two kinds \
+             together (about {speedup:.0}× if their speed-ups multiply): \
+             `ballast study fidelity --levels {pair} --out <this study>`.\n"
+        );
+    }
+}
+
+/// The two fastest single-knob levels of different kinds that each pass as
+/// a quick design study, joined, with the product of their speed-ups, when
+/// that pair has not been run.
+fn untried_pair(candidates: &[&Row], a: &Analysis) -> Option<(String, f64)> {
+    let mut kinds: Vec<&Row> = Vec::new();
+    // candidates come fastest first, so the first of each kind is its fastest
+    for r in candidates {
+        let single = r.run.level.rungs.len() == 1;
+        let new_kind = kinds
+            .iter()
+            .all(|k| k.run.level.family() != r.run.level.family());
+        if single && new_kind && r.passes(a, QUICK_TOLERANCE) {
+            kinds.push(r);
+        }
+    }
+    let [first, second, ..] = kinds[..] else {
+        return None;
+    };
+    let mut names = [
+        first.run.level.name.as_str(),
+        second.run.level.name.as_str(),
+    ];
+    let ladder_place = |n: &str| super::LADDER.iter().position(|r| r.name == n);
+    names.sort_by_key(|n| ladder_place(n));
+    let pair = names.join("+");
+    let tried = a.rows.iter().any(|r| r.run.level.name == pair);
+    let speedup = |r: &Row| a.wall / r.result.wall_seconds();
+    (!tried).then(|| (pair, speedup(first) * speedup(second)))
 }
 
 fn cost_table(m: &mut String, a: &Analysis) {

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::levels::{scale_sizes, Knob, Level};
+use super::levels::{scale_sizes, Level};
 use crate::run::estimate::Machine;
 use crate::run::{self, RunOptions};
 use crate::scene::model::stage::StageKindName;
@@ -175,7 +175,7 @@ impl StudyRun {
 
     /// Whether it is one of the reference's seeds.
     pub fn is_reference(&self) -> bool {
-        self.level.knob == Knob::Reference
+        self.level.is_reference()
     }
 }
 
@@ -192,11 +192,7 @@ pub fn plan(
     let final_checkpoint = final_checkpoint(&reference.scene);
     let mut runs = Vec::new();
     for level in levels {
-        let copies = if level.knob == Knob::Reference {
-            seeds
-        } else {
-            1
-        };
+        let copies = if level.is_reference() { seeds } else { 1 };
         for seed in 0..copies {
             let name = match seed {
                 0 => level.name.to_string(),
@@ -205,7 +201,7 @@ pub fn plan(
             let mut run = StudyRun {
                 dir: out.join(&name),
                 name,
-                level: *level,
+                level: level.clone(),
                 seed,
                 not_applicable: None,
                 final_checkpoint: final_checkpoint.clone(),
