@@ -81,10 +81,12 @@ fn the_steps_of_each_stage_are_its_simulated_time_over_the_time_step() {
     assert_eq!((ballast.time.low, ballast.time.high), (0.3, 0.6));
     for s in &e.stages {
         assert!(
-            (s.steps.likely - s.time.likely / e.dt).abs() < 1e-6,
+            (s.steps.likely - s.time.likely / s.dt).abs() < 1e-6,
             "{}",
             s.name
         );
+        // at 50 GPa the stones' Rayleigh time sets every stage's step, tines or not
+        assert_eq!(s.dt, e.dt, "{}", s.name);
         assert!(s.seconds.low <= s.seconds.likely && s.seconds.likely <= s.seconds.high);
     }
     // the drown stage's fill of 200 spheres joins the 470 of the first
@@ -94,6 +96,40 @@ fn the_steps_of_each_stage_are_its_simulated_time_over_the_time_step() {
     assert!(e.stages[4].load.triangles > e.stages[3].load.triangles);
     let sum: f64 = e.stages.iter().map(|s| s.seconds.likely).sum::<f64>() + e.setup_seconds;
     assert!((e.total.likely - sum).abs() <= 1e-9 * sum);
+}
+
+#[test]
+fn a_stage_whose_tines_set_the_time_step_is_estimated_at_the_step_they_set() {
+    // at a tenth of the modulus the stones' step grows by √10, past what the
+    // tines at the cycle's top speed allow (0.01 of the smallest radius per step)
+    let dir = tempfile::tempdir().unwrap();
+    let loaded = scene("half_track_stones", &["materials.0.youngs_modulus=5e9"]);
+    let e = estimate_run(&loaded, &options(dir.path()), reference()).unwrap();
+    let (tamp, bed) = e.stages.split_last().unwrap();
+    assert!(bed.iter().all(|s| s.dt == e.dt));
+    assert!(tamp.dt < 0.9 * e.dt, "{} against {}", tamp.dt, e.dt);
+    assert!((tamp.steps.likely - tamp.time.likely / tamp.dt).abs() < 1e-6);
+    // the step the world takes once the tamping stage brings its tines in
+    let mut world = loaded.build().unwrap().world;
+    let tines = loaded.built_tamping().unwrap().unwrap().tines;
+    world
+        .extend(ballast::dem::Additions {
+            walls: tines,
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(
+        (world.dt() - tamp.dt).abs() <= 1e-12 * tamp.dt,
+        "{} against {}",
+        world.dt(),
+        tamp.dt
+    );
+    assert!(world.critical().limit.contains("fastest wall"));
+    let text = e.to_string();
+    assert!(
+        text.contains("(the fastest wall it brings in sets it)"),
+        "{text}"
+    );
 }
 
 #[test]

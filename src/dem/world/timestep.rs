@@ -143,18 +143,21 @@ pub fn critical_time_step(
             }
         }
     }
-    let r_min = bodies.min_radius();
     let v_wall = walls.iter().map(Wall::speed_bound).fold(0.0, f64::max);
-    if v_wall > 0.0 && r_min.is_finite() {
-        let dt = WALL_TRAVEL_PER_STEP * r_min / v_wall;
-        if dt < best.dt {
-            best = Critical {
-                dt,
-                limit: format!(
-                    "fastest wall ({v_wall} m/s) may move at most {WALL_TRAVEL_PER_STEP} of the smallest radius per step"
-                ),
-            };
-        }
+    match wall_travel_limit(bodies.min_radius(), v_wall) {
+        Some(wall) if wall.dt < best.dt => wall,
+        _ => best,
     }
-    best
+}
+
+/// The critical step a wall moving at `v_wall` sets: it may move at most
+/// [`WALL_TRAVEL_PER_STEP`] of the smallest radius `r_min` per step; `None`
+/// for a wall at rest or a world without bodies.
+pub fn wall_travel_limit(r_min: f64, v_wall: f64) -> Option<Critical> {
+    (v_wall > 0.0 && r_min.is_finite()).then(|| Critical {
+        dt: WALL_TRAVEL_PER_STEP * r_min / v_wall,
+        limit: format!(
+            "fastest wall ({v_wall} m/s) may move at most {WALL_TRAVEL_PER_STEP} of the smallest radius per step"
+        ),
+    })
 }

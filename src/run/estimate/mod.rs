@@ -58,6 +58,9 @@ pub struct StageEstimate {
     pub time: Span,
     /// Steps left in it.
     pub steps: Span,
+    /// Its time step, s: the run's, or shorter where a wall it brings in
+    /// moves fast enough to set it (tines).
+    pub dt: f64,
     /// What a step works on, on average over it.
     pub load: Load,
     /// Wall-clock seconds.
@@ -117,7 +120,7 @@ pub fn estimate(from: &Planned, machine: Machine) -> Result<Estimate, SceneError
                 load.contacts = now.contacts;
                 load.mesh_pairs = now.mesh_pairs;
             }
-            vec![("run".to_string(), run_span(from), load)]
+            vec![("run".to_string(), run_span(from), load, dt)]
         }
         Some(state) => staged_rows(from, state, now, bed)?,
     };
@@ -126,7 +129,7 @@ pub fn estimate(from: &Planned, machine: Machine) -> Result<Estimate, SceneError
     });
     let stages: Vec<StageEstimate> = rows
         .into_iter()
-        .map(|(name, time, load)| {
+        .map(|(name, time, load, dt)| {
             let steps = Span {
                 low: (time.low / dt).min(left),
                 likely: (time.likely / dt).min(left),
@@ -151,6 +154,7 @@ pub fn estimate(from: &Planned, machine: Machine) -> Result<Estimate, SceneError
                     high: steps.high * per_step,
                 },
                 steps,
+                dt,
                 load,
                 dominant: (TERM_NAMES[i], most / one),
             }
@@ -190,15 +194,20 @@ fn run_span(from: &Planned) -> Span {
     }
 }
 
-/// One row per stage still to run: its name, simulated time left and load.
+/// One row per stage still to run: its name, simulated time left, load
+/// and time step.
 fn staged_rows(
     from: &Planned,
     state: &StageState,
     now: Load,
     mut bed: Bed,
-) -> Result<Vec<(String, Span, Load)>, SceneError> {
+) -> Result<Vec<(String, Span, Load, f64)>, SceneError> {
     let loads = from.loaded.stage_loads()?;
     let mut present = now;
+    // the step never grows once a stage has cut it: it is chosen again only
+    // when a stage brings walls or bodies in, and one that moved fast has not
+    // left by then
+    let mut dt = from.world.dt();
     let mut rows = Vec::new();
     let last = from.last_stage.min(from.stages.len() - 1);
     for (index, (stage, stage_load)) in from.stages.iter().zip(&loads).enumerate() {
@@ -214,6 +223,8 @@ fn staged_rows(
             stage_load
         };
         bed.add(added);
+        let fastest = added.meshes.iter().map(|m| m.speed).fold(0.0, f64::max);
+        dt = dt.min(from.world.time_step_with_wall_at(fastest).0);
         let before = present;
         present = with(present, added);
         let newcomers = if fresh {
@@ -237,7 +248,7 @@ fn staged_rows(
                 high: (time.high - done).max(0.0),
             };
         }
-        rows.push((stage.name.clone(), time, load));
+        rows.push((stage.name.clone(), time, load, dt));
     }
     Ok(rows)
 }
@@ -429,9 +440,16 @@ impl fmt::Display for Estimate {
                     s.time.likely, s.time.low, s.time.high
                 )
             };
+            let step = match s.dt < self.dt * (1.0 - 1e-9) {
+                true => format!(
+                    " at a time step of {:.3e} s (the fastest wall it brings in sets it)",
+                    s.dt
+                ),
+                false => String::new(),
+            };
             writeln!(
                 f,
-                "  {}: {:.0} steps ({time} simulated): {}; {bodies}, about {:.0} contacts, {:.0} wall triangles; most of a step goes to {} ({:.0} %)",
+                "  {}: {:.0} steps{step} ({time} simulated): {}; {bodies}, about {:.0} contacts, {:.0} wall triangles; most of a step goes to {} ({:.0} %)",
                 s.name,
                 s.steps.likely,
                 likely_and_range(s.seconds),

@@ -40,6 +40,9 @@ pub struct MeshBox {
     pub triangles: usize,
     /// The box it fills where it is built, m.
     pub bounds: (DVec3, DVec3),
+    /// The fastest any point of it moves under its first motion, m/s (a
+    /// tine's carries the cycle's top speed, which sets the time step).
+    pub speed: f64,
 }
 
 impl MeshBox {
@@ -48,6 +51,7 @@ impl MeshBox {
         Some(MeshBox {
             triangles: wall.triangle_count(),
             bounds: wall.mesh_bounds()?,
+            speed: wall.speed_bound(),
         })
     }
 }
