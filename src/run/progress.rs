@@ -150,13 +150,7 @@ impl Progress for Lines {
         }
         self.last = Some((Instant::now(), world.steps()));
         let rate = world.steps().saturating_sub(then_step) as f64 / since.as_secs_f64();
-        let end = match end_step {
-            Some(end) => {
-                let eta = end.saturating_sub(world.steps()) as f64 / rate.max(1e-9);
-                format!("/{end}  ETA {eta:.0} s")
-            }
-            None => String::new(),
-        };
+        let end = end_step.map_or(String::new(), |end| to_end(end, world.steps(), rate));
         eprintln!(
             "{label} step {}{end}  t = {:.6} s  {rate:.0} steps/s{}",
             world.steps(),
@@ -182,6 +176,17 @@ impl Progress for Lines {
 
 /// The tail of a progress line naming the criteria not met yet (empty when
 /// there are none).
+/// The end step and the time to it at `rate` steps/s, as a progress line
+/// gives them.
+fn to_end(end: u64, step: u64, rate: f64) -> String {
+    if rate == 0.0 {
+        // no step since the line before (a paused process): no pace to tell the end by
+        return format!("/{end}  ETA unknown");
+    }
+    let eta = end.saturating_sub(step) as f64 / rate;
+    format!("/{end}  ETA {eta:.0} s")
+}
+
 fn not_yet(unmet: &[String]) -> String {
     if unmet.is_empty() {
         String::new()
@@ -193,6 +198,12 @@ fn not_yet(unmet: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_paused_run_has_no_eta_rather_than_an_endless_one() {
+        assert_eq!(to_end(1000, 400, 200.0), "/1000  ETA 3 s");
+        assert_eq!(to_end(1000, 400, 0.0), "/1000  ETA unknown");
+    }
 
     #[test]
     fn a_progress_line_names_the_unmet_criteria_and_drops_them_once_met() {
