@@ -169,13 +169,14 @@ impl Progress for Lines {
 
     fn estimate(&mut self, estimate: &Estimate) {
         eprintln!("{estimate}");
+        // a run starts (the next of a sweep or study, on the same lines):
+        // its pace is its own, from its first step on
+        self.last = None;
     }
 
     fn finish(&mut self) {}
 }
 
-/// The tail of a progress line naming the criteria not met yet (empty when
-/// there are none).
 /// The end step and the time to it at `rate` steps/s, as a progress line
 /// gives them.
 fn to_end(end: u64, step: u64, rate: f64) -> String {
@@ -187,6 +188,8 @@ fn to_end(end: u64, step: u64, rate: f64) -> String {
     format!("/{end}  ETA {eta:.0} s")
 }
 
+/// The tail of a progress line naming the criteria not met yet (empty when
+/// there are none).
 fn not_yet(unmet: &[String]) -> String {
     if unmet.is_empty() {
         String::new()
