@@ -227,6 +227,43 @@ fn crowded_tines(cycle: &Tamping, world: &World) -> Option<String> {
     })
 }
 
+/// A tamping whose tines would end their insertion below the subgrade is
+/// refused (the prescribed tines would drive bodies into a fixed plane with
+/// meganewtons); one whose tips end closer to it than the largest body
+/// gets a warning, since the bodies under them are pressed against it.
+fn tines_above_the_floor(cycle: &Tamping, world: &World) -> Result<Option<String>, String> {
+    let Some((tine, clearance, wall)) = cycle.floor_clearance(world) else {
+        return Ok(None);
+    };
+    let largest = 2.0 * world.spheres.radius.iter().copied().fold(0.0, f64::max);
+    let depth = cycle.inputs.insertion_depth;
+    if clearance < 0.0 {
+        let deepest = depth + clearance;
+        let allowed = match deepest >= 0.0 {
+            true => format!("tamping.insertion_depth of at most {deepest:.4} m for this bed, or a deeper bed"),
+            false => format!(
+                "a bed that puts the sleeper's bottom at least {:.1} mm higher (at insertion_depth = 0 the tips \
+                 still end below the subgrade), or shorter blades (tamping.tines.blade_height)",
+                -deepest * 1e3
+            ),
+        };
+        return Err(format!(
+            "tine {tine}'s tip would end its insertion {:.1} mm below the subgrade (engine wall {wall}, a plane \
+             facing up): the sleeper's bottom after the lift, less tamping.insertion_depth = {depth} m and the \
+             blade's height, lies there; allowed: {allowed}",
+            -clearance * 1e3
+        ));
+    }
+    Ok((clearance < largest).then(|| {
+        format!(
+            "tine {tine}'s tip ends its insertion {:.1} mm above the subgrade, less than the largest body ({:.1} mm): \
+             bodies under it are pressed against the subgrade by a prescribed wall, and the tine forces read that",
+            clearance * 1e3,
+            largest * 1e3
+        )
+    }))
+}
+
 fn stage_names(stages: &[Stage]) -> String {
     if stages.is_empty() {
         return "none (the scene has no [[stages]])".into();

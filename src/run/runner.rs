@@ -11,8 +11,8 @@ use super::estimate::{self, Estimate, Machine, Planned};
 use super::history::{History, Marks};
 use super::outputs::Outputs;
 use super::{
-    crowded_tines, stage_names, staging, steps_to_checkpoint, steps_until, write_phases, End,
-    Outcome, Progress, RunError, RunOptions, Summary, CHECKPOINT, CHUNK,
+    crowded_tines, stage_names, staging, steps_to_checkpoint, steps_until, tines_above_the_floor,
+    write_phases, End, Outcome, Progress, RunError, RunOptions, Summary, CHECKPOINT, CHUNK,
 };
 use crate::dem::timers::StepTimers;
 use crate::dem::World;
@@ -109,6 +109,9 @@ impl<'a> Runner<'a> {
         if resume_step.is_none() {
             if let Some(c) = &run.cycle {
                 warnings.extend(crowded_tines(c, &run.world));
+                let floor = tines_above_the_floor(c, &run.world)
+                    .map_err(|problem| RunError::Options(format!("[tamping]: {problem}")))?;
+                warnings.extend(floor);
             }
         }
         let tamping = loaded.scene.tamping.as_ref();
@@ -193,6 +196,11 @@ impl<'a> Runner<'a> {
                 .map_err(|e| self.with_state_before(e, index))?;
         if let Some(c) = cycle {
             self.warnings.extend(crowded_tines(&c, &self.run.world));
+            let floor = tines_above_the_floor(&c, &self.run.world).map_err(|problem| {
+                let stage = self.stages[index].name.clone();
+                self.with_state_before(RunError::Stage { stage, problem }, index)
+            })?;
+            self.warnings.extend(floor);
             self.run.cycle = Some(c);
         }
         self.templates.extend(lines);

@@ -93,6 +93,33 @@ impl Tamping {
         }
     }
 
+    /// The tine whose tip ends its insertion nearest the subgrade, how far
+    /// above it (negative: below), m, and the subgrade's engine wall: the
+    /// floors are the plane walls facing up. The tip ends the insertion below
+    /// the sleeper's bottom, as it lies now raised by the lift, by the
+    /// insertion depth and the blade's height (the cycle's own rule). `None`
+    /// without a floor.
+    pub fn floor_clearance(&self, world: &World) -> Option<(usize, f64, usize)> {
+        let rise = world.walls[self.sleeper_wall()].pose.offset.z + self.inputs.lift;
+        let floors: Vec<usize> = (0..world.walls.len())
+            .filter(|&w| !world.walls[w].is_withdrawn())
+            .filter(|&w| world.walls[w].plane().is_some_and(|(_, n)| n.z > 0.5))
+            .collect();
+        let mut nearest: Option<(usize, f64, usize)> = None;
+        for (k, place) in self.tines.iter().enumerate() {
+            let bottom = place.sleeper_bottom + rise;
+            let tip_end = bottom - self.inputs.insertion_depth - place.blade_height;
+            let tip = DVec3::new(place.origin.x, place.origin.y, tip_end);
+            for &w in &floors {
+                let clearance = world.walls[w].distance_to(tip);
+                if nearest.is_none_or(|(_, c, _)| clearance < c) {
+                    nearest = Some((k, clearance, w));
+                }
+            }
+        }
+        nearest
+    }
+
     /// Along a periodic track, the tines of the next crib are the periodic
     /// images of this sleeper's: the narrowest gap between a tine and the
     /// image of another (or its own) at their starting poses, less both

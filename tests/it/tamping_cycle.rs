@@ -313,3 +313,48 @@ fn a_tilted_tine_leans_its_top_towards_the_sleeper_about_its_tip() {
         );
     }
 }
+
+/// The run's stderr and whether it succeeded, the scene's floor at `floor_z`
+/// and its one sphere out of the way above it.
+fn run_with_floor(out: &Path, floor_z: f64) -> (bool, String) {
+    let floor = format!("walls.0.point=[0.0,0.0,{floor_z}]");
+    let args = ["--set", &floor, "--set", "bodies.0.position=[0.9,0.9,0.5]"];
+    let o = Command::new(env!("CARGO_BIN_EXE_ballast"))
+        .args(["run", SCENE, "--time", "0.01", "--out"])
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn tines_that_would_end_below_the_subgrade_are_refused_and_near_it_warned() {
+    let (_dir, out) = out_dir("floor");
+    // the tips end 165 mm below a floor at the sleeper's bottom: no depth helps
+    let (ok, err) = run_with_floor(&out, 0.0);
+    assert!(!ok, "{err}");
+    assert!(
+        err.contains("165.0 mm below the subgrade")
+            && err.contains("at least 150.0 mm higher")
+            && err.contains("tamping.tines.blade_height"),
+        "{err}"
+    );
+    assert!(!out.join("history.csv").exists(), "nothing ran");
+    // 5 mm below a floor at -0.16: a depth of at most 10 mm keeps them above it
+    let (ok, err) = run_with_floor(&out, -0.16);
+    assert!(
+        !ok && err.contains("insertion_depth of at most 0.0100 m"),
+        "{err}"
+    );
+    // 25 mm above the floor, less than the 40 mm sphere: a warning, and the run goes on
+    let (ok, err) = run_with_floor(&out, -0.19);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("25.0 mm above the subgrade, less than the largest body (40.0 mm)"),
+        "{err}"
+    );
+}

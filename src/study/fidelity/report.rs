@@ -5,6 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::levels::Level;
 use super::reading::{interpolate, l2_distance, mean, Values, METRICS};
 use super::results::{LevelResult, RunResult, State, THROWN_SPEED};
 use super::scenes::{Reference, StudyRun};
@@ -476,7 +477,12 @@ fn recommendation(m: &mut String, a: &Analysis) {
          when knobs are combined, their errors do not simply add: measure a pair with \
          `--levels a+b` (the study's other levels stay in its report) before trusting it.\n"
     );
-    if let Some((pair, speedup)) = untried_pair(&candidates, a) {
+    let quick: Vec<(&Level, f64, bool)> = candidates
+        .iter()
+        .map(|r| (&r.run.level, speed(r), r.passes(a, QUICK_TOLERANCE)))
+        .collect();
+    let tried = |name: &str| a.rows.iter().any(|r| r.run.level.name == name);
+    if let Some((pair, speedup)) = untried_pair(&quick, tried) {
         let _ = writeln!(
             m,
             "Worth measuring next: **{pair}**, the fastest quick-study levels of two kinds \
@@ -488,32 +494,26 @@ fn recommendation(m: &mut String, a: &Analysis) {
 
 /// The two fastest single-knob levels of different kinds that each pass as
 /// a quick design study, joined, with the product of their speed-ups, when
-/// that pair has not been run.
-fn untried_pair(candidates: &[&Row], a: &Analysis) -> Option<(String, f64)> {
-    let mut kinds: Vec<&Row> = Vec::new();
-    // candidates come fastest first, so the first of each kind is its fastest
-    for r in candidates {
-        let single = r.run.level.rungs.len() == 1;
-        let new_kind = kinds
-            .iter()
-            .all(|k| k.run.level.family() != r.run.level.family());
-        if single && new_kind && r.passes(a, QUICK_TOLERANCE) {
-            kinds.push(r);
+/// `tried` says that pair has not been run. `candidates` are (level,
+/// speed-up, passes), fastest first.
+fn untried_pair(
+    candidates: &[(&Level, f64, bool)],
+    tried: impl Fn(&str) -> bool,
+) -> Option<(String, f64)> {
+    let mut kinds: Vec<(&Level, f64)> = Vec::new();
+    for &(level, speedup, passes) in candidates {
+        let new_kind = kinds.iter().all(|(k, _)| k.family() != level.family());
+        if level.rungs.len() == 1 && new_kind && passes {
+            kinds.push((level, speedup));
         }
     }
-    let [first, second, ..] = kinds[..] else {
+    let [(first, a), (second, b), ..] = kinds[..] else {
         return None;
     };
-    let mut names = [
-        first.run.level.name.as_str(),
-        second.run.level.name.as_str(),
-    ];
-    let ladder_place = |n: &str| super::LADDER.iter().position(|r| r.name == n);
-    names.sort_by_key(|n| ladder_place(n));
-    let pair = names.join("+");
-    let tried = a.rows.iter().any(|r| r.run.level.name == pair);
-    let speedup = |r: &Row| a.wall / r.result.wall_seconds();
-    (!tried).then(|| (pair, speedup(first) * speedup(second)))
+    let mut rungs = [first.rungs[0], second.rungs[0]];
+    rungs.sort_by_key(|r| super::LADDER.iter().position(|l| l == r));
+    let pair = format!("{}+{}", rungs[0].name, rungs[1].name);
+    (!tried(&pair)).then_some((pair, a * b))
 }
 
 fn cost_table(m: &mut String, a: &Analysis) {
@@ -655,5 +655,33 @@ fn unfinished(m: &mut String, results: &[RunResult]) {
         .collect();
     if !lines.is_empty() {
         let _ = writeln!(m, "## Levels without a result\n\n{}\n", lines.join("\n"));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::fidelity::levels::chosen;
+
+    #[test]
+    fn the_pair_worth_measuring_is_the_fastest_passing_level_of_each_of_two_kinds() {
+        let names = ["spheres", "clumps_8", "e_0.1", "dt_0.4", "clumps_16"];
+        let levels = chosen(&names.map(String::from)).unwrap();
+        let level = |n: &str| levels.iter().find(|l| l.name == n).unwrap();
+        // fastest first: spheres fails, clumps_8 and e_0.1 pass, clumps_16 is
+        // the same kind as clumps_8 and dt_0.4 slower than both
+        let candidates = [
+            (level("spheres"), 30.0, false),
+            (level("clumps_8"), 4.0, true),
+            (level("e_0.1"), 2.5, true),
+            (level("clumps_16"), 2.0, true),
+            (level("dt_0.4"), 1.8, true),
+        ];
+        let (pair, speedup) = untried_pair(&candidates, |_| false).unwrap();
+        assert_eq!(pair, "clumps_8+e_0.1");
+        assert_eq!(speedup, 10.0);
+        assert!(untried_pair(&candidates, |n| n == "clumps_8+e_0.1").is_none());
+        // one kind alone passes: no pair
+        assert!(untried_pair(&candidates[..2], |_| false).is_none());
     }
 }
