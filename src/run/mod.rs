@@ -216,7 +216,7 @@ pub fn estimate_run(
 /// narrower than the largest sphere between themselves and these tines.
 fn crowded_tines(cycle: &Tamping, world: &World) -> Option<String> {
     let gap = cycle.image_gap(world)?;
-    let largest = 2.0 * world.spheres.radius.iter().copied().fold(0.0, f64::max);
+    let largest = largest_diameter(world);
     (gap < largest).then(|| {
         format!(
             "the tines come within {:.1} mm of the periodic images of the tines across the crib (the largest sphere is {:.1} mm): \
@@ -229,13 +229,14 @@ fn crowded_tines(cycle: &Tamping, world: &World) -> Option<String> {
 
 /// A tamping whose tines would end their insertion below the subgrade is
 /// refused (the prescribed tines would drive bodies into a fixed plane with
-/// meganewtons); one whose tips end closer to it than the largest body
-/// gets a warning, since the bodies under them are pressed against it.
+/// meganewtons); one whose tips end closer to it than the largest sphere
+/// (a clump's largest member) gets a warning, since the bodies under them
+/// are pressed against it.
 fn tines_above_the_floor(cycle: &Tamping, world: &World) -> Result<Option<String>, String> {
     let Some((tine, clearance, wall)) = cycle.floor_clearance(world) else {
         return Ok(None);
     };
-    let largest = 2.0 * world.spheres.radius.iter().copied().fold(0.0, f64::max);
+    let largest = largest_diameter(world);
     let depth = cycle.inputs.insertion_depth;
     if clearance < 0.0 {
         let deepest = depth + clearance;
@@ -256,12 +257,17 @@ fn tines_above_the_floor(cycle: &Tamping, world: &World) -> Result<Option<String
     }
     Ok((clearance < largest).then(|| {
         format!(
-            "tine {tine}'s tip ends its insertion {:.1} mm above the subgrade, less than the largest body ({:.1} mm): \
+            "tine {tine}'s tip ends its insertion {:.1} mm above the subgrade, less than the largest sphere ({:.1} mm): \
              bodies under it are pressed against the subgrade by a prescribed wall, and the tine forces read that",
             clearance * 1e3,
             largest * 1e3
         )
     }))
+}
+
+/// Diameter of the world's largest sphere (a clump's largest member), m.
+fn largest_diameter(world: &World) -> f64 {
+    2.0 * world.spheres.radius.iter().copied().fold(0.0, f64::max)
 }
 
 fn stage_names(stages: &[Stage]) -> String {

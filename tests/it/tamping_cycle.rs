@@ -354,7 +354,7 @@ fn tines_that_would_end_below_the_subgrade_are_refused_and_near_it_warned() {
     let (ok, err) = run_with_floor(&out, -0.19);
     assert!(ok, "{err}");
     assert!(
-        err.contains("25.0 mm above the subgrade, less than the largest body (40.0 mm)"),
+        err.contains("25.0 mm above the subgrade, less than the largest sphere (40.0 mm)"),
         "{err}"
     );
 }

@@ -224,7 +224,7 @@ fn staged_rows(
         };
         bed.add(added);
         let fastest = added.meshes.iter().map(|m| m.speed).fold(0.0, f64::max);
-        dt = dt.min(from.world.time_step_with_wall_at(fastest).0);
+        dt = dt.min(from.world.time_step_with_wall_at(fastest));
         let before = present;
         present = with(present, added);
         let newcomers = if fresh {
