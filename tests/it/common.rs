@@ -8,14 +8,9 @@ use ballast::dem::{
 };
 use glam::DVec3;
 
-/// Basalt ballast (thesis Table 4.1).
+/// Basalt ballast (thesis Table 4.1), as the engine's benchmark has it.
 pub fn basalt() -> Material {
-    Material {
-        name: "basalt".into(),
-        density: 2750.0,
-        youngs_modulus: 50e9,
-        poisson: 0.2,
-    }
+    Material::basalt()
 }
 
 /// A config without gravity in a 1 m box, with the given time step.
