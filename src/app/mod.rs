@@ -19,7 +19,7 @@ mod tests;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use ballast::run::estimate::{duration, Estimate};
+use ballast::run::estimate::{duration, wall_time, Estimate};
 use ballast::run::RunOptions;
 use ballast::scene::SceneSource;
 use ballast::view::{default_particle_scale, ClumpLook, ColourBy, Cut, NamedView};
@@ -774,12 +774,7 @@ impl eframe::App for BallastApp {
 /// at the speed lately, else the estimate's) and the later stages' estimates.
 fn estimate_label(e: &Estimate, s: &Snapshot, stage_left: Option<f64>) -> String {
     if s.step == 0 {
-        return format!(
-            "estimated wall time: {} ({} to {})",
-            duration(e.total.likely),
-            duration(e.total.low),
-            duration(e.total.high)
-        );
+        return wall_time(e.total);
     }
     let current = e.stages.iter().position(|st| st.name == s.stage);
     let later: f64 = match current {
