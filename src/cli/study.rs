@@ -77,6 +77,12 @@ pub enum Study {
         /// Prints what the study will cost and runs nothing.
         #[arg(long, conflicts_with_all = ["resume", "report"])]
         estimate: bool,
+        /// Times every finished run's stages again (a sample of steps each,
+        /// from the states they saved), all in this one call, and writes the
+        /// report with speed-ups of these samples: on a quiet machine, with
+        /// the study itself paused, when its runs shared the machine.
+        #[arg(long, conflicts_with_all = ["resume", "report", "estimate"])]
+        retime: bool,
     },
 }
 
@@ -114,6 +120,7 @@ fn fidelity(study: &Study) -> Result<(), String> {
         resume,
         report,
         estimate,
+        retime,
     } = study
     else {
         unreachable!("called for the fidelity study")
@@ -150,6 +157,13 @@ fn fidelity(study: &Study) -> Result<(), String> {
         return Ok(());
     }
     let (stop, mut progress) = stop_and_progress()?;
+    if *retime {
+        let (timed, results) = fidelity::retimed(&options, &stop)?;
+        let finished = results.iter().filter(|r| r.finished().is_some()).count();
+        println!("timed {timed} of {finished} finished runs again");
+        println!("report: {}", out.join("report.md").display());
+        return Ok(());
+    }
     let results = fidelity::fidelity(&options, &stop, &mut progress)?;
     let done = results.iter().filter(|r| r.finished().is_some()).count();
     println!("{done} of {} runs finished", results.len());

@@ -11,6 +11,7 @@ use std::sync::atomic::AtomicBool;
 
 use ballast::run::progress::Silent;
 use ballast::scene::SceneSource;
+use ballast::study::fidelity::retime::SAMPLE_STEPS;
 use ballast::study::fidelity::{self, FidelityStudy};
 
 fn study(out: &Path, levels: &[&str]) -> FidelityStudy {
@@ -181,6 +182,46 @@ fn fidelity_study_runs_its_levels_and_writes_every_column_and_chart() {
     assert_eq!(read, with_pair);
     let csv = std::fs::read_to_string(dir.path().join("fidelity.csv")).unwrap();
     assert!(csv.contains("spheres+e_0.1,combined,"), "{csv}");
+
+    // --retime samples every finished run's stages in one call from the
+    // states they saved, changing no run, and the report's speed-ups are
+    // then of those samples
+    let (timed, retimed) = fidelity::retimed(&options, &AtomicBool::new(false)).unwrap();
+    assert_eq!(timed, 4);
+    for (r, before) in retimed.iter().zip(&with_pair) {
+        let (f, b) = (r.finished().unwrap(), before.finished().unwrap());
+        assert_eq!((&f.reading, &f.stages), (&b.reading, &b.stages));
+        let t = f.retimed.as_ref().expect("every run sampled");
+        assert_eq!(t.stages.len(), f.stages.len());
+        for (s, stage) in t.stages.iter().zip(&f.stages) {
+            assert_eq!((&s.name, s.stage_steps), (&stage.name, stage.steps));
+            // a stage shorter than the sample ends where it ended in the run
+            assert_eq!(s.sampled_steps, stage.steps.min(SAMPLE_STEPS));
+            assert!(s.seconds_per_step > 0.0 && s.estimated_per_step > 0.0);
+        }
+        assert!(!r.run.dir.join(".retime").exists(), "samples leave nothing");
+    }
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for part in ["## Cost model", "| sampled, s |", "of the sampled times"] {
+        assert!(report.contains(part), "report.md has {part}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("fidelity.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for line in csv.lines().skip(1) {
+        let cells = split_csv(line);
+        for name in ["sampled_seconds", "model_over_sampled"] {
+            assert!(cells[column(name)].parse::<f64>().unwrap() > 0.0, "{line}");
+        }
+    }
+    // Ctrl-C before the first sample times nothing and keeps the last call's samples
+    let kept = std::fs::read(retimed[0].run.dir.join("retime.csv")).unwrap();
+    let (timed, _) = fidelity::retimed(&options, &AtomicBool::new(true)).unwrap();
+    assert_eq!(timed, 0);
+    assert_eq!(
+        std::fs::read(retimed[0].run.dir.join("retime.csv")).unwrap(),
+        kept
+    );
 }
 
 /// Splits a CSV line at commas outside quotes.

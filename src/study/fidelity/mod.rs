@@ -10,6 +10,7 @@ pub mod levels;
 pub mod reading;
 mod report;
 mod results;
+pub mod retime;
 mod scenes;
 
 use std::path::{Path, PathBuf};
@@ -84,6 +85,31 @@ pub fn fidelity(
             study.out.display()
         )),
     }
+}
+
+/// Times every finished run of the study in `study.out` again, one after
+/// another in this call ([`retime`]), and writes the report, whose
+/// speed-ups are then of these samples; returns how many runs it timed and
+/// what each run gave. Runs nothing else: a study still running elsewhere
+/// should be paused while this times.
+pub fn retimed(
+    study: &FidelityStudy,
+    stop: &AtomicBool,
+) -> Result<(usize, Vec<RunResult>), String> {
+    let (reference, runs) = planned(study)?;
+    let shown = shown(&reference, &runs, study)?;
+    let results: Vec<RunResult> = shown
+        .iter()
+        .map(|r| RunResult::read(r, &reference))
+        .collect::<Result<_, _>>()?;
+    if results.iter().all(|r| r.finished().is_none()) {
+        return Err(format!(
+            "{}: no run of the study has finished yet, so there is nothing to time",
+            study.out.display()
+        ));
+    }
+    let timed = retime::retime(&results, stop, Machine::cached())?;
+    Ok((timed, report::write(&study.out, &reference, &shown)?))
 }
 
 /// The study's reference and its runs.

@@ -8,6 +8,7 @@ use std::path::Path;
 use super::levels::Level;
 use super::reading::{interpolate, l2_distance, mean, Values, METRICS};
 use super::results::{LevelResult, RunResult, State, THROWN_SPEED};
+use super::retime::Retimed;
 use super::scenes::{Reference, StudyRun};
 use crate::io::csv::number;
 use crate::study::charts;
@@ -27,7 +28,10 @@ struct Analysis<'a> {
     history: Vec<(f64, f64)>,
     /// The same scatter for the histories' L2 distance.
     history_scatter: f64,
-    /// Mean wall seconds of the reference's seeds.
+    /// Whether the times compared are those of one `--retime` call (every
+    /// finished run holds one) rather than the runs' own.
+    sampled: bool,
+    /// Mean seconds of the reference's seeds.
     wall: f64,
     /// Finished runs and their errors (value − reference) and L2 distance.
     rows: Vec<Row<'a>>,
@@ -38,6 +42,36 @@ struct Row<'a> {
     result: &'a LevelResult,
     errors: Values,
     l2: f64,
+}
+
+impl Analysis<'_> {
+    /// The seconds of `f` that the report compares: its sampled time when
+    /// every run was re-timed in one call, else its own wall time.
+    fn seconds(&self, f: &LevelResult) -> f64 {
+        compared_seconds(f, self.sampled)
+    }
+
+    /// How many times faster than the reference `f` ran.
+    fn speed_up(&self, f: &LevelResult) -> f64 {
+        self.wall / self.seconds(f)
+    }
+}
+
+/// The seconds of `f` a report compares: sampled, or its own wall time.
+fn compared_seconds(f: &LevelResult, sampled: bool) -> f64 {
+    match (&f.retimed, sampled) {
+        (Some(t), true) => t.seconds(),
+        _ => f.wall_seconds(),
+    }
+}
+
+/// Whether every finished run was re-timed, all in one `--retime` call.
+fn one_retime(finished: &[&LevelResult]) -> bool {
+    let calls: Vec<Option<u64>> = finished
+        .iter()
+        .map(|f| f.retimed.as_ref().map(|t| t.at))
+        .collect();
+    calls.first().is_some_and(|c| c.is_some()) && calls.iter().all(|c| *c == calls[0])
 }
 
 impl Row<'_> {
@@ -109,7 +143,14 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
     let history_scatter = leave_one_out(&histories, |one, others| {
         l2_distance(one, &mean_history(others))
     });
-    let wall = mean(&seeds.iter().map(|s| s.wall_seconds()).collect::<Vec<_>>());
+    let every: Vec<&LevelResult> = results.iter().filter_map(RunResult::finished).collect();
+    let sampled = one_retime(&every);
+    let wall = mean(
+        &seeds
+            .iter()
+            .map(|s| compared_seconds(s, sampled))
+            .collect::<Vec<_>>(),
+    );
     let rows = results
         .iter()
         .filter_map(|r| Some((&r.run, r.finished()?)))
@@ -125,6 +166,7 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
         scatter,
         history,
         history_scatter,
+        sampled,
         wall,
         rows,
     })
@@ -204,7 +246,9 @@ fn csv(results: &[RunResult], a: Option<&Analysis>) -> String {
         "template_inertia_error",
         "tamp_dt",
         "wall_seconds",
+        "sampled_seconds",
         "estimated_seconds",
+        "model_over_sampled",
         "steps",
         "particle_steps_per_second",
         "speed_up",
@@ -254,15 +298,17 @@ fn csv(results: &[RunResult], a: Option<&Analysis>) -> String {
                     cell(fit.map(|t| t.inertia_error)),
                     number(f.tamp_dt),
                     number(f.wall_seconds()),
+                    cell(f.retimed.as_ref().map(Retimed::seconds)),
                     cell(f.estimated_seconds),
+                    cell(f.retimed.as_ref().map(Retimed::model_ratio)),
                     f.steps().to_string(),
                     number(f.particle_steps_per_second()),
-                    cell(a.map(|a| a.wall / f.wall_seconds())),
+                    cell(a.map(|a| a.speed_up(f))),
                     cell(f.thrown().map(|t| t.1)),
                 ]);
                 row.extend(f.reading.values.iter().map(|&v| number(v)));
             }
-            None => row.extend(std::iter::repeat_n(String::new(), 12 + METRICS.len())),
+            None => row.extend(std::iter::repeat_n(String::new(), 14 + METRICS.len())),
         }
         match (row_of, a) {
             (Some(x), Some(a)) => {
@@ -294,7 +340,7 @@ fn quoted(text: &str) -> String {
 }
 
 fn draw(out: &Path, a: &Analysis) -> Result<(), String> {
-    let wall = |row: &Row| row.result.wall_seconds();
+    let wall = |row: &Row| a.seconds(row.result);
     for (m, metric) in METRICS.iter().enumerate() {
         let points: Vec<charts::Cost> = a
             .rows
@@ -398,6 +444,7 @@ fn markdown(reference: &Reference, results: &[RunResult], a: Option<&Analysis>) 
     thrown(&mut m, a);
     recommendation(&mut m, a);
     cost_table(&mut m, a);
+    cost_model(&mut m, a);
     error_table(&mut m, a);
     template_table(&mut m, a);
     unfinished(&mut m, results);
@@ -444,10 +491,10 @@ fn recommendation(m: &mut String, a: &Analysis) {
     let _ = writeln!(m, "## Recommendation\n");
     let candidates: Vec<&Row> = {
         let mut c: Vec<&Row> = a.rows.iter().filter(|r| !r.run.is_reference()).collect();
-        c.sort_by(|x, y| x.result.wall_seconds().total_cmp(&y.result.wall_seconds()));
+        c.sort_by(|x, y| a.seconds(x.result).total_cmp(&a.seconds(y.result)));
         c
     };
-    let speed = |r: &Row| a.wall / r.result.wall_seconds();
+    let speed = |r: &Row| a.speed_up(r.result);
     let say = |r: Option<&&Row>, what: &str| match r {
         Some(r) => format!(
             "- {what}: **{}** ({}), {:.1}× faster than the reference.",
@@ -520,37 +567,106 @@ fn cost_table(m: &mut String, a: &Analysis) {
     let _ = writeln!(m, "## Cost\n");
     let _ = writeln!(
         m,
-        "| run | changes | spheres | tamping dt, µs | steps | wall time, s | estimated, s | speed-up | M particle-steps/s |"
+        "| run | changes | spheres | tamping dt, µs | steps | wall time, s | sampled, s | estimated, s | speed-up | M particle-steps/s |"
     );
-    let _ = writeln!(m, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(m, "|---|---|---|---|---|---|---|---|---|---|");
+    let seconds = |v: Option<f64>| v.map_or("—".into(), |e| format!("{e:.0}"));
     for r in &a.rows {
         let f = r.result;
         let _ = writeln!(
             m,
-            "| {} | {} | {} | {:.3} | {} | {:.0} | {} | {:.2} | {:.2} |",
+            "| {} | {} | {} | {:.3} | {} | {:.0} | {} | {} | {:.2} | {:.2} |",
             r.run.name,
             r.run.level.describe(),
             f.spheres,
             f.tamp_dt * 1e6,
             f.steps(),
             f.wall_seconds(),
-            f.estimated_seconds
-                .map_or("—".into(), |e| format!("{e:.0}")),
-            a.wall / f.wall_seconds(),
-            f.particle_steps_per_second() / 1e6
+            seconds(f.retimed.as_ref().map(Retimed::seconds)),
+            seconds(f.estimated_seconds),
+            a.speed_up(f),
+            f.spheres as f64 * f.steps() as f64 / a.seconds(f) / 1e6
+        );
+    }
+    let threads = rayon::current_num_threads();
+    let _ = writeln!(
+        m,
+        "\nWall time: each run's own, on the worker threads it was given (RAYON_NUM_THREADS, or \
+         every core; this report was written with {threads} thread{}), on a machine it may have \
+         shared. Sampled: each stage's first {} steps (all of a shorter stage) timed again from \
+         the state the run saved, every run one after another in one `--retime` call, times the \
+         stage's steps. {} The estimate is the cost model's (`--estimate`) before the run.\n",
+        if threads == 1 { "" } else { "s" },
+        super::retime::SAMPLE_STEPS,
+        match a.sampled {
+            true => "The speed-ups and particle-steps/s are of the sampled times, the reference timed in the same call.",
+            false => "The speed-ups and particle-steps/s are of the wall times: not every finished run was sampled in one call (`ballast study fidelity --out <this study> --retime` samples them all).",
+        }
+    );
+}
+
+/// The cost model, and how far its per-step cost is from the sampled one
+/// in each stage of each run (these scenes were not among those it was
+/// fitted on).
+fn cost_model(m: &mut String, a: &Analysis) {
+    let _ = writeln!(m, "## Cost model\n");
+    let model = crate::run::estimate::FITTED;
+    let terms: Vec<String> = crate::run::estimate::TERM_NAMES
+        .iter()
+        .zip(model.terms())
+        .map(|(name, c)| format!("{name} {c:.3e} s"))
+        .collect();
+    let _ = writeln!(
+        m,
+        "A step costs, on one thread of the machine `ballast bench --cost` fitted it on, \
+         {}, each per unit per step; a probe of a few seconds, cached per machine and build, \
+         scales it to the machine and threads an estimate is made for (README, \"What a run \
+         costs\"). Steps come from each stage's criteria and its time step.\n",
+        terms.join(", ")
+    );
+    let timed: Vec<(&Row, &Retimed)> = a
+        .rows
+        .iter()
+        .filter_map(|r| Some((r, r.result.retimed.as_ref()?)))
+        .collect();
+    if timed.is_empty() {
+        let _ = writeln!(
+            m,
+            "No run has been sampled yet, so the model's per-step cost cannot be checked here \
+             (`--retime`).\n"
+        );
+        return;
+    }
+    let stages: Vec<&str> = timed[0].1.stages.iter().map(|s| s.name.as_str()).collect();
+    let _ = writeln!(
+        m,
+        "The model's seconds per step for the state each stage starts from, over the sampled \
+         ones (1 is exact; the study's scenes are held out of the fit):\n"
+    );
+    let _ = writeln!(m, "| run | {} | whole run |", stages.join(" | "));
+    let _ = writeln!(m, "|---|{}---|", "---|".repeat(stages.len()));
+    let mut worst: f64 = 1.0;
+    for (r, t) in &timed {
+        let ratios: Vec<String> = t
+            .stages
+            .iter()
+            .map(|s| {
+                let ratio = s.estimated_per_step / s.seconds_per_step;
+                worst = worst.max(ratio.max(1.0 / ratio));
+                format!("{ratio:.2}")
+            })
+            .collect();
+        let _ = writeln!(
+            m,
+            "| {} | {} | {:.2} |",
+            r.run.name,
+            ratios.join(" | "),
+            t.model_ratio()
         );
     }
     let _ = writeln!(
         m,
-        "\nWall seconds on this machine, each run on the worker threads it was given \
-         (RAYON_NUM_THREADS, or every core; this report was written with {} thread{}); the \
-         estimate is the cost model's (`--estimate`) before the run, for those threads.\n",
-        rayon::current_num_threads(),
-        if rayon::current_num_threads() == 1 {
-            ""
-        } else {
-            "s"
-        }
+        "\nThe farthest stage is {worst:.2} times off; the model's target is within 1.5 times.\n"
     );
 }
 

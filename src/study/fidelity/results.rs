@@ -2,6 +2,7 @@
 //! its reading of the tamping.
 
 use super::reading::{self, Reading};
+use super::retime::Retimed;
 use super::scenes::{Reference, StudyRun};
 use crate::run::checkpoint;
 use crate::scene::clump::{pack_report, pack_spec};
@@ -15,6 +16,8 @@ pub struct StageCost {
     pub name: String,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
+    /// Step it began at.
+    pub start_step: u64,
     /// Steps.
     pub steps: u64,
     /// Simulated seconds.
@@ -50,6 +53,8 @@ pub struct LevelResult {
     pub stages: Vec<StageCost>,
     /// What the cost model said before it ran, s.
     pub estimated_seconds: Option<f64>,
+    /// Its stages timed again by `--retime`, when they were.
+    pub retimed: Option<Retimed>,
     /// What it read.
     pub reading: Reading,
 }
@@ -154,6 +159,7 @@ fn read_finished(run: &StudyRun, reference: &Reference) -> Result<LevelResult, S
         .map(|r| StageCost {
             name: r.name.clone(),
             wall_seconds: r.wall_seconds,
+            start_step: r.start.0,
             steps: r.end.0 - r.start.0,
             sim_seconds: r.end.1 - r.start.1,
             end_max_speed: r.reading.max_speed,
@@ -189,6 +195,7 @@ fn read_finished(run: &StudyRun, reference: &Reference) -> Result<LevelResult, S
         tamp_dt: saved.world.dt(),
         stages,
         estimated_seconds,
+        retimed: Retimed::read(&run.dir)?,
         reading,
     })
 }

@@ -1,0 +1,213 @@
+//! `ballast study fidelity --retime`: every finished run's stages timed
+//! again in one call, a sample of steps each, from the states the run
+//! saved. A study of hours shares its machine with whatever else runs, so
+//! its own wall times are upper bounds that mean little against each other;
+//! samples taken one after another in one quiet call give speed-ups measured
+//! against a reference timed in the same call, and the cost model's
+//! per-step prediction beside each.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use super::results::{RunResult, StageCost};
+use super::scenes::StudyRun;
+use crate::io::csv::number;
+use crate::run::estimate::Machine;
+use crate::run::progress::Silent;
+use crate::run::{self, End, Outcome, RunOptions};
+use crate::scene::{LoadedScene, SceneSource};
+
+/// Steps timed per stage (all of a shorter stage): a few seconds of the
+/// reference's stages, long enough that the first neighbour build and the
+/// stage's setup are a small part of it.
+pub const SAMPLE_STEPS: u64 = 4000;
+
+/// What a run's re-timing holds.
+pub const RETIME: &str = "retime.csv";
+
+/// Folder inside a run's own where a sample runs (removed after it).
+const SAMPLE_DIR: &str = ".retime";
+
+/// One stage timed again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageSample {
+    /// Its name.
+    pub name: String,
+    /// Steps the stage took in the study.
+    pub stage_steps: u64,
+    /// Steps timed.
+    pub sampled_steps: u64,
+    /// Wall-clock seconds per step of the sample.
+    pub seconds_per_step: f64,
+    /// The cost model's seconds per step for the state the stage starts
+    /// from, on this machine and its threads.
+    pub estimated_per_step: f64,
+}
+
+impl StageSample {
+    /// The stage's wall time at the sampled pace, s.
+    pub fn seconds(&self) -> f64 {
+        self.stage_steps as f64 * self.seconds_per_step
+    }
+}
+
+/// A run's stages timed again, all in one call of `--retime`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Retimed {
+    /// When that call began (Unix seconds): samples of different calls are
+    /// not compared.
+    pub at: u64,
+    /// Worker threads the samples ran on.
+    pub threads: usize,
+    /// Every stage.
+    pub stages: Vec<StageSample>,
+}
+
+impl Retimed {
+    /// The run's wall time at the sampled pace, s.
+    pub fn seconds(&self) -> f64 {
+        self.stages.iter().map(StageSample::seconds).sum()
+    }
+
+    /// The stage-weighted ratio of the cost model's time to the sampled one.
+    pub fn model_ratio(&self) -> f64 {
+        let estimated: f64 = self
+            .stages
+            .iter()
+            .map(|s| s.stage_steps as f64 * s.estimated_per_step)
+            .sum();
+        estimated / self.seconds()
+    }
+
+    /// Reads the re-timing in `dir`, when there is one.
+    pub fn read(dir: &Path) -> Result<Option<Retimed>, String> {
+        let path = dir.join(RETIME);
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            return Ok(None);
+        };
+        let bad = |line: usize, why: &str| format!("{}:{line}: {why}", path.display());
+        let mut retimed = Retimed {
+            at: 0,
+            threads: 0,
+            stages: Vec::new(),
+        };
+        for (k, line) in text.lines().enumerate().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let [at, threads, name, stage_steps, sampled, per_step, estimated] = f[..] else {
+                return Err(bad(k + 1, "expected 7 fields"));
+            };
+            let int = |s: &str| s.parse::<u64>().map_err(|e| bad(k + 1, &e.to_string()));
+            let real = |s: &str| s.parse::<f64>().map_err(|e| bad(k + 1, &e.to_string()));
+            retimed.at = int(at)?;
+            retimed.threads = int(threads)? as usize;
+            retimed.stages.push(StageSample {
+                name: name.to_string(),
+                stage_steps: int(stage_steps)?,
+                sampled_steps: int(sampled)?,
+                seconds_per_step: real(per_step)?,
+                estimated_per_step: real(estimated)?,
+            });
+        }
+        Ok(Some(retimed))
+    }
+
+    fn write(&self, dir: &Path) -> Result<(), String> {
+        let mut text = String::from(
+            "retimed_at,threads,stage,stage_steps,sampled_steps,seconds_per_step,estimated_seconds_per_step\n",
+        );
+        for s in &self.stages {
+            text.push_str(&format!(
+                "{},{},{},{},{},{},{}\n",
+                self.at,
+                self.threads,
+                s.name,
+                s.stage_steps,
+                s.sampled_steps,
+                number(s.seconds_per_step),
+                number(s.estimated_per_step)
+            ));
+        }
+        let path = dir.join(RETIME);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// Times again every finished run of `results`, one after another, and
+/// writes each one's [`RETIME`]; returns how many it timed. Runs that
+/// failed or have not finished are left as they are. Ctrl-C stops it
+/// between samples: the runs timed before keep a call of their own, which
+/// the report does not mix with earlier ones.
+pub fn retime(results: &[RunResult], stop: &AtomicBool, machine: Machine) -> Result<usize, String> {
+    let at = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut timed = 0;
+    for r in results {
+        let Some(finished) = r.finished() else {
+            continue;
+        };
+        let scene = r.run.dir.join("scene.toml");
+        let source = SceneSource::from_file(&scene).map_err(|e| e.to_string())?;
+        let loaded = LoadedScene::load(source, &[]).map_err(|e| e.to_string())?;
+        let mut stages = Vec::new();
+        for (k, stage) in finished.stages.iter().enumerate() {
+            let before = k.checked_sub(1).map(|j| &finished.stages[j]);
+            match sample(&loaded, &r.run, (before, k, stage), stop, machine)? {
+                Some(s) => stages.push(s),
+                None => return Ok(timed),
+            }
+        }
+        Retimed {
+            at,
+            threads: rayon::current_num_threads(),
+            stages,
+        }
+        .write(&r.run.dir)?;
+        timed += 1;
+    }
+    Ok(timed)
+}
+
+/// Times the first [`SAMPLE_STEPS`] steps of stage `k` of `run` from the
+/// state the stage before it saved (the scene's start for the first), and
+/// asks the cost model for the same state; None when Ctrl-C stopped it.
+fn sample(
+    loaded: &LoadedScene,
+    run: &StudyRun,
+    (before, k, stage): (Option<&StageCost>, usize, &StageCost),
+    stop: &AtomicBool,
+    machine: Machine,
+) -> Result<Option<StageSample>, String> {
+    let fail = |e: String| format!("{}: timing stage {}: {e}", run.name, stage.name);
+    let from: Option<PathBuf> = before.map(|b| run.dir.join(format!("{k:02}_{}.ckpt", b.name)));
+    let sampled_steps = SAMPLE_STEPS.min(stage.steps).max(1);
+    let out = run.dir.join(SAMPLE_DIR);
+    let options = RunOptions {
+        out: out.clone(),
+        end: End::Steps(stage.start_step + sampled_steps),
+        resume: None,
+        from,
+        stage: Some(stage.name.clone()),
+        overwrite: true,
+    };
+    let estimate = run::estimate_run(loaded, &options, machine).map_err(|e| fail(e.to_string()))?;
+    let first = estimate
+        .stages
+        .first()
+        .ok_or_else(|| fail("the cost model estimated no stage".into()))?;
+    let estimated_per_step = first.seconds.likely / first.steps.likely.max(1.0);
+    let summary = run::run(loaded, &options, stop, &mut Silent).map_err(|e| fail(e.to_string()));
+    std::fs::remove_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
+    let summary = summary?;
+    if summary.outcome == Outcome::Interrupted {
+        return Ok(None);
+    }
+    Ok(Some(StageSample {
+        name: stage.name.clone(),
+        stage_steps: stage.steps,
+        sampled_steps: summary.steps_run,
+        seconds_per_step: summary.wall.as_secs_f64() / summary.steps_run.max(1) as f64,
+        estimated_per_step,
+    }))
+}
