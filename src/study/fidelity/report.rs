@@ -593,11 +593,13 @@ fn cost_table(m: &mut String, a: &Analysis) {
         m,
         "\nWall time: each run's own, on the worker threads it was given (RAYON_NUM_THREADS, or \
          every core; this report was written with {threads} thread{}), on a machine it may have \
-         shared. Sampled: each stage's first {} steps (all of a shorter stage) timed again from \
-         the state the run saved, every run one after another in one `--retime` call, times the \
-         stage's steps. {} The estimate is the cost model's (`--estimate`) before the run.\n",
+         shared. Sampled: each stage's first {} steps (all of a shorter stage) timed {} times \
+         from the state the run saved, every run one after another in one `--retime` call, the \
+         median pace times the stage's steps. {} The estimate is the cost model's (`--estimate`) \
+         before the run.\n",
         if threads == 1 { "" } else { "s" },
         super::retime::SAMPLE_STEPS,
+        super::retime::REPEATS,
         match a.sampled {
             true => "The speed-ups and particle-steps/s are of the sampled times, the reference timed in the same call.",
             false => "The speed-ups and particle-steps/s are of the wall times: not every finished run was sampled in one call (`ballast study fidelity --out <this study> --retime` samples them all).",

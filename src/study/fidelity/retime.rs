@@ -8,20 +8,24 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use super::results::{RunResult, StageCost};
 use super::scenes::StudyRun;
+use crate::dem::World;
 use crate::io::csv::number;
 use crate::run::estimate::Machine;
-use crate::run::progress::Silent;
-use crate::run::{self, End, Outcome, RunOptions};
+use crate::run::history::Marks;
+use crate::run::{self, End, Outcome, Progress, RunOptions};
 use crate::scene::{LoadedScene, SceneSource};
 
 /// Steps timed per stage (all of a shorter stage): a few seconds of the
-/// reference's stages, long enough that the first neighbour build and the
-/// stage's setup are a small part of it.
-pub const SAMPLE_STEPS: u64 = 4000;
+/// reference's stages.
+pub const SAMPLE_STEPS: u64 = 2000;
+
+/// Samples per stage, of which the median pace is kept: two samples of the
+/// same steps on this 2-core machine differ by up to a third.
+pub const REPEATS: usize = 3;
 
 /// What a run's re-timing holds.
 pub const RETIME: &str = "retime.csv";
@@ -38,15 +42,22 @@ pub struct StageSample {
     pub stage_steps: u64,
     /// Steps timed.
     pub sampled_steps: u64,
-    /// Wall-clock seconds per step of the sample.
+    /// Wall-clock seconds per step: the median over [`REPEATS`] samples,
+    /// each timed from its first report of progress to its last (the
+    /// stage's setup and its first chunk of steps left out).
     pub seconds_per_step: f64,
+    /// Touching contacts halfway through the first sample.
+    pub contacts: usize,
+    /// Pairs the contact stage looked at each step then (its near list).
+    pub pairs: usize,
     /// The cost model's seconds per step for the state the stage starts
     /// from, on this machine and its threads.
     pub estimated_per_step: f64,
 }
 
 impl StageSample {
-    /// The stage's wall time at the sampled pace, s.
+    /// The stage's steps at the sampled pace, s (its setup, a fill's
+    /// templates packed or walls brought in, a second or two, left out).
     pub fn seconds(&self) -> f64 {
         self.stage_steps as f64 * self.seconds_per_step
     }
@@ -70,13 +81,15 @@ impl Retimed {
         self.stages.iter().map(StageSample::seconds).sum()
     }
 
-    /// The stage-weighted ratio of the cost model's time to the sampled one.
+    /// The ratio of the cost model's time for the steps of every stage to
+    /// the sampled one.
     pub fn model_ratio(&self) -> f64 {
         let estimated: f64 = self
             .stages
             .iter()
             .map(|s| s.stage_steps as f64 * s.estimated_per_step)
             .sum();
+
         estimated / self.seconds()
     }
 
@@ -94,8 +107,10 @@ impl Retimed {
         };
         for (k, line) in text.lines().enumerate().skip(1) {
             let f: Vec<&str> = line.split(',').collect();
-            let [at, threads, name, stage_steps, sampled, per_step, estimated] = f[..] else {
-                return Err(bad(k + 1, "expected 7 fields"));
+            let [at, threads, name, stage_steps, sampled, per_step, contacts, pairs, estimated] =
+                f[..]
+            else {
+                return Err(bad(k + 1, "expected 9 fields"));
             };
             let int = |s: &str| s.parse::<u64>().map_err(|e| bad(k + 1, &e.to_string()));
             let real = |s: &str| s.parse::<f64>().map_err(|e| bad(k + 1, &e.to_string()));
@@ -106,6 +121,8 @@ impl Retimed {
                 stage_steps: int(stage_steps)?,
                 sampled_steps: int(sampled)?,
                 seconds_per_step: real(per_step)?,
+                contacts: int(contacts)? as usize,
+                pairs: int(pairs)? as usize,
                 estimated_per_step: real(estimated)?,
             });
         }
@@ -114,17 +131,19 @@ impl Retimed {
 
     fn write(&self, dir: &Path) -> Result<(), String> {
         let mut text = String::from(
-            "retimed_at,threads,stage,stage_steps,sampled_steps,seconds_per_step,estimated_seconds_per_step\n",
+            "retimed_at,threads,stage,stage_steps,sampled_steps,seconds_per_step,contacts,pairs,estimated_seconds_per_step\n",
         );
         for s in &self.stages {
             text.push_str(&format!(
-                "{},{},{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{},{},{}\n",
                 self.at,
                 self.threads,
                 s.name,
                 s.stage_steps,
                 s.sampled_steps,
                 number(s.seconds_per_step),
+                s.contacts,
+                s.pairs,
                 number(s.estimated_per_step)
             ));
         }
@@ -197,17 +216,65 @@ fn sample(
         .first()
         .ok_or_else(|| fail("the cost model estimated no stage".into()))?;
     let estimated_per_step = first.seconds.likely / first.steps.likely.max(1.0);
-    let summary = run::run(loaded, &options, stop, &mut Silent).map_err(|e| fail(e.to_string()));
-    std::fs::remove_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
-    let summary = summary?;
-    if summary.outcome == Outcome::Interrupted {
-        return Ok(None);
+    let mut paces = Vec::new();
+    let mut seen = None;
+    for _ in 0..REPEATS {
+        let mut clock = Clock {
+            counts_at: stage.start_step + sampled_steps / 2,
+            ..Clock::default()
+        };
+        let summary = run::run(loaded, &options, stop, &mut clock).map_err(|e| fail(e.to_string()));
+        std::fs::remove_dir_all(&out).map_err(|e| fail(format!("{}: {e}", out.display())))?;
+        let summary = summary?;
+        if summary.outcome == Outcome::Interrupted {
+            return Ok(None);
+        }
+        let whole = summary.wall.as_secs_f64() / summary.steps_run.max(1) as f64;
+        paces.push(clock.pace().unwrap_or(whole));
+        seen = seen.or(clock.counts.map(|c| (summary.steps_run, c)));
     }
+    paces.sort_by(f64::total_cmp);
+    let (steps_run, (contacts, pairs)) = seen.unwrap_or((sampled_steps, (0, 0)));
     Ok(Some(StageSample {
         name: stage.name.clone(),
         stage_steps: stage.steps,
-        sampled_steps: summary.steps_run,
-        seconds_per_step: summary.wall.as_secs_f64() / summary.steps_run.max(1) as f64,
+        sampled_steps: steps_run,
+        seconds_per_step: paces[paces.len() / 2],
+        contacts,
+        pairs,
         estimated_per_step,
     }))
+}
+
+/// Times a sample from its first report of progress (after the stage's
+/// setup and its first chunk of steps) to its last, and counts the
+/// contacts and the pairs looked at halfway through it.
+#[derive(Debug, Default)]
+struct Clock {
+    first: Option<(Instant, u64)>,
+    last: Option<(Instant, u64)>,
+    counts_at: u64,
+    counts: Option<(usize, usize)>,
+}
+
+impl Clock {
+    /// Seconds per step between the first report and the last, when they
+    /// are apart.
+    fn pace(&self) -> Option<f64> {
+        let ((t0, s0), (t1, s1)) = (self.first?, self.last?);
+        (s1 > s0).then(|| (t1 - t0).as_secs_f64() / (s1 - s0) as f64)
+    }
+}
+
+impl Progress for Clock {
+    fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, _: &str) {
+        let now = (Instant::now(), world.steps());
+        self.first.get_or_insert(now);
+        self.last = Some(now);
+        if self.counts.is_none() && world.steps() >= self.counts_at {
+            self.counts = Some((world.contact_count(), world.neighbour_pairs()));
+        }
+    }
+
+    fn finish(&mut self) {}
 }
