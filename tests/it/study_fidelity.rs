@@ -214,6 +214,33 @@ fn fidelity_study_runs_its_levels_and_writes_every_column_and_chart() {
             assert!(cells[column(name)].parse::<f64>().unwrap() > 0.0, "{line}");
         }
     }
+    // a study cut off after a level's bed, before the rest of it saved a
+    // state of its own (the folder's checkpoint is still the bed run's last),
+    // runs the rest again from the bed, to the same figures
+    let level = &retimed[2];
+    let first = level.finished().unwrap();
+    for (k, stage) in first.stages.iter().enumerate().skip(1) {
+        let saved = level
+            .run
+            .dir
+            .join(format!("{:02}_{}.ckpt", k + 1, stage.name));
+        std::fs::remove_file(saved).unwrap();
+    }
+    let bed = level
+        .run
+        .dir
+        .join(format!("01_{}.ckpt", first.stages[0].name));
+    std::fs::copy(&bed, level.run.dir.join("checkpoint.ckpt")).unwrap();
+    let again = fidelity::fidelity(&resumed, &AtomicBool::new(false), &mut Silent).unwrap();
+    let rerun = again[2]
+        .finished()
+        .expect("the level cut off after its bed finished");
+    let steps = |f: &fidelity::LevelResult| f.stages.iter().map(|s| s.steps).collect::<Vec<_>>();
+    assert_eq!(
+        (&rerun.reading, steps(rerun)),
+        (&first.reading, steps(first))
+    );
+
     // Ctrl-C before the first sample times nothing and keeps the last call's samples
     let kept = std::fs::read(retimed[0].run.dir.join("retime.csv")).unwrap();
     let (timed, _) = fidelity::retimed(&options, &AtomicBool::new(true)).unwrap();

@@ -232,17 +232,28 @@ fn run_level(
     let world = checkpoint::read(&bed_checkpoint)
         .map_err(|e| fail(format!("{}: {e}", bed_checkpoint.display())))?
         .world;
-    // the rest has begun once it writes its own history
-    let begun = history.exists();
+    let begun = history.exists() && saved_after(&cut_off, world.steps())?;
     let loaded = scenes::write(reference, run, out, machine, (Some(&world), begun))?;
     let options = RunOptions {
-        resume: (begun && cut_off.exists()).then_some(cut_off),
+        resume: begun.then_some(cut_off),
         from: (!begun).then_some(bed_checkpoint),
         overwrite: true,
         ..RunOptions::whole(run.dir.clone())
     };
     finish(run::run(&loaded, &options, stop, progress).map_err(|e| fail(e.to_string()))?)
         .map_err(fail)
+}
+
+/// Whether the checkpoint at `path` holds a state after step `bed`: the
+/// rest of a level has begun once it has saved a state of its own, and until
+/// then the folder's checkpoint is the last state of the bed's run (a study
+/// cut off between the two starts the rest again from the bed).
+fn saved_after(path: &Path, bed: u64) -> Result<bool, String> {
+    if !path.exists() {
+        return Ok(false);
+    }
+    let saved = checkpoint::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(saved.world.steps() > bed)
 }
 
 /// A run's end as the study sees it: interrupted, or done.
