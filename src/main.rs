@@ -126,6 +126,15 @@ enum Command {
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=8),
               conflicts_with_all = ["effects", "render", "export_lammps"])]
         tiles: u8,
+        /// Times the bed of irregular stones too (the first stage of
+        /// half_track_stones: 470 clumps, 17 030 member spheres) after the
+        /// packing of free spheres, in the same call on the same threads,
+        /// and says what a member sphere costs against a free one.
+        #[arg(long, conflicts_with_all = ["effects", "render", "export_lammps", "cost"])]
+        clumps: bool,
+        /// Checkpoint of the settled bed of stones, as --settled is of the packing.
+        #[arg(long, requires = "clumps")]
+        settled_clumps: Option<PathBuf>,
     },
 }
 
@@ -174,6 +183,8 @@ fn main() -> ExitCode {
             render,
             settled,
             tiles,
+            clumps,
+            settled_clumps,
         }) => {
             if cost {
                 return cli::cost_bench();
@@ -214,15 +225,26 @@ fn main() -> ExitCode {
                     }
                 };
             }
-            bench(&ballast::bench::BenchOptions {
+            let spheres = ballast::bench::BenchOptions {
                 settle_steps,
                 timed_steps,
                 repeats,
-                threads,
+                threads: threads.clone(),
                 settled,
                 tiles: tiles.into(),
                 ..Default::default()
-            })
+            };
+            if clumps {
+                let stones = ballast::bench::clumps::ClumpBenchOptions {
+                    timed_steps,
+                    repeats,
+                    threads,
+                    settled: settled_clumps,
+                    sets: Vec::new(),
+                };
+                return cli::clump_bench(&spheres, &stones);
+            }
+            bench(&spheres)
         }
         Some(Command::App { scene }) => app::run(scene),
         None if app::has_display() => app::run(None),

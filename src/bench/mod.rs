@@ -7,6 +7,7 @@
 //! with ±2 mm seeded jitter, settled, then timed. The same initial state can be
 //! written as a LAMMPS/LIGGGHTS data file so both codes start identically.
 
+pub mod clumps;
 pub mod cost;
 
 use std::io::Write;
@@ -357,48 +358,21 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
     log(&format!(
         "settled: coordination {coordination:.3}, slab solid fraction {slab_fraction:.4}"
     ));
-    let mut timings = Vec::new();
     let mut heap_bytes = world.heap_bytes();
     // as a timed run lists them: a world read from a checkpoint lists the
     // whole Verlet list until its first step filters it
     let mut pairs_per_particle = world.neighbour_pairs() as f64 / n as f64;
     let mut two_worlds_anonymous = None;
-    for &threads in &opts.threads {
-        let mut rates = Vec::new();
-        let mut stages = Vec::new();
-        for rep in 0..opts.repeats {
-            let mut w = world.clone();
-            w.timers = StepTimers::default();
-            let t0 = Instant::now();
-            pool(threads).install(|| with_pool_awake(|| w.run(opts.timed_steps)))?;
-            let elapsed = t0.elapsed().as_secs_f64();
-            let rate = (n as f64 * opts.timed_steps as f64) / elapsed;
-            log(&format!(
-                "{threads} thread(s), repeat {}: {:.3} M particle-steps/s",
-                rep + 1,
-                rate / 1e6
-            ));
-            rates.push(rate);
-            stages.push(w.timers.total.map(|d| d / opts.timed_steps as u32));
+    let timings = time_threads(
+        &world,
+        (&opts.threads, opts.repeats, opts.timed_steps),
+        &mut log,
+        |w| {
             heap_bytes = w.heap_bytes();
             pairs_per_particle = w.neighbour_pairs() as f64 / n as f64;
             two_worlds_anonymous = two_worlds_anonymous.max(resident("RssAnon:"));
-        }
-        let mut sorted = rates.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = sorted[sorted.len() / 2];
-        let stage_per_step = std::array::from_fn(|s| {
-            let mut v: Vec<Duration> = stages.iter().map(|st| st[s]).collect();
-            v.sort();
-            v[v.len() / 2]
-        });
-        timings.push(ThreadTiming {
-            threads,
-            particle_steps_per_second: median,
-            all: rates,
-            stage_per_step,
-        });
-    }
+        },
+    )?;
     Ok(BenchReport {
         particles: n,
         settle_time,
@@ -412,6 +386,57 @@ pub fn run(opts: &BenchOptions, mut log: impl FnMut(&str)) -> Result<BenchReport
         settled,
         two_worlds_anonymous,
     })
+}
+
+/// Times copies of `world` for `steps` steps on each of `threads`, `repeats`
+/// times each, and keeps each count's median: sphere-steps per second
+/// (clump members counted, as contact detection sees them) and the median
+/// time per step of each part. `after` sees each timed copy at its end.
+pub fn time_threads(
+    world: &World,
+    (threads, repeats, steps): (&[usize], usize, u64),
+    log: &mut impl FnMut(&str),
+    mut after: impl FnMut(&World),
+) -> Result<Vec<ThreadTiming>, crate::dem::DemError> {
+    let n = world.spheres.len() as f64;
+    let mut timings = Vec::new();
+    for &count in threads {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(count)
+            .build()
+            .expect("thread pool");
+        let mut rates = Vec::new();
+        let mut parts = Vec::new();
+        for rep in 0..repeats.max(1) {
+            let mut w = world.clone();
+            w.timers = StepTimers::default();
+            let t0 = Instant::now();
+            pool.install(|| with_pool_awake(|| w.run(steps)))?;
+            let rate = n * steps as f64 / t0.elapsed().as_secs_f64();
+            log(&format!(
+                "{count} thread(s), repeat {}: {:.3} M sphere-steps/s",
+                rep + 1,
+                rate / 1e6
+            ));
+            rates.push(rate);
+            parts.push(w.timers.total.map(|d| d / steps as u32));
+            after(&w);
+        }
+        let mut sorted = rates.clone();
+        sorted.sort_by(f64::total_cmp);
+        let stage_per_step = std::array::from_fn(|s| {
+            let mut v: Vec<Duration> = parts.iter().map(|p| p[s]).collect();
+            v.sort();
+            v[v.len() / 2]
+        });
+        timings.push(ThreadTiming {
+            threads: count,
+            particle_steps_per_second: sorted[sorted.len() / 2],
+            all: rates,
+            stage_per_step,
+        });
+    }
+    Ok(timings)
 }
 
 /// What one effect costs on a settled packing.
@@ -571,6 +596,34 @@ fn status_bytes(status: &str, key: &str) -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// Each thread count's median rate in millions of `unit`, every repeat's
+/// beside it, and the median time per step of each part.
+pub fn write_timings(
+    f: &mut std::fmt::Formatter<'_>,
+    timings: &[ThreadTiming],
+    unit: &str,
+) -> std::fmt::Result {
+    for t in timings {
+        writeln!(
+            f,
+            "{} thread(s): {:.3} M {unit} (median of {:?})",
+            t.threads,
+            t.particle_steps_per_second / 1e6,
+            t.all
+                .iter()
+                .map(|r| format!("{:.3}", r / 1e6))
+                .collect::<Vec<_>>()
+        )?;
+        let parts: Vec<String> = StepTimers::NAMES
+            .iter()
+            .zip(&t.stage_per_step)
+            .map(|(name, d)| format!("{name} {:.1} µs", d.as_secs_f64() * 1e6))
+            .collect();
+        writeln!(f, "  per step: {}", parts.join(", "))?;
+    }
+    Ok(())
+}
+
 impl std::fmt::Display for BenchReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.settle_time {
@@ -596,29 +649,7 @@ impl std::fmt::Display for BenchReport {
             "solid fraction of the slab 0.2 m < z < 0.5 m: {:.4}",
             self.slab_fraction
         )?;
-        for t in &self.timings {
-            writeln!(
-                f,
-                "{} thread(s): {:.3} M particle-steps/s (median of {:?})",
-                t.threads,
-                t.particle_steps_per_second / 1e6,
-                t.all
-                    .iter()
-                    .map(|r| format!("{:.3}", r / 1e6))
-                    .collect::<Vec<_>>()
-            )?;
-            let names = StepTimers::NAMES;
-            let parts: Vec<String> = (0..4)
-                .map(|s| {
-                    format!(
-                        "{} {:.1} µs",
-                        names[s],
-                        t.stage_per_step[s].as_secs_f64() * 1e6
-                    )
-                })
-                .collect();
-            writeln!(f, "  per step: {}", parts.join(", "))?;
-        }
+        write_timings(f, &self.timings, "particle-steps/s")?;
         writeln!(
             f,
             "world memory: {:.0} bytes per particle",

@@ -45,6 +45,39 @@ impl SceneArg {
     }
 }
 
+/// `ballast bench --clumps`: the dense packing of free spheres, then the
+/// bed of stones, timed in the same call on the same thread counts, and
+/// what a member sphere costs against a free one.
+pub fn clump_bench(
+    spheres: &ballast::bench::BenchOptions,
+    clumps: &ballast::bench::clumps::ClumpBenchOptions,
+) -> ExitCode {
+    let log = |line: &str| eprintln!("{line}");
+    let free = match ballast::bench::run(spheres, log) {
+        Ok(report) => report,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let stones = match ballast::bench::clumps::run(clumps, log) {
+        Ok(report) => report,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    print!("{free}{stones}");
+    for (s, c) in free.timings.iter().zip(&stones.timings) {
+        println!(
+            "{} thread(s): a member sphere's step costs {:.2} times a free sphere's",
+            s.threads,
+            s.particle_steps_per_second / c.particle_steps_per_second
+        );
+    }
+    ExitCode::SUCCESS
+}
+
 /// `ballast bench --cost`: the cost model's fit, then its held-out scenes.
 pub fn cost_bench() -> ExitCode {
     use ballast::bench::cost;

@@ -5,6 +5,7 @@
 #[macro_use]
 mod common;
 
+mod bench_clumps;
 mod blow_up_and_time_step;
 mod bonds;
 mod bubble_pack;
