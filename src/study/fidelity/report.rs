@@ -17,6 +17,30 @@ use crate::study::charts;
 /// within the scatter or under this share of the reference's value.
 pub const QUICK_TOLERANCE: f64 = 0.25;
 
+/// A run whose peak tine force is more than this many times the median of
+/// the reference's fills jammed: a stone caught under or between tines that
+/// follow a prescribed path is pressed into the floor or the next tine with
+/// whatever force it takes (the reference's fills read 64 to 75 kN where
+/// one jammed read 1.25 MN), so its force and work metrics measure the jam,
+/// not the ballast.
+pub const JAM_FACTOR: f64 = 10.0;
+
+/// Index of the peak tine force in [`METRICS`].
+const PEAK_FORCE: usize = 8;
+
+/// The runs of `peaks` (peak tine forces) that jammed against `reference`,
+/// the peaks of the reference's fills: those above [`JAM_FACTOR`] times
+/// their median.
+fn jammed(peaks: &[f64], reference: &[f64]) -> Vec<bool> {
+    let mut sorted = reference.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = match sorted.len() {
+        0 => return vec![false; peaks.len()],
+        n => sorted[n / 2],
+    };
+    peaks.iter().map(|&p| p > JAM_FACTOR * median).collect()
+}
+
 /// The reference's values and scatter, and each finished run's errors.
 struct Analysis<'a> {
     /// Mean over the reference's seeds.
@@ -40,6 +64,8 @@ struct Analysis<'a> {
 struct Row<'a> {
     run: &'a StudyRun,
     result: &'a LevelResult,
+    /// Its tines jammed ([`JAM_FACTOR`]).
+    jammed: bool,
     errors: Values,
     l2: f64,
 }
@@ -123,11 +149,17 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
         .filter(|r| r.run.is_reference())
         .filter_map(RunResult::finished)
         .collect();
-    // a seed that threw a stone is no reference while another is left
+    let peaks = |runs: &[&LevelResult]| -> Vec<f64> {
+        runs.iter().map(|r| r.reading.values[PEAK_FORCE]).collect()
+    };
+    let fill_peaks = peaks(&finished);
+    let fill_jammed = jammed(&fill_peaks, &fill_peaks);
+    // a seed that threw a stone or jammed is no reference while another is left
     let clean: Vec<&LevelResult> = finished
         .iter()
-        .copied()
-        .filter(|s| s.thrown().is_none())
+        .zip(&fill_jammed)
+        .filter(|(s, &j)| s.thrown().is_none() && !j)
+        .map(|(s, _)| *s)
         .collect();
     let seeds = if clean.is_empty() { finished } else { clean };
     if seeds.is_empty() {
@@ -145,6 +177,7 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
     });
     let every: Vec<&LevelResult> = results.iter().filter_map(RunResult::finished).collect();
     let sampled = one_retime(&every);
+    let jam = jammed(&peaks(&every), &fill_peaks);
     let wall = mean(
         &seeds
             .iter()
@@ -154,9 +187,11 @@ fn analyse(results: &[RunResult]) -> Option<Analysis<'_>> {
     let rows = results
         .iter()
         .filter_map(|r| Some((&r.run, r.finished()?)))
-        .map(|(run, result)| Row {
+        .zip(jam)
+        .map(|((run, result), jammed)| Row {
             run,
             result,
+            jammed,
             errors: std::array::from_fn(|m| result.reading.values[m] - reference[m]),
             l2: l2_distance(&result.reading.tine_force, &history),
         })
@@ -441,7 +476,7 @@ fn markdown(reference: &Reference, results: &[RunResult], a: Option<&Analysis>) 
         );
         return m;
     };
-    thrown(&mut m, a);
+    suspect(&mut m, a);
     recommendation(&mut m, a);
     cost_table(&mut m, a);
     cost_model(&mut m, a);
@@ -464,9 +499,13 @@ fn markdown(reference: &Reference, results: &[RunResult], a: Option<&Analysis>) 
     m
 }
 
-/// Warns of the runs in which a body was thrown.
-fn thrown(m: &mut String, a: &Analysis) {
-    let lines: Vec<String> = a
+/// Warns of the runs in which a body was thrown or the tines jammed.
+fn suspect(m: &mut String, a: &Analysis) {
+    let left_out = |r: &Row| match r.run.is_reference() {
+        true => "; left out of the reference's mean and scatter while a seed without one is left",
+        false => "",
+    };
+    let mut lines: Vec<String> = a
         .rows
         .iter()
         .filter_map(|r| {
@@ -475,22 +514,38 @@ fn thrown(m: &mut String, a: &Analysis) {
                 "- **{}**: a body left stage {stage} at {speed:.1} m/s (above {THROWN_SPEED} m/s): a \
                  stone caught and thrown, so its metrics and its time are suspect{}",
                 r.run.name,
-                match r.run.is_reference() {
-                    true => "; left out of the reference's mean and scatter while a seed without one is left",
-                    false => "",
-                }
+                left_out(r)
             ))
         })
         .collect();
+    lines.extend(a.rows.iter().filter(|r| r.jammed).map(|r| {
+        format!(
+            "- **{}**: its peak tine force, {:.0} kN, is more than {JAM_FACTOR} times the median \
+             of the reference's fills: a stone jammed under or between the tines, which follow \
+             their path whatever it takes, so its force and work metrics measure the jam{}",
+            r.run.name,
+            r.result.reading.values[PEAK_FORCE] / 1e3,
+            left_out(r)
+        )
+    }));
     if !lines.is_empty() {
-        let _ = writeln!(m, "## Runs with a thrown body\n\n{}\n", lines.join("\n"));
+        let _ = writeln!(
+            m,
+            "## Runs with a thrown body or jammed tines\n\n{}\n",
+            lines.join("\n")
+        );
     }
 }
 
 fn recommendation(m: &mut String, a: &Analysis) {
     let _ = writeln!(m, "## Recommendation\n");
     let candidates: Vec<&Row> = {
-        let mut c: Vec<&Row> = a.rows.iter().filter(|r| !r.run.is_reference()).collect();
+        // a level whose tines jammed is never recommended, whatever its errors
+        let mut c: Vec<&Row> = a
+            .rows
+            .iter()
+            .filter(|r| !r.run.is_reference() && !r.jammed)
+            .collect();
         c.sort_by(|x, y| a.seconds(x.result).total_cmp(&a.seconds(y.result)));
         c
     };
@@ -780,6 +835,15 @@ fn unfinished(m: &mut String, results: &[RunResult]) {
 mod tests {
     use super::*;
     use crate::study::fidelity::levels::chosen;
+
+    #[test]
+    fn a_run_whose_peak_tine_force_is_ten_times_the_fills_median_jammed() {
+        // the full-scale reference's three fills, then two levels
+        let fills = [64e3, 1254e3, 75e3];
+        assert_eq!(jammed(&fills, &fills), [false, true, false]);
+        assert_eq!(jammed(&[749e3, 751e3, 5e6], &fills), [false, true, true]);
+        assert_eq!(jammed(&[1e9], &[]), [false], "no fill, no median");
+    }
 
     #[test]
     fn the_pair_worth_measuring_is_the_fastest_passing_level_of_each_of_two_kinds() {
