@@ -7,13 +7,13 @@
 //! packing timed in the same call: a member that costs no more than a free
 //! sphere is the target (issue 48).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use super::{time_threads, ThreadTiming};
+use super::{read_settled, time_threads, write_settled, ThreadTiming};
 use crate::dem::World;
-use crate::run::checkpoint::{self, Checkpoint};
+use crate::run::checkpoint;
 use crate::run::{progress::Silent, RunOptions};
 use crate::scene::{LoadedScene, SceneSource};
 
@@ -71,16 +71,9 @@ fn settled_bed(
 ) -> Result<(World, Option<Duration>), String> {
     let label = label(&opts.sets);
     if let Some(path) = opts.settled.as_ref().filter(|p| p.exists()) {
-        let saved = checkpoint::read(path).map_err(|e| e.to_string())?;
-        if saved.scene != label {
-            return Err(format!(
-                "{} holds '{}', not '{label}'; remove it or give another --settled-clumps path",
-                path.display(),
-                saved.scene
-            ));
-        }
+        let world = read_settled(path, &label, "--settled-clumps").map_err(|e| e.to_string())?;
         log(&format!("settled bed read from {}", path.display()));
-        return Ok((saved.world, None));
+        return Ok((world, None));
     }
     let source = SceneSource::example(SCENE).map_err(|e| e.to_string())?;
     let loaded = LoadedScene::load(source, &opts.sets).map_err(|e| e.to_string())?;
@@ -103,23 +96,12 @@ fn settled_bed(
         .map_err(|e| e.to_string())?;
     let settle_time = start.elapsed();
     let end = dir.path().join(format!("01_{first}.ckpt"));
-    let world = checkpoint::read(&end).map_err(|e| e.to_string())?.world;
+    let mut world = checkpoint::read(&end).map_err(|e| e.to_string())?.world;
     if let Some(path) = &opts.settled {
-        write_bed(path, label, world.clone())?;
+        world = write_settled(path, label, world).map_err(|e| e.to_string())?;
         log(&format!("settled bed written to {}", path.display()));
     }
     Ok((world, Some(settle_time)))
-}
-
-fn write_bed(path: &Path, scene: String, world: World) -> Result<(), String> {
-    let saved = Checkpoint {
-        program: env!("CARGO_PKG_VERSION").to_string(),
-        scene,
-        world,
-        cycle: None,
-        stage: None,
-    };
-    checkpoint::write(path, &saved).map_err(|e| e.to_string())
 }
 
 /// Runs the clump benchmark, reporting progress through `log`.

@@ -261,7 +261,7 @@ pub enum BenchError {
     #[error("tiles is 0; the bed needs at least 1 x 1 periodic cells (allowed: 1 or more)")]
     NoTiles,
     /// The settled checkpoint holds another packing.
-    #[error("{path} holds '{found}', not '{expected}'; remove it or give another --settled path")]
+    #[error("{path} holds '{found}', not '{expected}'; remove it or give another {flag} path")]
     OtherPacking {
         /// File.
         path: std::path::PathBuf,
@@ -269,6 +269,8 @@ pub enum BenchError {
         found: String,
         /// What this run needs.
         expected: String,
+        /// The option that names the file.
+        flag: &'static str,
     },
 }
 
@@ -292,19 +294,11 @@ fn settled_packing(
     pool: &rayon::ThreadPool,
     log: &mut impl FnMut(&str),
 ) -> Result<(World, Option<Duration>), BenchError> {
-    use crate::run::checkpoint;
     let label = settled_label(opts);
     if let Some(path) = opts.settled.as_ref().filter(|p| p.exists()) {
-        let saved = checkpoint::read(path)?;
-        if saved.scene != label {
-            return Err(BenchError::OtherPacking {
-                path: path.clone(),
-                found: saved.scene,
-                expected: label,
-            });
-        }
+        let world = read_settled(path, &label, "--settled")?;
         log(&format!("settled packing read from {}", path.display()));
-        return Ok((saved.world, None));
+        return Ok((world, None));
     }
     let mut world = tiled_packing(opts.seed, opts.tiles);
     let start = Instant::now();
@@ -323,18 +317,49 @@ fn settled_packing(
         ));
     }
     if let Some(path) = &opts.settled {
-        let saved = checkpoint::Checkpoint {
-            program: env!("CARGO_PKG_VERSION").to_string(),
-            scene: label,
-            world,
-            cycle: None,
-            stage: None,
-        };
-        checkpoint::write(path, &saved)?;
+        world = write_settled(path, label, world)?;
         log(&format!("settled packing written to {}", path.display()));
-        world = saved.world;
     }
     Ok((world, Some(start.elapsed())))
+}
+
+/// A benchmark's settled state read from `path`, refused when it was
+/// settled another way (its recorded scene is not `label`); `flag` is the
+/// option that named the file.
+pub fn read_settled(
+    path: &std::path::Path,
+    label: &str,
+    flag: &'static str,
+) -> Result<World, BenchError> {
+    let saved = crate::run::checkpoint::read(path)?;
+    if saved.scene != label {
+        return Err(BenchError::OtherPacking {
+            path: path.to_path_buf(),
+            found: saved.scene,
+            expected: label.to_string(),
+            flag,
+        });
+    }
+    Ok(saved.world)
+}
+
+/// Writes `world` to `path` as the settled state `label` (what
+/// [`read_settled`] checks), and gives it back.
+pub fn write_settled(
+    path: &std::path::Path,
+    label: String,
+    world: World,
+) -> Result<World, crate::run::checkpoint::CheckpointError> {
+    use crate::run::checkpoint;
+    let saved = checkpoint::Checkpoint {
+        program: env!("CARGO_PKG_VERSION").to_string(),
+        scene: label,
+        world,
+        cycle: None,
+        stage: None,
+    };
+    checkpoint::write(path, &saved)?;
+    Ok(saved.world)
 }
 
 /// Runs the benchmark, reporting progress through `log`.
