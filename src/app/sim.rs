@@ -106,7 +106,7 @@ pub struct Snapshot {
     /// The stage's criteria not met at its last check (empty before the
     /// first check, once they hold, and without criteria).
     pub unmet: Vec<String>,
-    /// Wall seconds per engine stage (neighbour, contacts, walls, integrate).
+    /// Wall seconds per part of a step (`StepTimers::NAMES`).
     pub timers: Vec<(&'static str, f64)>,
     /// Steps per wall second lately.
     pub rate: f64,

@@ -18,7 +18,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dem::awake::with_pool_awake;
-use crate::dem::timers::StepTimers;
+use crate::dem::timers::{StepTimers, PARTS};
 use crate::dem::{
     Domain, Interaction, Material, SphereSpec, TimeStep, Wall, WallShape, World, WorldBuilder,
     WorldConfig,
@@ -193,8 +193,8 @@ pub struct ThreadTiming {
     pub particle_steps_per_second: f64,
     /// Every repeat's figure.
     pub all: Vec<f64>,
-    /// Median time per step of each stage (neighbour, contacts, walls, integrate).
-    pub stage_per_step: [Duration; 4],
+    /// Median time per step of each part (`StepTimers::NAMES`).
+    pub stage_per_step: [Duration; PARTS],
 }
 
 /// What the benchmark measured.

@@ -12,17 +12,24 @@ pub enum StepPart {
     Contacts,
     /// Sphere–wall contacts and wall motion.
     Walls,
-    /// Time integration and the finite-state check.
+    /// Time integration of the spheres (clump members placed from their
+    /// clumps) and the finite-state check.
     Integrate,
+    /// The clumps' own rigid-body passes: their kicks and rotations, their
+    /// members' arms, and the sums of member forces onto each clump.
+    Clumps,
 }
+
+/// How many parts [`StepPart`] has.
+pub const PARTS: usize = 5;
 
 /// Times of the last step and totals since the world was built (or restored).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepTimers {
-    /// Last step, per part: neighbour, contacts, walls, integrate.
-    pub last: [Duration; 4],
+    /// Last step, per part, in the order of [`StepTimers::NAMES`].
+    pub last: [Duration; PARTS],
     /// Totals, same order.
-    pub total: [Duration; 4],
+    pub total: [Duration; PARTS],
     /// Number of neighbour list rebuilds.
     pub rebuilds: u64,
     /// Steps timed.
@@ -31,7 +38,8 @@ pub struct StepTimers {
 
 impl StepTimers {
     /// Names of the parts, in the order of the arrays.
-    pub const NAMES: [&'static str; 4] = ["neighbour", "contacts", "walls", "integrate"];
+    pub const NAMES: [&'static str; PARTS] =
+        ["neighbour", "contacts", "walls", "integrate", "clumps"];
 
     /// Runs `f`, adding its time to `part`.
     #[inline]
@@ -49,7 +57,7 @@ impl StepTimers {
     }
 
     pub(crate) fn begin_step(&mut self) {
-        self.last = [Duration::ZERO; 4];
+        self.last = [Duration::ZERO; PARTS];
         self.steps += 1;
     }
 }

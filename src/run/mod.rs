@@ -17,6 +17,7 @@ use std::time::Duration;
 
 use thiserror::Error;
 
+use crate::dem::timers::PARTS;
 use crate::dem::{DemError, World};
 use crate::scene::model::OutputSpec;
 use crate::scene::{LoadedScene, SceneError};
@@ -107,8 +108,9 @@ pub struct Summary {
     pub wall: Duration,
     /// Checkpoint written last.
     pub checkpoint: PathBuf,
-    /// Seconds spent per stage (neighbour, contacts, walls, integrate).
-    pub part_seconds: [(&'static str, f64); 4],
+    /// Seconds spent per part of a step (`StepTimers::NAMES`: neighbour,
+    /// contacts, walls, integrate, clumps).
+    pub part_seconds: [(&'static str, f64); PARTS],
     /// Scene warnings (allowed but probably not meant); none when resumed.
     pub warnings: Vec<String>,
     /// One line per clump template; none when resumed (the checkpoint holds

@@ -333,6 +333,11 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         one.spheres.position == two.spheres.position,
         "positions differ between runs"
     );
+    let clump_time = one.timers.total[ballast::dem::timers::StepPart::Clumps as usize];
+    assert!(
+        clump_time > std::time::Duration::ZERO,
+        "the clumps' own passes are timed apart from the sphere kicks"
+    );
     assert!(
         one.clumps.motion.momentum == two.clumps.motion.momentum
             && one.clumps.motion.orientation == two.clumps.motion.orientation

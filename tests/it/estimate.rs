@@ -100,14 +100,15 @@ fn the_steps_of_each_stage_are_its_simulated_time_over_the_time_step() {
 
 #[test]
 fn a_stage_whose_tines_set_the_time_step_is_estimated_at_the_step_they_set() {
-    // at a tenth of the modulus the stones' step grows by √10, past what the
-    // tines at the cycle's top speed allow (0.01 of the smallest radius per step)
+    // at a ten-thousandth of the modulus the stones' step grows a hundredfold,
+    // past what the tines' impacts at the cycle's top speed allow (their
+    // step grows as the modulus to the -2/5 only)
     let dir = tempfile::tempdir().unwrap();
-    let loaded = scene("half_track_stones", &["materials.0.youngs_modulus=5e9"]);
+    let loaded = scene("half_track_stones", &["materials.0.youngs_modulus=5e6"]);
     let e = estimate_run(&loaded, &options(dir.path()), reference()).unwrap();
     let (tamp, bed) = e.stages.split_last().unwrap();
     assert!(bed.iter().all(|s| s.dt == e.dt));
-    assert!(tamp.dt < 0.9 * e.dt, "{} against {}", tamp.dt, e.dt);
+    assert!(tamp.dt < 0.95 * e.dt, "{} against {}", tamp.dt, e.dt);
     assert!((tamp.steps.likely - tamp.time.likely / tamp.dt).abs() < 1e-6);
     // the step the world takes once the tamping stage brings its tines in
     let mut world = loaded.build().unwrap().world;

@@ -45,4 +45,5 @@ mod study_shapes;
 mod tamping_bed;
 mod tamping_cycle;
 mod union_mass;
+mod wall_impact;
 mod wall_leaves;

@@ -173,7 +173,14 @@ impl Placement for Members<'_> {
         let mut image = DVec3::ZERO;
         for a in 0..3 {
             if self.periodic[a] {
-                image[a] = self.size[a] * ((position[a] - rigid[a]) / self.size[a]).round();
+                let periods = (position[a] - rigid[a]) / self.size[a];
+                // `round` is a library call, and nearly every member is in
+                // its clump's period: the same bits, the sign of zero kept
+                image[a] = self.size[a]
+                    * match periods.abs() < 0.5 {
+                        true => 0.0f64.copysign(periods),
+                        false => periods.round(),
+                    };
             }
         }
         let w = self.spin[o];

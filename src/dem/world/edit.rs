@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use super::build::{append_bodies, check_interactions, check_walls};
 use super::config::choose_time_step;
-use super::timestep::{critical_time_step, wall_travel_limit};
+use super::timestep::{critical_time_step, with_wall_at};
 use super::{TimeStep, World};
 use crate::dem::buffers::resize_tight;
 use crate::dem::clump::rigid::ClumpSpec;
@@ -49,15 +49,18 @@ impl World {
     }
 
     /// The time step [`World::set_time_step`]'s choice comes to once a
-    /// wall moving at up to `speed` m/s joins the world (a stage adding
-    /// tines), its bodies and other walls as they are: what an estimate
-    /// needs before the wall is in. A fixed step that the wall would make
-    /// too large stays as it is here; the stage refuses it.
-    pub fn time_step_with_wall_at(&self, speed: f64) -> f64 {
-        let critical = match wall_travel_limit(self.spheres.min_radius(), speed) {
-            Some(wall) if wall.dt < self.critical.dt => wall,
-            _ => self.critical.clone(),
-        };
+    /// wall of material `material` moving at up to `speed` m/s joins the
+    /// world (a stage adding tines), its bodies and other walls as they
+    /// are: what an estimate needs before the wall is in. A fixed step that
+    /// the wall would make too large stays as it is here; the stage refuses it.
+    pub fn time_step_with_wall_at(&self, material: usize, speed: f64) -> f64 {
+        let critical = with_wall_at(
+            &self.critical,
+            (&self.spheres, &self.clumps),
+            &self.materials,
+            &self.table,
+            (material, speed),
+        );
         choose_time_step(&self.config, &critical).unwrap_or(self.dt)
     }
 

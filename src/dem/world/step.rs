@@ -34,6 +34,11 @@ impl World {
         let b = &self.spheres;
         let near = near.map(|skin| (self.neighbours.position_at_filter(), skin));
         let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, near, n);
+        if !self.clumps.is_empty() {
+            self.timers.time(StepPart::Clumps, || {
+                s.clumps.first_half(&self.clumps, &kick_inputs, dt)
+            });
+        }
         self.timers.time(StepPart::Integrate, || {
             let start = StepStart {
                 position: &b.position,
@@ -50,7 +55,6 @@ impl World {
             if self.clumps.is_empty() {
                 kick_drift(&kick_inputs, &start, dt, out, &AllFree, &verlet)
             } else {
-                s.clumps.first_half(&self.clumps, &kick_inputs, dt);
                 let members = s.clumps.members(&self.clumps, &self.config.domain);
                 kick_drift(&kick_inputs, &start, dt, out, &members, &verlet)
             }
@@ -90,14 +94,19 @@ impl World {
         let s = &mut self.scratch;
         let kick_inputs = kick_inputs(&self.spheres, &self.config, &self.active);
         let gravity = self.config.gravity;
+        let clumps = &self.clumps;
+        if !clumps.is_empty() {
+            self.timers.time(StepPart::Clumps, || {
+                s.clumps
+                    .second_half(clumps, &kick_inputs, dt, (&s.force, &s.torque))
+            });
+        }
         let velocities_finite = self.timers.time(StepPart::Integrate, || {
             let forces = (&s.force[..], &s.torque[..]);
             let velocities = (&mut s.velocity[..], &mut s.angular_velocity[..]);
-            let clumps = &self.clumps;
             if clumps.is_empty() {
                 kick(&kick_inputs, forces, dt, velocities, &AllFree)
             } else {
-                s.clumps.second_half(clumps, &kick_inputs, dt, forces);
                 let members = s.clumps.members(clumps, &self.config.domain);
                 kick(&kick_inputs, forces, dt, velocities, &members)
             }

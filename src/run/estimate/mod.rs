@@ -223,8 +223,9 @@ fn staged_rows(
             stage_load
         };
         bed.add(added);
-        let fastest = added.meshes.iter().map(|m| m.speed).fold(0.0, f64::max);
-        dt = dt.min(from.world.time_step_with_wall_at(fastest));
+        for mesh in &added.meshes {
+            dt = dt.min(from.world.time_step_with_wall_at(mesh.material, mesh.speed));
+        }
         let before = present;
         present = with(present, added);
         let newcomers = if fresh {

@@ -41,8 +41,10 @@ pub struct MeshBox {
     /// The box it fills where it is built, m.
     pub bounds: (DVec3, DVec3),
     /// The fastest any point of it moves under its first motion, m/s (a
-    /// tine's carries the cycle's top speed, which sets the time step).
+    /// tine's carries the cycle's top speed, which may set the time step).
     pub speed: f64,
+    /// Its material, which sets how hard its impacts are.
+    pub material: usize,
 }
 
 impl MeshBox {
@@ -52,6 +54,7 @@ impl MeshBox {
             triangles: wall.triangle_count(),
             bounds: wall.mesh_bounds()?,
             speed: wall.speed_bound(),
+            material: wall.material as usize,
         })
     }
 }
