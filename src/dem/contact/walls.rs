@@ -146,6 +146,13 @@ impl WallStore {
                 WallShape::Plane { .. } => None,
             })
             .collect();
+        let boxes: Vec<Vec<(DVec3, DVec3)>> = walls
+            .iter()
+            .map(|w| match &w.shape {
+                WallShape::Mesh(m) if !w.is_withdrawn() => triangle_boxes(m),
+                _ => Vec::new(),
+            })
+            .collect();
         let pieces: Vec<(Vec<WallSlot>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -175,7 +182,7 @@ impl WallStore {
                                     continue;
                                 }
                                 let start = tris.len() as u32;
-                                near_triangles(mesh, x, reach, &mut tris);
+                                near_triangles(mesh, &boxes[w], x, reach, &mut tris);
                                 if tris.len() as u32 > start {
                                     slots.push(WallSlot {
                                         body: b as u32,
@@ -264,7 +271,8 @@ impl WallStore {
                 WallShape::Plane { .. } => (0, 0),
                 WallShape::Mesh(mesh) => {
                     let start = triangles.len() as u32;
-                    near_triangles(mesh, x, mesh.distance(x) + skin, triangles);
+                    let boxes = triangle_boxes(mesh);
+                    near_triangles(mesh, &boxes, x, mesh.distance(x) + skin, triangles);
                     (start, triangles.len() as u32)
                 }
             };
@@ -324,9 +332,33 @@ impl WallStore {
     }
 }
 
-/// Appends the triangles of `mesh` closer than `reach` to `x`.
-fn near_triangles(mesh: &TriMesh, x: DVec3, reach: f64, out: &mut Vec<u32>) {
-    for t in 0..mesh.triangles.len() {
+/// Each triangle's bounding box at the mesh's current pose, for
+/// [`near_triangles`].
+fn triangle_boxes(mesh: &TriMesh) -> Vec<(DVec3, DVec3)> {
+    (0..mesh.triangles.len())
+        .map(|t| {
+            let [a, b, c] = mesh.corners(t);
+            (a.min(b).min(c), a.max(b).max(c))
+        })
+        .collect()
+}
+
+/// Appends the triangles of `mesh` closer than `reach` to `x`, `boxes`
+/// their [`triangle_boxes`]. A triangle is no nearer than its box, so a box
+/// out of reach spares the closest-point search, which would otherwise run
+/// for every triangle and every body inside the mesh's bounds: all of a
+/// container's triangles for all the bodies it holds.
+fn near_triangles(
+    mesh: &TriMesh,
+    boxes: &[(DVec3, DVec3)],
+    x: DVec3,
+    reach: f64,
+    out: &mut Vec<u32>,
+) {
+    for (t, &(lo, hi)) in boxes.iter().enumerate() {
+        if (x.clamp(lo, hi) - x).length_squared() >= reach * reach {
+            continue;
+        }
         let [a, b, c] = mesh.corners(t);
         let (q, _) = closest_point_on_triangle(x, a, b, c);
         if (q - x).length_squared() < reach * reach {
