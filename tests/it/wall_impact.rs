@@ -83,7 +83,6 @@ fn struck(clump: bool, r: f64, speed: f64, dt: Option<f64>) -> ballast::dem::Wor
             angular_velocity: DVec3::ZERO,
             surface: None,
         });
-        b.wall(moving_plane(DVec3::X, speed));
     } else {
         b.sphere(SphereSpec {
             radius: r,
@@ -92,8 +91,8 @@ fn struck(clump: bool, r: f64, speed: f64, dt: Option<f64>) -> ballast::dem::Wor
             velocity: DVec3::ZERO,
             angular_velocity: DVec3::ZERO,
         });
-        b.wall(moving_plane(DVec3::X, speed));
     }
+    b.wall(moving_plane(DVec3::X, speed));
     b.build().expect("valid world")
 }
 
