@@ -837,6 +837,11 @@ mod tests {
     use crate::study::fidelity::levels::chosen;
 
     #[test]
+    fn the_peak_force_index_names_the_peak_tine_force() {
+        assert_eq!(METRICS[PEAK_FORCE].key, "peak_tine_force");
+    }
+
+    #[test]
     fn a_run_whose_peak_tine_force_is_ten_times_the_fills_median_jammed() {
         // the full-scale reference's three fills, then two levels
         let fills = [64e3, 1254e3, 75e3];
