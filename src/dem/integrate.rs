@@ -1,6 +1,8 @@
 //! Velocity Verlet for translation and rotation of spheres, with optional local
 //! (Cundall) damping. Spheres have isotropic inertia, so ω̇ = T / I exactly.
 
+use std::ops::Range;
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -212,8 +214,17 @@ pub struct DriftCheck {
 }
 
 impl DriftCheck {
+    /// What a pass over no bodies finds: nothing moved, nothing not finite.
+    pub const NOTHING: DriftCheck = DriftCheck {
+        positions_finite: true,
+        moved: Moved {
+            beyond_half_skin: false,
+            beyond_half_near_skin: false,
+        },
+    };
+
     /// What two runs of bodies found together.
-    fn and(self, other: DriftCheck) -> DriftCheck {
+    pub fn and(self, other: DriftCheck) -> DriftCheck {
         DriftCheck {
             positions_finite: self.positions_finite & other.positions_finite,
             moved: self.moved.or(other.moved),
@@ -253,63 +264,30 @@ pub fn sum_is_finite(values: &[DVec3]) -> bool {
     (sums.iter().sum::<f64>() + rest.iter().sum::<f64>()).is_finite()
 }
 
-/// Spheres whose motion something other than their own forces sets (the
-/// members of rigid clumps); the kicks leave those to it, in the same pass,
-/// so that a member's state is written once per half step.
-pub trait Placement: Sync {
-    /// Body `i`'s position, velocity and angular velocity after the first
-    /// half of the step, given its position before it; `None` for a body
-    /// the kicks move.
-    fn placed(&self, i: usize, position: DVec3) -> Option<(DVec3, DVec3, DVec3)>;
-    /// Body `i`'s velocity and angular velocity after the second half of
-    /// the step; `None` for a body the kicks move.
-    fn spun(&self, i: usize) -> Option<(DVec3, DVec3)>;
-}
-
-/// Every body moves under its own forces (a world without clumps): the
-/// kicks' loop keeps no test per body.
-pub struct AllFree;
-
-impl Placement for AllFree {
-    #[inline(always)]
-    fn placed(&self, _: usize, _: DVec3) -> Option<(DVec3, DVec3, DVec3)> {
-        None
-    }
-
-    #[inline(always)]
-    fn spun(&self, _: usize) -> Option<(DVec3, DVec3)> {
-        None
-    }
-}
-
-/// First half kick and drift of the bodies `placement` does not place,
-/// checking the new positions against `verlet` in the same pass.
+/// First half kick and drift of the free spheres `run` (the clumps move
+/// their own members), checking the new positions against `verlet` in the
+/// same pass.
 pub fn kick_drift(
     inp: &KickInputs,
     s: &StepStart,
     dt: f64,
     out: Drifted,
-    placement: &impl Placement,
+    run: Range<usize>,
     verlet: &VerletCheck,
 ) -> DriftCheck {
     let local = inp.local_damping > 0.0;
-    out.position
+    out.position[run.clone()]
         .par_chunks_mut(CHUNK)
-        .zip(out.velocity.par_chunks_mut(CHUNK))
-        .zip(out.angular_velocity.par_chunks_mut(CHUNK))
+        .zip(out.velocity[run.clone()].par_chunks_mut(CHUNK))
+        .zip(out.angular_velocity[run.clone()].par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, ((x, v), w))| {
-            let base = c * CHUNK;
+            let base = run.start + c * CHUNK;
             let n = x.len();
             let (v, w) = (&mut v[..n], &mut w[..n]);
             let chunk = s.chunk(base, n);
             let masses = inp.chunk(base, n);
             for k in 0..n {
-                let i = base + k;
-                if let Some((xp, vp, wp)) = placement.placed(i, chunk.position[k]) {
-                    (x[k], v[k], w[k]) = (xp, vp, wp);
-                    continue;
-                }
                 let (a, alpha) = accelerations(
                     &masses,
                     k,
@@ -328,41 +306,31 @@ pub fn kick_drift(
                 moved: verlet.moved(x, base),
             }
         })
-        .reduce(
-            || DriftCheck {
-                positions_finite: true,
-                moved: Moved::default(),
-            },
-            DriftCheck::and,
-        )
+        .reduce(|| DriftCheck::NOTHING, DriftCheck::and)
 }
 
 /// Second half kick in place: v(t+dt) from v(t+dt/2) and the new forces, of
-/// the bodies `placement` does not place; returns whether every new
-/// velocity is certainly finite (as [`kick_drift`]).
+/// the free spheres `run`; returns whether every new velocity is certainly
+/// finite (as [`kick_drift`]).
 pub fn kick(
     inp: &KickInputs,
     (force, torque): (&[DVec3], &[DVec3]),
     dt: f64,
     (velocity, angular_velocity): (&mut [DVec3], &mut [DVec3]),
-    placement: &impl Placement,
+    run: Range<usize>,
 ) -> bool {
     let local = inp.local_damping > 0.0;
-    velocity
+    velocity[run.clone()]
         .par_chunks_mut(CHUNK)
-        .zip(angular_velocity.par_chunks_mut(CHUNK))
+        .zip(angular_velocity[run.clone()].par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, (v, w))| {
-            let base = c * CHUNK;
+            let base = run.start + c * CHUNK;
             let n = v.len();
             let w = &mut w[..n];
             let (force, torque) = (&force[base..base + n], &torque[base..base + n]);
             let masses = inp.chunk(base, n);
             for k in 0..n {
-                if let Some((vp, wp)) = placement.spun(base + k) {
-                    (v[k], w[k]) = (vp, wp);
-                    continue;
-                }
                 let (a, alpha) = accelerations(&masses, k, force[k], torque[k], v[k], w[k], local);
                 v[k] += a * (0.5 * dt);
                 w[k] += alpha * (0.5 * dt);
@@ -380,6 +348,17 @@ mod tests {
     /// one step of 1 ms, checked against a build where they all were with
     /// Verlet skin `skin`, and a near list filtered there with a quarter of it.
     fn drift(n: usize, moving: usize, speed: f64, skin: f64) -> DriftCheck {
+        drift_run(0..n, n, moving, speed, skin).0
+    }
+
+    /// [`drift`] of the bodies `run` only, with the new positions of all.
+    fn drift_run(
+        run: Range<usize>,
+        n: usize,
+        moving: usize,
+        speed: f64,
+        skin: f64,
+    ) -> (DriftCheck, Vec<DVec3>) {
         let position: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
         let mut velocity = vec![DVec3::ZERO; n];
         velocity[moving].y = speed;
@@ -405,7 +384,29 @@ mod tests {
             angular_velocity: &mut w,
         };
         let verlet = VerletCheck::new(&position, skin, Some((&position, 0.25 * skin)), n);
-        kick_drift(&inputs, &start, 1e-3, out, &AllFree, &verlet)
+        let found = kick_drift(&inputs, &start, 1e-3, out, run, &verlet);
+        (found, x)
+    }
+
+    #[test]
+    fn a_run_of_bodies_drifts_only_those_and_checks_them_against_their_own_build_positions() {
+        let n = 2 * CHUNK + 9;
+        let run = CHUNK + 3..n - 4;
+        let unwritten = DVec3::ZERO;
+        for moving in [run.start, run.start + CHUNK, run.end - 1] {
+            let (found, x) = drift_run(run.clone(), n, moving, 1.0, 1e-3);
+            assert!(found.moved.beyond_half_skin, "body {moving}");
+            assert_eq!(x[moving], DVec3::new(moving as f64, 1e-3, 0.0));
+            assert_eq!(x[run.start - 1], unwritten);
+            assert_eq!(x[run.end], unwritten);
+            assert_eq!(x[run.end - 2].x, (run.end - 2) as f64);
+        }
+        // a body outside the run is not the run's to move or to find
+        for moving in [0, run.start - 1, run.end] {
+            let (found, x) = drift_run(run.clone(), n, moving, 1.0, 1e-3);
+            assert_eq!(found.moved, Moved::default(), "body {moving}");
+            assert_eq!(x[moving], unwritten);
+        }
     }
 
     #[test]

@@ -6,17 +6,18 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepPart {
     /// Neighbour-list rebuilds and the walls' Verlet check (the bodies'
-    /// displacement check runs in the drift pass, under [`StepPart::Integrate`]).
+    /// displacement check runs in the drift passes, under
+    /// [`StepPart::Integrate`] and [`StepPart::Clumps`]).
     Neighbour,
     /// Sphere–sphere contacts and the per-body gather.
     Contacts,
     /// Sphere–wall contacts and wall motion.
     Walls,
-    /// Time integration of the spheres (clump members placed from their
-    /// clumps) and the finite-state check.
+    /// Time integration of the free spheres and their finite-state check.
     Integrate,
-    /// The clumps' own rigid-body passes: their kicks and rotations, their
-    /// members' arms, and the sums of member forces onto each clump.
+    /// The clumps: their kicks and rotations, their members placed, moved
+    /// and spun with them (and checked as the free spheres are), and the
+    /// sums of member forces onto each clump.
     Clumps,
 }
 

@@ -3,23 +3,27 @@
 //! is placed from its own clump alone, so the results are the same bits
 //! whatever the number of threads.
 //!
-//! The members are placed inside the spheres' own kick passes
-//! ([`Placement`]), so each member is written once per half step: kicked as
-//! a free sphere and then overwritten in a pass of its own, it would cost a
-//! second pass over the sphere arrays, as long as the kick itself.
+//! The members are placed and spun here, a run of consecutive clumps and
+//! their members to a work item, not in the spheres' kick passes: each
+//! member is then written once per half step from its clump's state in
+//! registers, where a member kicked among the spheres looked up its owner,
+//! its arm and its clump's state, each from memory, twice a step.
+
+use std::ops::Range;
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 
-use super::rigid::{spin, ClumpMotion, Clumps, FREE};
+use super::rigid::{spin, ClumpMotion, Clumps};
 use crate::dem::domain::Domain;
-use crate::dem::integrate::{KickInputs, Placement};
+use crate::dem::integrate::{sum_is_finite, DriftCheck, Drifted, KickInputs, VerletCheck};
 
-/// Clumps per parallel work item: a clump's five rotations cost about as
-/// much as a dozen sphere kicks.
+/// Clumps per parallel work item of the rigid-body passes: a clump's five
+/// rotations cost about as much as a dozen sphere kicks.
 const CLUMPS_PER_TASK: usize = 64;
-/// Spheres per parallel work item of the arms' pass.
-const ARMS_PER_TASK: usize = 1024;
+/// Clumps per parallel work item of the member passes: 16 stones of the
+/// library are about 600 member spheres.
+const CLUMPS_PER_RUN: usize = 16;
 
 /// A step's working state for the clumps; never part of the saved state.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -36,11 +40,74 @@ pub struct ClumpScratch {
     arm: Vec<DVec3>,
 }
 
+/// What the members' placement reads besides the clumps: where the members
+/// were (a member may sit one or more periods from its clump, wrapped at a
+/// rebuild), the domain's periods, and the lists' displacement check.
+pub struct MemberFrame<'a> {
+    /// Positions at the start of the step.
+    pub position: &'a [DVec3],
+    /// The periods of the domain.
+    pub domain: &'a Domain,
+    /// The check of the new positions against the neighbour lists.
+    pub verlet: &'a VerletCheck<'a>,
+}
+
 impl ClumpScratch {
-    /// First half of a step for the clumps themselves: the half kick and
-    /// drift of each from `clumps`' motion; [`Self::members`] then places
-    /// their members.
-    pub fn first_half(&mut self, clumps: &Clumps, loads: &KickInputs, dt: f64) {
+    /// First half of a step for the clumps and their members: the half kick
+    /// and drift of each clump from `clumps`' motion, then each member
+    /// placed, moving and spinning with it, into `members` (the spheres'
+    /// scratch arrays; free spheres untouched). Returns what the drift
+    /// found of the members, as the spheres' drift pass does of the rest.
+    pub fn first_half(
+        &mut self,
+        clumps: &Clumps,
+        (loads, dt): (&KickInputs, f64),
+        members: Drifted,
+        frame: &MemberFrame,
+    ) -> DriftCheck {
+        self.kick_and_turn(clumps, loads, dt);
+        self.arm.resize(clumps.owner.len(), DVec3::ZERO);
+        let runs = member_runs(clumps);
+        let motion = &self.motion;
+        let spin = &self.spin;
+        let size = frame.domain.size();
+        let periodic = frame.domain.periodic;
+        runs.par_iter()
+            .zip(split_by_runs(&mut self.arm, &runs))
+            .zip(split_by_runs(members.position, &runs))
+            .zip(split_by_runs(members.velocity, &runs))
+            .zip(split_by_runs(members.angular_velocity, &runs))
+            .map(|((((run, arm), x), v), w)| {
+                let mut found = DriftCheck::NOTHING;
+                for c in run.clumps.clone() {
+                    let (q, centre, velocity) = (
+                        motion.orientation[c],
+                        motion.position[c],
+                        motion.velocity[c],
+                    );
+                    let omega = spin[c];
+                    let local = local_range(clumps.members(c), run.spheres.start);
+                    for (k, p) in local.clone().zip(clumps.members(c)) {
+                        let a = q * clumps.offset[p];
+                        let rigid = centre + a;
+                        arm[k] = a;
+                        x[k] = rigid + image(frame.position[p] - rigid, size, periodic);
+                        v[k] = velocity + omega.cross(a);
+                        w[k] = omega;
+                    }
+                    let start = run.spheres.start + local.start;
+                    found = found.and(DriftCheck {
+                        positions_finite: sum_is_finite(&x[local.clone()]),
+                        moved: frame.verlet.moved(&x[local], start),
+                    });
+                }
+                found
+            })
+            .reduce(|| DriftCheck::NOTHING, DriftCheck::and)
+    }
+
+    /// Each clump's first half kick, its free rotation and its drift.
+    fn kick_and_turn(&mut self, clumps: &Clumps, loads: &KickInputs, dt: f64) {
         let n = clumps.len();
         let m = &mut self.motion;
         for v in [&mut m.position, &mut m.velocity, &mut m.momentum] {
@@ -70,32 +137,45 @@ impl ClumpScratch {
                 *x = old.position[c] + v_half * dt;
                 *w = spin(*q, *l, clumps.inertia[c]);
             });
-        self.turn_arms(clumps);
     }
 
-    /// Each member's arm by its clump's new orientation.
-    fn turn_arms(&mut self, clumps: &Clumps) {
-        let orientation = &self.motion.orientation;
-        self.arm.resize(clumps.owner.len(), DVec3::ZERO);
-        self.arm
-            .par_chunks_mut(ARMS_PER_TASK)
-            .enumerate()
-            .for_each(|(c, arms)| {
-                let base = c * ARMS_PER_TASK;
-                let owner = &clumps.owner[base..base + arms.len()];
-                let offset = &clumps.offset[base..base + arms.len()];
-                for ((arm, &o), &offset) in arms.iter_mut().zip(owner).zip(offset) {
-                    if o != FREE {
-                        *arm = orientation[o as usize] * offset;
-                    }
-                }
-            });
-    }
-
-    /// Second half of a step for the clumps themselves: each sums its
-    /// members' new forces and torques and takes its second half kick;
-    /// [`Self::members`] then spins their members.
+    /// Second half of a step for the clumps and their members: each clump
+    /// sums its members' new forces and torques and takes its second half
+    /// kick, then its members take its new velocity and spin, written into
+    /// `velocities` (the spheres' scratch arrays). Returns whether every
+    /// member's new velocity is certainly finite.
     pub fn second_half(
+        &mut self,
+        clumps: &Clumps,
+        (loads, dt): (&KickInputs, f64),
+        (force, torque): (&[DVec3], &[DVec3]),
+        (velocity, angular_velocity): (&mut [DVec3], &mut [DVec3]),
+    ) -> bool {
+        self.sum_and_kick(clumps, loads, dt, (force, torque));
+        let runs = member_runs(clumps);
+        let (motion, spin, arm) = (&self.motion, &self.spin, &self.arm);
+        runs.par_iter()
+            .zip(split_by_runs(velocity, &runs))
+            .zip(split_by_runs(angular_velocity, &runs))
+            .map(|((run, v), w)| {
+                let mut finite = true;
+                for c in run.clumps.clone() {
+                    let (centre_velocity, omega) = (motion.velocity[c], spin[c]);
+                    let local = local_range(clumps.members(c), run.spheres.start);
+                    for (k, p) in local.clone().zip(clumps.members(c)) {
+                        v[k] = centre_velocity + omega.cross(arm[p]);
+                        w[k] = omega;
+                    }
+                    finite &= sum_is_finite(&v[local.clone()]) & sum_is_finite(&w[local]);
+                }
+                finite
+            })
+            .reduce(|| true, |a, b| a & b)
+    }
+
+    /// Each clump's sum of its members' forces and torques, and its second
+    /// half kick under them.
+    fn sum_and_kick(
         &mut self,
         clumps: &Clumps,
         loads: &KickInputs,
@@ -129,68 +209,153 @@ impl ClumpScratch {
                 *w = spin(q, *l, clumps.inertia[c]);
             });
     }
+}
 
-    /// The members' placement by the clumps as this step's halves left
-    /// them, for the sphere kicks.
-    pub fn members<'a>(&'a self, clumps: &'a Clumps, domain: &Domain) -> Members<'a> {
-        Members {
-            clumps,
-            motion: &self.motion,
-            spin: &self.spin,
-            arm: &self.arm,
-            size: domain.size(),
-            periodic: domain.periodic,
+/// The periods to add to a member placed at `rigid` by its clump so that it
+/// stays the image it was, `offset` from `rigid` (whole periods, wrapped at
+/// a rebuild).
+#[inline(always)]
+fn image(offset: DVec3, size: DVec3, periodic: [bool; 3]) -> DVec3 {
+    let mut image = DVec3::ZERO;
+    for a in 0..3 {
+        if periodic[a] {
+            let periods = offset[a] / size[a];
+            // nearly every member is in its clump's period: the same bits
+            // as `round`, the sign of zero kept
+            image[a] = size[a]
+                * match periods.abs() < 0.5 {
+                    true => 0.0f64.copysign(periods),
+                    false => whole_periods(periods),
+                };
         }
     }
+    image
 }
 
-/// Clump members placed where their clumps put them.
-pub struct Members<'a> {
-    clumps: &'a Clumps,
-    motion: &'a ClumpMotion,
-    spin: &'a [DVec3],
-    arm: &'a [DVec3],
-    size: DVec3,
-    periodic: [bool; 3],
+/// `periods` rounded, a call of its own: `round` is a library call, which
+/// the compiler otherwise makes for every member and then selects the
+/// quick answer.
+#[cold]
+#[inline(never)]
+fn whole_periods(periods: f64) -> f64 {
+    periods.round()
 }
 
-impl Members<'_> {
-    /// Sphere `i`'s clump and its offset from the clump's centre in the
-    /// world frame, if it is a member.
-    #[inline(always)]
-    fn arm(&self, i: usize) -> Option<(usize, DVec3)> {
-        let o = self.clumps.owner[i];
-        (o != FREE).then(|| (o as usize, self.arm[i]))
-    }
+/// Consecutive clumps that are one work item of a member pass, and the
+/// spheres from the first one's first member to the last one's last (free
+/// spheres added between them included, and left alone).
+#[derive(Debug, Clone, PartialEq)]
+struct MemberRun {
+    clumps: Range<usize>,
+    spheres: Range<usize>,
 }
 
-impl Placement for Members<'_> {
-    #[inline(always)]
-    fn placed(&self, i: usize, position: DVec3) -> Option<(DVec3, DVec3, DVec3)> {
-        let (o, arm) = self.arm(i)?;
-        let rigid = self.motion.position[o] + arm;
-        // the member may sit one or more periods away (wrapped at a rebuild)
-        let mut image = DVec3::ZERO;
-        for a in 0..3 {
-            if self.periodic[a] {
-                let periods = (position[a] - rigid[a]) / self.size[a];
-                // `round` is a library call, and nearly every member is in
-                // its clump's period: the same bits, the sign of zero kept
-                image[a] = self.size[a]
-                    * match periods.abs() < 0.5 {
-                        true => 0.0f64.copysign(periods),
-                        false => periods.round(),
-                    };
+/// The clumps in runs of [`CLUMPS_PER_RUN`]. A world grows only at its end,
+/// so each clump's members follow the last one's.
+fn member_runs(clumps: &Clumps) -> Vec<MemberRun> {
+    (0..clumps.len())
+        .step_by(CLUMPS_PER_RUN)
+        .map(|start| {
+            let end = (start + CLUMPS_PER_RUN).min(clumps.len());
+            MemberRun {
+                clumps: start..end,
+                spheres: clumps.members(start).start..clumps.members(end - 1).end,
+            }
+        })
+        .collect()
+}
+
+/// `spheres` counted from sphere `base`.
+fn local_range(spheres: Range<usize>, base: usize) -> Range<usize> {
+    spheres.start - base..spheres.end - base
+}
+
+/// The parts of `values` that `runs` span, in order.
+fn split_by_runs<'a, T>(mut values: &'a mut [T], runs: &[MemberRun]) -> Vec<&'a mut [T]> {
+    let mut at = 0;
+    runs.iter()
+        .map(|run| {
+            let (_, from_start) = std::mem::take(&mut values).split_at_mut(run.spheres.start - at);
+            let (part, rest) = from_start.split_at_mut(run.spheres.len());
+            values = rest;
+            at = run.spheres.end;
+            part
+        })
+        .collect()
+}
+
+/// The runs of free spheres among `n` spheres, between the clumps' members.
+pub fn free_runs(clumps: &Clumps, n: usize) -> impl Iterator<Item = Range<usize>> + '_ {
+    let mut from = 0;
+    let mut next_clump = 0;
+    std::iter::from_fn(move || {
+        while from < n {
+            let members = (next_clump < clumps.len()).then(|| clumps.members(next_clump));
+            let until = members.as_ref().map_or(n, |m| m.start);
+            let free = from..until;
+            if let Some(m) = members {
+                from = m.end;
+                next_clump += 1;
+            } else {
+                from = n;
+            }
+            if !free.is_empty() {
+                return Some(free);
             }
         }
-        let w = self.spin[o];
-        Some((rigid + image, self.motion.velocity[o] + w.cross(arm), w))
+        None
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Clumps of `counts` members, each after `gap` free spheres; the
+    /// world then ends with `tail` more.
+    fn laid_out(counts: &[u32], gap: u32, tail: u32) -> (Clumps, usize) {
+        let mut clumps = Clumps::default();
+        let mut n = 0;
+        for &count in counts {
+            n += gap;
+            clumps.first.push(n);
+            clumps.count.push(count);
+            clumps.mass.push(1.0);
+            n += count;
+        }
+        (clumps, (n + tail) as usize)
     }
 
-    #[inline(always)]
-    fn spun(&self, i: usize) -> Option<(DVec3, DVec3)> {
-        let (o, arm) = self.arm(i)?;
-        let w = self.spin[o];
-        Some((self.motion.velocity[o] + w.cross(arm), w))
+    #[test]
+    fn the_free_runs_are_the_spheres_between_and_after_the_clumps() {
+        let (clumps, n) = laid_out(&[3, 2], 2, 4);
+        assert_eq!(
+            free_runs(&clumps, n).collect::<Vec<_>>(),
+            [0..2, 5..7, 9..13]
+        );
+        let (adjacent, n) = laid_out(&[3, 2], 0, 0);
+        assert_eq!(free_runs(&adjacent, n).count(), 0);
+        let (none, _) = laid_out(&[], 0, 0);
+        let all: Vec<Range<usize>> = free_runs(&none, 6).collect();
+        assert_eq!(all, vec![Range { start: 0, end: 6 }]);
+    }
+
+    #[test]
+    fn member_runs_cover_every_clump_once_and_split_the_spheres_they_span() {
+        let counts: Vec<u32> = (0..CLUMPS_PER_RUN as u32 * 2 + 3)
+            .map(|c| 1 + c % 4)
+            .collect();
+        let (clumps, n) = laid_out(&counts, 1, 2);
+        let runs = member_runs(&clumps);
+        assert_eq!(runs.len(), 3);
+        let covered: Vec<usize> = runs.iter().flat_map(|r| r.clumps.clone()).collect();
+        assert_eq!(covered, (0..counts.len()).collect::<Vec<_>>());
+        let mut values: Vec<usize> = (0..n).collect();
+        for (run, part) in runs.iter().zip(split_by_runs(&mut values, &runs)) {
+            assert_eq!(part.first(), Some(&run.spheres.start));
+            assert_eq!(part.len(), run.spheres.len());
+            let last = run.clumps.end - 1;
+            assert_eq!(run.spheres.end, clumps.members(last).end);
+        }
     }
 }

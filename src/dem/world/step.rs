@@ -5,10 +5,11 @@ use glam::DVec3;
 
 use super::guards::non_finite_unless;
 use super::{World, WorldConfig};
+use crate::dem::clump::step::{free_runs, MemberFrame};
 use crate::dem::contact::active::ActiveEffects;
 use crate::dem::error::DemError;
 use crate::dem::integrate::{
-    kick, kick_drift, AllFree, DriftCheck, Drifted, KickInputs, StepStart, VerletCheck,
+    kick, kick_drift, DriftCheck, Drifted, KickInputs, StepStart, VerletCheck,
 };
 use crate::dem::spheres::Spheres;
 use crate::dem::timers::StepPart;
@@ -34,10 +35,23 @@ impl World {
         let b = &self.spheres;
         let near = near.map(|skin| (self.neighbours.position_at_filter(), skin));
         let verlet = VerletCheck::new(&self.position_at_build, self.config.skin, near, n);
+        let mut found = DriftCheck::NOTHING;
         if !self.clumps.is_empty() {
-            self.timers.time(StepPart::Clumps, || {
-                s.clumps.first_half(&self.clumps, &kick_inputs, dt)
+            let frame = MemberFrame {
+                position: &b.position,
+                domain: &self.config.domain,
+                verlet: &verlet,
+            };
+            let members = self.timers.time(StepPart::Clumps, || {
+                let out = Drifted {
+                    position: &mut s.position,
+                    velocity: &mut s.velocity,
+                    angular_velocity: &mut s.angular_velocity,
+                };
+                s.clumps
+                    .first_half(&self.clumps, (&kick_inputs, dt), out, &frame)
             });
+            found = found.and(members);
         }
         self.timers.time(StepPart::Integrate, || {
             let start = StepStart {
@@ -47,18 +61,16 @@ impl World {
                 force: &b.force,
                 torque: &b.torque,
             };
-            let out = Drifted {
-                position: &mut s.position,
-                velocity: &mut s.velocity,
-                angular_velocity: &mut s.angular_velocity,
-            };
-            if self.clumps.is_empty() {
-                kick_drift(&kick_inputs, &start, dt, out, &AllFree, &verlet)
-            } else {
-                let members = s.clumps.members(&self.clumps, &self.config.domain);
-                kick_drift(&kick_inputs, &start, dt, out, &members, &verlet)
+            for run in free_runs(&self.clumps, n) {
+                let out = Drifted {
+                    position: &mut s.position,
+                    velocity: &mut s.velocity,
+                    angular_velocity: &mut s.angular_velocity,
+                };
+                found = found.and(kick_drift(&kick_inputs, &start, dt, out, run, &verlet));
             }
-        })
+        });
+        found
     }
 
     /// Moves the walls to `t_new`, first keeping a copy of their moving
@@ -95,20 +107,22 @@ impl World {
         let kick_inputs = kick_inputs(&self.spheres, &self.config, &self.active);
         let gravity = self.config.gravity;
         let clumps = &self.clumps;
+        let mut velocities_finite = true;
         if !clumps.is_empty() {
-            self.timers.time(StepPart::Clumps, || {
-                s.clumps
-                    .second_half(clumps, &kick_inputs, dt, (&s.force, &s.torque))
+            velocities_finite = self.timers.time(StepPart::Clumps, || {
+                s.clumps.second_half(
+                    clumps,
+                    (&kick_inputs, dt),
+                    (&s.force, &s.torque),
+                    (&mut s.velocity, &mut s.angular_velocity),
+                )
             });
         }
-        let velocities_finite = self.timers.time(StepPart::Integrate, || {
-            let forces = (&s.force[..], &s.torque[..]);
-            let velocities = (&mut s.velocity[..], &mut s.angular_velocity[..]);
-            if clumps.is_empty() {
-                kick(&kick_inputs, forces, dt, velocities, &AllFree)
-            } else {
-                let members = s.clumps.members(clumps, &self.config.domain);
-                kick(&kick_inputs, forces, dt, velocities, &members)
+        self.timers.time(StepPart::Integrate, || {
+            for run in free_runs(clumps, s.velocity.len()) {
+                let forces = (&s.force[..], &s.torque[..]);
+                let velocities = (&mut s.velocity[..], &mut s.angular_velocity[..]);
+                velocities_finite &= kick(&kick_inputs, forces, dt, velocities, run);
             }
         });
         for w in &mut self.walls {
