@@ -7,6 +7,7 @@ pub mod rigid;
 pub mod solid;
 pub mod step;
 pub mod surface;
+pub mod turn;
 pub mod union;
 pub mod voxels;
 

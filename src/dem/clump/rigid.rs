@@ -14,6 +14,7 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::surface::ScaledSurface;
+use super::turn::turn_about;
 use crate::dem::integrate::{locally_damped, KickInputs};
 
 /// Marks a sphere that belongs to no clump.
@@ -151,11 +152,9 @@ impl Clumps {
         let inertia = self.inertia[c];
         for (axis, h) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
             let angle = h * dt * l[axis] / inertia[axis];
-            let turn = DQuat::from_axis_angle(DVec3::AXES[axis], angle);
-            q = (q * turn).normalize();
-            l = turn.inverse() * l;
+            (q, l) = turn_about(axis, angle, q, l);
         }
-        (q, l)
+        (q.normalize(), l)
     }
 
     /// Force and torque (about the centre of mass) of clump `c`'s members,

@@ -11,7 +11,7 @@
 
 use std::ops::Range;
 
-use glam::{DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 
 use super::rigid::{spin, ClumpMotion, Clumps};
@@ -80,20 +80,28 @@ impl ClumpScratch {
             .map(|((((run, arm), x), v), w)| {
                 let mut found = DriftCheck::NOTHING;
                 for c in run.clumps.clone() {
-                    let (q, centre, velocity) = (
-                        motion.orientation[c],
-                        motion.position[c],
-                        motion.velocity[c],
-                    );
+                    // a matrix turns a stone's dozens of offsets in fewer
+                    // operations than its quaternion does
+                    let turn = DMat3::from_quat(motion.orientation[c]);
+                    let (centre, velocity) = (motion.position[c], motion.velocity[c]);
                     let omega = spin[c];
-                    let local = local_range(clumps.members(c), run.spheres.start);
-                    for (k, p) in local.clone().zip(clumps.members(c)) {
-                        let a = q * clumps.offset[p];
+                    let members = clumps.members(c);
+                    let local = local_range(members.clone(), run.spheres.start);
+                    let from = (&clumps.offset[members.clone()], &frame.position[members]);
+                    let to = arm[local.clone()]
+                        .iter_mut()
+                        .zip(&mut x[local.clone()])
+                        .zip(&mut v[local.clone()])
+                        .zip(&mut w[local.clone()]);
+                    for ((((arm, x), v), w), (&offset, &before)) in
+                        to.zip(from.0.iter().zip(from.1))
+                    {
+                        let a = turn * offset;
                         let rigid = centre + a;
-                        arm[k] = a;
-                        x[k] = rigid + image(frame.position[p] - rigid, size, periodic);
-                        v[k] = velocity + omega.cross(a);
-                        w[k] = omega;
+                        *arm = a;
+                        *x = rigid + image(before - rigid, size, periodic);
+                        *v = velocity + omega.cross(a);
+                        *w = omega;
                     }
                     let start = run.spheres.start + local.start;
                     found = found.and(DriftCheck {
