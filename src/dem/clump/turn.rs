@@ -13,7 +13,8 @@ use glam::{DQuat, DVec3};
 /// library.
 const SERIES_BELOW: f64 = 1.0 / 32.0;
 
-/// sin x and cos x.
+/// sin x and cos x: the series for the small angles of a step, the
+/// library beyond them.
 #[inline(always)]
 pub fn small_sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= SERIES_BELOW {
@@ -59,7 +60,7 @@ mod tests {
     }
 
     #[test]
-    fn the_series_agree_with_the_library_to_the_last_bit_or_so() {
+    fn the_series_agree_with_the_library_within_one_ulp() {
         let mut worst = (0, 0);
         for k in 1..=20_000 {
             // every scale from 1e-12 to the series' end, both signs
