@@ -86,6 +86,7 @@ impl ClumpScratch {
                     let (centre, velocity) = (motion.position[c], motion.velocity[c]);
                     let omega = spin[c];
                     let members = clumps.members(c);
+                    let first = members.start;
                     let local = local_range(members.clone(), run.spheres.start);
                     let from = (&clumps.offset[members.clone()], &frame.position[members]);
                     let to = arm[local.clone()]
@@ -103,10 +104,9 @@ impl ClumpScratch {
                         *v = velocity + omega.cross(a);
                         *w = omega;
                     }
-                    let start = run.spheres.start + local.start;
                     found = found.and(DriftCheck {
                         positions_finite: sum_is_finite(&x[local.clone()]),
-                        moved: frame.verlet.moved(&x[local], start),
+                        moved: frame.verlet.moved(&x[local], first),
                     });
                 }
                 found

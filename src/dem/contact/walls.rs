@@ -146,7 +146,7 @@ impl WallStore {
                 WallShape::Plane { .. } => None,
             })
             .collect();
-        let boxes: Vec<Vec<(DVec3, DVec3)>> = walls
+        let boxes: Vec<Vec<TriangleBox>> = walls
             .iter()
             .map(|w| match &w.shape {
                 WallShape::Mesh(m) if !w.is_withdrawn() => triangle_boxes(m),
@@ -211,7 +211,7 @@ impl WallStore {
             slots.extend(s);
             triangles.extend(t);
         }
-        self.keep_bonded(&mut slots, &mut triangles, position, walls, skin);
+        self.keep_bonded(&mut slots, &mut triangles, position, (walls, &boxes), skin);
         let mut history = vec![WallHistory::default(); slots.len()];
         let mut k = 0;
         for (h, s) in history.iter_mut().zip(&slots) {
@@ -245,7 +245,7 @@ impl WallStore {
         slots: &mut Vec<WallSlot>,
         triangles: &mut Vec<u32>,
         position: &[DVec3],
-        walls: &[Wall],
+        (walls, boxes): (&[Wall], &[Vec<TriangleBox>]),
         skin: f64,
     ) {
         let listed = |key: (u32, u32)| {
@@ -271,8 +271,8 @@ impl WallStore {
                 WallShape::Plane { .. } => (0, 0),
                 WallShape::Mesh(mesh) => {
                     let start = triangles.len() as u32;
-                    let boxes = triangle_boxes(mesh);
-                    near_triangles(mesh, &boxes, x, mesh.distance(x) + skin, triangles);
+                    let boxes = &boxes[old.wall as usize];
+                    near_triangles(mesh, boxes, x, mesh.distance(x) + skin, triangles);
                     (start, triangles.len() as u32)
                 }
             };
@@ -332,9 +332,12 @@ impl WallStore {
     }
 }
 
+/// A triangle's bounding box: its lowest and highest corner.
+type TriangleBox = (DVec3, DVec3);
+
 /// Each triangle's bounding box at the mesh's current pose, for
 /// [`near_triangles`].
-fn triangle_boxes(mesh: &TriMesh) -> Vec<(DVec3, DVec3)> {
+fn triangle_boxes(mesh: &TriMesh) -> Vec<TriangleBox> {
     (0..mesh.triangles.len())
         .map(|t| {
             let [a, b, c] = mesh.corners(t);
@@ -348,13 +351,7 @@ fn triangle_boxes(mesh: &TriMesh) -> Vec<(DVec3, DVec3)> {
 /// out of reach spares the closest-point search, which would otherwise run
 /// for every triangle and every body inside the mesh's bounds: all of a
 /// container's triangles for all the bodies it holds.
-fn near_triangles(
-    mesh: &TriMesh,
-    boxes: &[(DVec3, DVec3)],
-    x: DVec3,
-    reach: f64,
-    out: &mut Vec<u32>,
-) {
+fn near_triangles(mesh: &TriMesh, boxes: &[TriangleBox], x: DVec3, reach: f64, out: &mut Vec<u32>) {
     for (t, &(lo, hi)) in boxes.iter().enumerate() {
         if (x.clamp(lo, hi) - x).length_squared() >= reach * reach {
             continue;
