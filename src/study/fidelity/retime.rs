@@ -220,6 +220,7 @@ fn sample(
     let mut seen = None;
     for _ in 0..REPEATS {
         let mut clock = Clock {
+            starts_after: stage.start_step,
             counts_at: stage.start_step + sampled_steps / 2,
             ..Clock::default()
         };
@@ -246,18 +247,29 @@ fn sample(
     }))
 }
 
-/// Times a sample from its first report of progress (after the stage's
-/// setup and its first chunk of steps) to its last, and counts the
-/// contacts and the pairs looked at halfway through it.
+/// Times a sample from its first report of progress after a step of the
+/// stage (its setup, a fill's templates packed or tines built, and its
+/// first chunk of steps left out: the report before the first step comes
+/// before the setup) to its last, and counts the contacts and the pairs
+/// looked at halfway through it.
 #[derive(Debug, Default)]
 struct Clock {
     first: Option<(Instant, u64)>,
     last: Option<(Instant, u64)>,
+    starts_after: u64,
     counts_at: u64,
     counts: Option<(usize, usize)>,
 }
 
 impl Clock {
+    /// Marks a report at `now` of a world at step `steps`.
+    fn mark(&mut self, now: Instant, steps: u64) {
+        if steps > self.starts_after {
+            self.first.get_or_insert((now, steps));
+            self.last = Some((now, steps));
+        }
+    }
+
     /// Seconds per step between the first report and the last, when they
     /// are apart.
     fn pace(&self) -> Option<f64> {
@@ -268,13 +280,36 @@ impl Clock {
 
 impl Progress for Clock {
     fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, _: &str) {
-        let now = (Instant::now(), world.steps());
-        self.first.get_or_insert(now);
-        self.last = Some(now);
+        self.mark(Instant::now(), world.steps());
         if self.counts.is_none() && world.steps() >= self.counts_at {
             self.counts = Some((world.contact_count(), world.neighbour_pairs()));
         }
     }
 
     fn finish(&mut self) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn the_pace_leaves_out_the_setup_before_the_first_step() {
+        let start = Instant::now();
+        let at = |ms: u64| start + Duration::from_millis(ms);
+        let mut clock = Clock {
+            starts_after: 1000,
+            ..Clock::default()
+        };
+        // the report before the first step, then 5 s of setup
+        clock.mark(at(0), 1000);
+        clock.mark(at(5000), 1100);
+        clock.mark(at(5100), 1200);
+        clock.mark(at(5300), 1400);
+        // 300 ms for the 300 steps after the first report past the start
+        let pace = clock.pace().unwrap();
+        assert!((pace - 1e-3).abs() < 1e-12, "{pace} s a step");
+        assert_eq!(Clock::default().pace(), None);
+    }
 }
