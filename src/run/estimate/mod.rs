@@ -290,7 +290,7 @@ struct Bed {
     /// The domain's floor and horizontal extent, m.
     domain: (DVec3, DVec3),
     /// How far from a wall a sphere's centre can be and still be listed
-    /// near it (the largest radius and the skin), m.
+    /// near it, on average (the mean radius and the skin), m.
     reach: f64,
 }
 
@@ -305,7 +305,8 @@ impl Bed {
         let clumps: f64 = (0..world.clumps.len())
             .map(|c| world.clumps.mass[c] / density(world.clumps.members(c).start))
             .sum();
-        let largest = s.radius.iter().copied().fold(0.0, f64::max);
+        // a sphere is listed near a wall within its own radius and the skin
+        let mean_radius = s.radius.iter().sum::<f64>() / s.len().max(1) as f64;
         Bed {
             volume: spheres + clumps,
             meshes: world
@@ -321,7 +322,7 @@ impl Bed {
                 .filter_map(|w| w.plane())
                 .collect(),
             domain: (world.config.domain.min, world.config.domain.max),
-            reach: largest + world.config.skin,
+            reach: mean_radius + world.config.skin,
         }
     }
 
