@@ -12,59 +12,20 @@ use std::time::Instant;
 
 use crate::dem::awake::with_pool_awake;
 use crate::dem::World;
-use crate::run::estimate::model::TERMS;
 use crate::run::estimate::{CostModel, Load, Machine, TERM_NAMES};
 use crate::run::history::Marks;
 use crate::run::{Progress, RunOptions};
 use crate::scene::{LoadedScene, SceneSource};
 
-/// A scene the model is fitted on: an embedded example with `--set`s,
-/// sampled from its start or from the start of one of its stages.
-pub struct FitScene {
-    /// The example.
-    pub name: &'static str,
-    /// What is changed in it.
-    pub sets: &'static [&'static str],
-    /// The stage sampling starts at (the stages before it run unsampled),
-    /// or none for the start.
-    pub from_stage: Option<&'static str>,
-}
-
-/// A fit scene sampled from its start.
-const fn from_start(name: &'static str, sets: &'static [&'static str]) -> FitScene {
-    FitScene {
-        name,
-        sets,
-        from_stage: None,
-    }
-}
-
-/// The scenes the model is fitted on: free spheres (from one to five
-/// thousand), clumps of many members and of few, falling and at rest, a
-/// mesh floor and tines, settling and shaken. The large ones are there so
-/// that the fit sees worlds whose arrays outgrow the caches, as the
-/// studies' do; the bed of stones at rest because its neighbour lists hold
-/// about six pairs of members for each contact, where stones falling hold
-/// almost none.
-pub const FIT_SCENES: [FitScene; 10] = [
-    from_start("drop", &["simulation.duration=3.0"]),
-    from_start("settle_box", &[]),
-    from_start("settle_box", &["fills[0].count=40"]),
-    from_start(
-        "settle_box",
-        &[
-            "fills[0].count=5000",
-            "fills[0].gradation={ kind = \"fixed\", diameter = 0.012 }",
-        ],
-    ),
-    from_start("half_track_stones", &[]),
-    FitScene {
-        name: "half_track_stones",
-        sets: &["stages[0].until.max_time=0.3"],
-        from_stage: Some("sleeper"),
-    },
-    from_start("assorted_stones", &["simulation.duration=0.5"]),
-    from_start(
+/// The scenes the model is fitted on (embedded examples, with `--set`s):
+/// free spheres (from one to four hundred), clumps of many members and of
+/// few, a mesh floor and tines, settling and shaken.
+pub const FIT_SCENES: [(&str, &[&str]); 7] = [
+    ("drop", &["simulation.duration=3.0"]),
+    ("settle_box", &[]),
+    ("settle_box", &["fills[0].count=40"]),
+    ("assorted_stones", &["simulation.duration=0.5"]),
+    (
         "assorted_stones",
         &[
             "simulation.duration=0.5",
@@ -72,8 +33,8 @@ pub const FIT_SCENES: [FitScene; 10] = [
             "fills[0].min_radius_ratio=0.8",
         ],
     ),
-    from_start("pour_on_mesh", &[]),
-    from_start("tamp_bed", &[]),
+    ("pour_on_mesh", &[]),
+    ("tamp_bed", &[]),
 ];
 
 /// Scenes the model was not fitted on, run to their end: clumps among
@@ -113,30 +74,17 @@ pub struct Sample {
     pub seconds: f64,
 }
 
-/// Samples a run from its first step in the stage it is sampled from, and
-/// stops it once it has sampled its time.
+/// Samples a run and stops it once it has run its time.
 struct Sampler<'a> {
     samples: Vec<Sample>,
-    from_stage: Option<&'a str>,
-    start: Option<u64>,
     last: Option<(Instant, u64)>,
-    started: Option<Instant>,
+    started: Instant,
     budget: f64,
     stop: &'a AtomicBool,
 }
 
 impl Progress for Sampler<'_> {
-    fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, stage: &str) {
-        if self.from_stage.is_some_and(|from| from != stage) {
-            return;
-        }
-        // the report before the first step comes before the stage's setup
-        // (a fill's templates packed, a sleeper placed), which no step costs
-        let start = *self.start.get_or_insert(world.steps());
-        if world.steps() == start {
-            return;
-        }
-        let started = *self.started.get_or_insert_with(Instant::now);
+    fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, _: &str) {
         let (then, step) = *self.last.get_or_insert((Instant::now(), world.steps()));
         let seconds = then.elapsed().as_secs_f64();
         if seconds >= WINDOW && world.steps() > step {
@@ -147,7 +95,7 @@ impl Progress for Sampler<'_> {
             });
             self.last = Some((Instant::now(), world.steps()));
         }
-        if started.elapsed().as_secs_f64() > self.budget {
+        if self.started.elapsed().as_secs_f64() > self.budget {
             self.stop.store(true, Ordering::Relaxed);
         }
     }
@@ -169,21 +117,14 @@ fn options(out: &Path) -> RunOptions {
     }
 }
 
-/// Samples `loaded` for `budget` wall-clock seconds on the current pool,
-/// from the start of stage `from_stage` (from its start when none).
-pub fn sample(
-    loaded: &LoadedScene,
-    from_stage: Option<&str>,
-    budget: f64,
-) -> Result<Vec<Sample>, String> {
+/// Samples `loaded` for `budget` wall-clock seconds on the current pool.
+pub fn sample(loaded: &LoadedScene, budget: f64) -> Result<Vec<Sample>, String> {
     let dir = tempfile::tempdir().map_err(|e| format!("cannot make a scratch folder: {e}"))?;
     let stop = AtomicBool::new(false);
     let mut sampler = Sampler {
         samples: Vec::new(),
-        from_stage,
-        start: None,
         last: None,
-        started: None,
+        started: Instant::now(),
         budget,
         stop: &stop,
     };
@@ -196,11 +137,11 @@ pub fn sample(
 /// that minimise the summed squared relative error of the samples' seconds
 /// per step: an active-set least squares (a term whose coefficient would be
 /// negative is dropped and the rest fitted again).
-pub fn fit(samples: &[Sample]) -> [f64; TERMS] {
-    let mut active = [true; TERMS];
+pub fn fit(samples: &[Sample]) -> [f64; 6] {
+    let mut active = [true; 6];
     loop {
         let c = solve_weighted(samples, &active);
-        let Some(worst) = (0..TERMS)
+        let Some(worst) = (0..6)
             .filter(|&i| active[i] && c[i] < 0.0)
             .min_by(|&a, &b| c[a].total_cmp(&c[b]))
         else {
@@ -212,8 +153,8 @@ pub fn fit(samples: &[Sample]) -> [f64; TERMS] {
 
 /// Least squares over the active terms of rows x / t against 1 (each
 /// sample's relative error), by the normal equations.
-fn solve_weighted(samples: &[Sample], active: &[bool; TERMS]) -> [f64; TERMS] {
-    let idx: Vec<usize> = (0..TERMS).filter(|&i| active[i]).collect();
+fn solve_weighted(samples: &[Sample], active: &[bool; 6]) -> [f64; 6] {
+    let idx: Vec<usize> = (0..6).filter(|&i| active[i]).collect();
     let n = idx.len();
     let mut a = vec![vec![0.0; n + 1]; n];
     for s in samples {
@@ -246,7 +187,7 @@ fn solve_weighted(samples: &[Sample], active: &[bool; TERMS]) -> [f64; TERMS] {
             }
         }
     }
-    let mut out = [0.0; TERMS];
+    let mut out = [0.0; 6];
     for (r, &i) in idx.iter().enumerate() {
         out[i] = if a[r][r].abs() < 1e-300 {
             0.0
@@ -265,10 +206,9 @@ pub struct Fitted {
     /// Per fit scene: its name, samples, and the median and worst ratio of
     /// predicted to measured seconds per step over them.
     pub scenes: Vec<(String, usize, f64, f64)>,
-    /// Contacts, neighbour pairs, spheres near walls and triangles listed
-    /// near spheres, per free sphere and clump member, at the end of each
-    /// fit scene's sampling.
-    pub contacts: Vec<(String, [f64; 4])>,
+    /// Contacts per free sphere and per clump member at the end of each fit
+    /// scene's sampling.
+    pub contacts: Vec<(String, f64)>,
 }
 
 /// Samples every fit scene on one thread and fits the model to them.
@@ -279,15 +219,11 @@ pub fn fit_scenes(mut log: impl FnMut(&str)) -> Result<Fitted, String> {
         .map_err(|e| e.to_string())?;
     let mut all = Vec::new();
     let mut per_scene = Vec::new();
-    for scene in FIT_SCENES {
-        let name = match scene.from_stage {
-            Some(stage) => format!("{} from {stage}", scene.name),
-            None => scene.name.to_string(),
-        };
+    for (name, sets) in FIT_SCENES {
         log(&format!("sampling {name} for {FIT_SECONDS} s"));
-        let loaded = example(scene.name, scene.sets)?;
-        let samples = pool.install(|| sample(&loaded, scene.from_stage, FIT_SECONDS))?;
-        per_scene.push((name, samples.clone()));
+        let loaded = example(name, sets)?;
+        let samples = pool.install(|| sample(&loaded, FIT_SECONDS))?;
+        per_scene.push((name.to_string(), samples.clone()));
         all.extend(samples);
     }
     let probe = pool.install(Machine::probe);
@@ -317,11 +253,7 @@ pub fn fit_scenes(mut log: impl FnMut(&str)) -> Result<Fitted, String> {
         .iter()
         .filter_map(|(name, s)| {
             let l = s.last()?.load;
-            let spheres = (l.spheres + l.members).max(1.0);
-            Some((
-                name.clone(),
-                [l.contacts, l.pairs, l.near_walls, l.mesh_pairs].map(|x| x / spheres),
-            ))
+            Some((name.clone(), l.contacts / (l.spheres + l.members).max(1.0)))
         })
         .collect();
     Ok(Fitted {
@@ -424,9 +356,9 @@ pub fn describe(fitted: &Fitted) -> String {
     for (name, n, median, worst) in &fitted.scenes {
         text += &format!("  {name:<18} {n:>4}  {median:.2}  {worst:.2}\n");
     }
-    text += "contacts, neighbour pairs, spheres near walls and triangles near spheres, per sphere, at the end of sampling:\n";
-    for (name, [c, p, w, t]) in &fitted.contacts {
-        text += &format!("  {name:<18} {c:.2}  {p:.2}  {w:.2}  {t:.2}\n");
+    text += "contacts per sphere at the end of sampling:\n";
+    for (name, c) in &fitted.contacts {
+        text += &format!("  {name:<18} {c:.2}\n");
     }
     text
 }
@@ -443,10 +375,7 @@ mod tests {
         }
     }
 
-    /// A load of `spheres`, `members`, `clumps`, `contacts`, then mesh
-    /// pairs, neighbour pairs and spheres near walls in `lists`.
-    fn load(spheres: f64, members: f64, clumps: f64, contacts: f64, lists: [f64; 3]) -> Load {
-        let [mesh_pairs, pairs, near_walls] = lists;
+    fn load(spheres: f64, members: f64, clumps: f64, contacts: f64, mesh_pairs: f64) -> Load {
         Load {
             spheres,
             members,
@@ -454,28 +383,24 @@ mod tests {
             contacts,
             triangles: 0.0,
             mesh_pairs,
-            pairs,
-            near_walls,
         }
     }
 
     fn loads() -> Vec<Load> {
         vec![
-            load(10.0, 0.0, 0.0, 5.0, [0.0, 12.0, 4.0]),
-            load(400.0, 0.0, 0.0, 800.0, [0.0, 1500.0, 150.0]),
-            load(60.0, 200.0, 10.0, 50.0, [0.0, 90.0, 0.0]),
-            load(0.0, 900.0, 160.0, 300.0, [0.0, 2400.0, 300.0]),
-            load(0.0, 17_000.0, 470.0, 700.0, [0.0, 500.0, 20.0]),
-            load(500.0, 0.0, 0.0, 900.0, [40_000.0, 1200.0, 600.0]),
-            load(200.0, 0.0, 0.0, 100.0, [90_000.0, 300.0, 200.0]),
-            load(1.0, 0.0, 0.0, 0.0, [0.0, 0.0, 0.0]),
-            load(300.0, 0.0, 0.0, 200.0, [0.0, 900.0, 2000.0]),
+            load(10.0, 0.0, 0.0, 5.0, 0.0),
+            load(400.0, 0.0, 0.0, 800.0, 0.0),
+            load(60.0, 200.0, 10.0, 50.0, 0.0),
+            load(0.0, 900.0, 160.0, 300.0, 0.0),
+            load(500.0, 0.0, 0.0, 900.0, 40_000.0),
+            load(200.0, 0.0, 0.0, 100.0, 90_000.0),
+            load(1.0, 0.0, 0.0, 0.0, 0.0),
         ]
     }
 
     #[test]
     fn the_fit_recovers_the_coefficients_of_exact_samples() {
-        let truth = [1e-6, 1.2e-8, 1.4e-8, 1.7e-7, 4.4e-8, 4.3e-10, 6e-9, 2e-8];
+        let truth = [1e-6, 1.2e-8, 1.4e-8, 1.7e-7, 4.4e-8, 4.3e-10];
         let samples: Vec<Sample> = loads()
             .into_iter()
             .map(|l| {

@@ -93,18 +93,6 @@ impl World {
         self.neighbours.store.pairs.len()
     }
 
-    /// Number of sphere–wall pairs the wall stage looks at each step: the
-    /// spheres within the skin of a plane, or of a mesh's triangles.
-    pub fn wall_candidates(&self) -> usize {
-        self.wall_store.slots.len()
-    }
-
-    /// Number of sphere–triangle pairs the wall stage looks at each step:
-    /// the triangles within the skin of each sphere near a mesh.
-    pub fn wall_candidate_triangles(&self) -> usize {
-        self.wall_store.triangles.len()
-    }
-
     /// Number of touching contacts (pairs plus sphere–wall contacts).
     pub fn contact_count(&self) -> usize {
         self.neighbours.store.touching()

@@ -37,21 +37,8 @@ pub const BED_CONTACTS_PER_SPHERE: f64 = 1.8;
 pub const BED_CONTACTS_PER_CLUMP: f64 = 3.0;
 /// Share of a bed's contacts that bodies falling into place in a stage hold
 /// on average over it (0.51 in `settle_box`, 0.56 in the shape study's
-/// settling of stones); of its neighbour pairs and spheres near walls too.
+/// settling of stones).
 pub const SETTLING_CONTACT_SHARE: f64 = 0.5;
-/// Pairs of the neighbour lists per free sphere of a bed at rest (each
-/// pair counted once): `half_track_stones` with its stones as 670 spheres
-/// of their volume holds 1 472 loaded, 2.2 a sphere.
-pub const BED_PAIRS_PER_SPHERE: f64 = 2.2;
-/// Pairs of the neighbour lists (of members) per clump of a bed of clumps
-/// at rest: `half_track_stones`' 670 stones hold 10 100 loaded, where they
-/// touch at 1 704 contacts; most pairs of members of two stones that
-/// touch are within the skin without touching.
-pub const BED_PAIRS_PER_CLUMP: f64 = 15.0;
-/// Triangles listed for a sphere near a mesh wall, on average: a sphere
-/// near a face lists the two triangles of its quad, one near an edge or a
-/// corner those that meet there.
-pub const TRIANGLES_NEAR_A_SPHERE: f64 = 2.0;
 /// Solid fraction of the bed the estimate lays out to find the spheres near
 /// each mesh wall: a poured and settled bed of stones or spheres.
 pub const BED_SOLID_FRACTION: f64 = 0.6;
@@ -130,7 +117,8 @@ pub fn estimate(from: &Planned, machine: Machine) -> Result<Estimate, SceneError
             // a scene without stages is taken as bodies falling into place
             let mut load = bed.load(&now, now, true);
             if world.steps() > 0 {
-                load.lists_of(&now);
+                load.contacts = now.contacts;
+                load.mesh_pairs = now.mesh_pairs;
             }
             vec![("run".to_string(), run_span(from), load, dt)]
         }
@@ -249,7 +237,8 @@ fn staged_rows(
         let mut load = bed.load(&present, newcomers, settling);
         if entered && from.world.steps() > state.start_step {
             // a stage under way has its contacts and its neighbours already
-            load.lists_of(&now);
+            load.contacts = now.contacts;
+            load.mesh_pairs = now.mesh_pairs;
         }
         let mut time = stage_span(from, stage)?;
         if entered {
@@ -285,12 +274,10 @@ struct Bed {
     volume: f64,
     /// The mesh walls present.
     meshes: Vec<MeshBox>,
-    /// The plane walls present: a point of each and its normal.
-    planes: Vec<(DVec3, DVec3)>,
     /// The domain's floor and horizontal extent, m.
     domain: (DVec3, DVec3),
-    /// How far from a wall a sphere's centre can be and still be listed
-    /// near it, on average (the mean radius and the skin), m.
+    /// How far from a mesh's box a sphere's centre can be and still be
+    /// tested against its triangles, m.
     reach: f64,
 }
 
@@ -305,8 +292,7 @@ impl Bed {
         let clumps: f64 = (0..world.clumps.len())
             .map(|c| world.clumps.mass[c] / density(world.clumps.members(c).start))
             .sum();
-        // a sphere is listed near a wall within its own radius and the skin
-        let mean_radius = s.radius.iter().sum::<f64>() / s.len().max(1) as f64;
+        let largest = s.radius.iter().copied().fold(0.0, f64::max);
         Bed {
             volume: spheres + clumps,
             meshes: world
@@ -315,14 +301,8 @@ impl Bed {
                 .filter(|w| !w.is_withdrawn())
                 .filter_map(MeshBox::of)
                 .collect(),
-            planes: world
-                .walls
-                .iter()
-                .filter(|w| !w.is_withdrawn())
-                .filter_map(|w| w.plane())
-                .collect(),
             domain: (world.config.domain.min, world.config.domain.max),
-            reach: mean_radius + world.config.skin,
+            reach: largest + world.config.skin,
         }
     }
 
@@ -332,83 +312,44 @@ impl Bed {
         self.meshes.extend(added.meshes.iter().copied());
     }
 
-    /// `present` with the contacts, neighbour pairs and spheres near walls
-    /// of a bed of it (the `newcomers` among it holding only the share of
-    /// theirs they hold while they settle).
+    /// `present` with the contacts of a bed of it (the `newcomers` among it
+    /// holding only the share of theirs they hold while they settle) and
+    /// the spheres near each mesh wall.
     fn load(&self, present: &Load, newcomers: Load, settling: bool) -> Load {
+        let contacts =
+            |l: &Load| l.spheres * BED_CONTACTS_PER_SPHERE + l.clumps * BED_CONTACTS_PER_CLUMP;
         let share = if settling {
             SETTLING_CONTACT_SHARE
         } else {
             1.0
         };
-        let at_rest = |per_sphere: f64, per_clump: f64| {
-            let of = |l: &Load| l.spheres * per_sphere + l.clumps * per_clump;
-            of(present) - (1.0 - share) * of(&newcomers)
-        };
-        let near_meshes: f64 = self.meshes.iter().map(|m| self.share_near_mesh(m)).sum();
-        let near_planes: f64 = self.planes.iter().map(|&p| self.share_near_plane(p)).sum();
-        // spheres and members in place: those falling into place spend part
-        // of the stage away from the walls they come to rest against
-        let placed = at_rest(1.0, 0.0) + present.members - (1.0 - share) * newcomers.members;
+        let spheres = present.spheres + present.members;
         Load {
-            contacts: at_rest(BED_CONTACTS_PER_SPHERE, BED_CONTACTS_PER_CLUMP),
-            pairs: at_rest(BED_PAIRS_PER_SPHERE, BED_PAIRS_PER_CLUMP),
-            mesh_pairs: placed * near_meshes * TRIANGLES_NEAR_A_SPHERE,
-            near_walls: placed * (near_meshes + near_planes),
+            contacts: contacts(present) - (1.0 - share) * contacts(&newcomers),
+            mesh_pairs: self
+                .meshes
+                .iter()
+                .map(|m| m.triangles as f64 * spheres * self.share_near(m))
+                .sum(),
             ..*present
         }
     }
 
-    /// The slab the bed makes, from its floor to its depth, when it has one.
-    fn slab(&self) -> Option<(DVec3, DVec3)> {
+    /// Share of the bed's volume within reach of mesh `m`'s box.
+    fn share_near(&self, m: &MeshBox) -> f64 {
         let (floor, top) = self.domain;
         let area = (top.x - floor.x) * (top.y - floor.y);
         let depth = self.volume / (BED_SOLID_FRACTION * area);
-        (depth > 0.0 && area > 0.0).then(|| (floor, DVec3::new(top.x, top.y, floor.z + depth)))
-    }
-
-    /// Share of the bed's volume within reach of the plane through `point`
-    /// with normal `normal`: the slab's extent along the normal against
-    /// the band the reach makes about the plane (exact for a plane square
-    /// to an axis, a box's faces and the floor).
-    fn share_near_plane(&self, (point, normal): (DVec3, DVec3)) -> f64 {
-        let Some((lo, hi)) = self.slab() else {
-            return 0.0;
-        };
-        let (centre, half) = ((lo + hi) * 0.5, (hi - lo) * 0.5);
-        let (along, extent) = ((centre - point).dot(normal), half.dot(normal.abs()));
-        if extent <= 0.0 {
+        if depth <= 0.0 || area <= 0.0 {
             return 0.0;
         }
-        let band = (along + extent).min(self.reach) - (along - extent).max(-self.reach);
-        (band.max(0.0) / (2.0 * extent)).min(1.0)
-    }
-
-    /// Share of the bed's volume within reach of the faces of mesh `m`'s
-    /// box: within reach of the box and not deeper inside it than the
-    /// reach. A tine's box is about its surface; a container's holds the
-    /// bed, of which only the layer along its faces is near a triangle.
-    fn share_near_mesh(&self, m: &MeshBox) -> f64 {
         let (lo, hi) = m.bounds;
-        let r = DVec3::splat(self.reach);
-        let inner = (lo + r, hi - r);
-        let deep = match inner.0.cmplt(inner.1).all() {
-            true => self.share_in_box(inner),
-            false => 0.0,
-        };
-        (self.share_in_box((lo - r, hi + r)) - deep).max(0.0)
-    }
-
-    /// Share of the bed's volume inside the box from `lo` to `hi`.
-    fn share_in_box(&self, (lo, hi): (DVec3, DVec3)) -> f64 {
-        let Some((floor, top)) = self.slab() else {
-            return 0.0;
-        };
-        let overlap = |a: usize| {
-            let inside = hi[a].min(top[a]) - lo[a].max(floor[a]);
-            inside.max(0.0) / (top[a] - floor[a])
-        };
-        (overlap(0) * overlap(1) * overlap(2)).min(1.0)
+        let overlap = |a: f64, b: f64, c: f64, d: f64| (b.min(d) - a.max(c)).max(0.0);
+        let r = self.reach;
+        let x = overlap(lo.x - r, hi.x + r, floor.x, top.x);
+        let y = overlap(lo.y - r, hi.y + r, floor.y, top.y);
+        let z = overlap(lo.z - r, hi.z + r, floor.z, floor.z + depth);
+        (x * y * z / (area * depth)).min(1.0)
     }
 }
 
@@ -520,63 +461,5 @@ impl fmt::Display for Estimate {
             )?;
         }
         write!(f, "{}", wall_time(self.total))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A bed 0.5 m deep on the floor of a 1 m cube, reach 0.05 m.
-    fn bed() -> Bed {
-        Bed {
-            volume: BED_SOLID_FRACTION * 0.5,
-            meshes: Vec::new(),
-            planes: Vec::new(),
-            domain: (DVec3::ZERO, DVec3::ONE),
-            reach: 0.05,
-        }
-    }
-
-    fn mesh(lo: DVec3, hi: DVec3) -> MeshBox {
-        MeshBox {
-            triangles: 12,
-            bounds: (lo, hi),
-            speed: 0.0,
-            material: 0,
-        }
-    }
-
-    #[test]
-    fn the_share_near_a_plane_is_the_band_its_reach_cuts_from_the_bed() {
-        let bed = bed();
-        let near = |point: DVec3, normal: DVec3| bed.share_near_plane((point, normal));
-        // the floor: 0.05 of the bed's 0.5 m depth; a side: 0.05 of its 1 m
-        assert!((near(DVec3::ZERO, DVec3::Z) - 0.1).abs() < 1e-12);
-        assert!((near(DVec3::ZERO, DVec3::X) - 0.05).abs() < 1e-12);
-        assert!((near(DVec3::ONE, -DVec3::Y) - 0.05).abs() < 1e-12);
-        // a lid above the bed is near none of it
-        assert_eq!(near(DVec3::new(0.0, 0.0, 0.9), -DVec3::Z), 0.0);
-    }
-
-    #[test]
-    fn a_container_is_near_only_the_layer_of_the_bed_along_its_faces() {
-        let bed = bed();
-        // the cube as a mesh: all of the bed is in its box, the floor and
-        // four sides within reach of 1 - 0.9 * 0.9 * 0.9 of it
-        let container = bed.share_near_mesh(&mesh(DVec3::ZERO, DVec3::ONE));
-        assert!(
-            (container - (1.0 - 0.9 * 0.9 * 0.9)).abs() < 1e-12,
-            "{container}"
-        );
-        // a tine-sized box dipping into the bed: its reach about it, less
-        // what lies deeper inside it than the reach
-        let lo = DVec3::new(0.4, 0.4, 0.3);
-        let tine = bed.share_near_mesh(&mesh(lo, lo + DVec3::new(0.2, 0.2, 0.4)));
-        let expected = 0.3 * 0.3 * 0.5 - 0.1 * 0.1 * 0.3;
-        assert!((tine - expected).abs() < 1e-12, "{tine} against {expected}");
-        // a mesh above the bed is near none of it
-        let above = bed.share_near_mesh(&mesh(DVec3::splat(0.7), DVec3::splat(0.9)));
-        assert_eq!(above, 0.0);
     }
 }

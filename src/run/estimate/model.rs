@@ -1,13 +1,13 @@
 //! The cost of one step on one thread, as a sum of what the step works on:
 //! spheres, clump members and clumps (integration, neighbour search, the
-//! gather), touching contacts (the contact law), the pairs of the neighbour
-//! lists (each looked at every step, touching or not: a bed of stones holds
-//! about six times as many as it has contacts), the spheres listed near a wall
-//! (each tested against its walls every step), and the triangles listed
-//! for the spheres near a mesh wall (each tested for a touch every step). The coefficients are fitted by
+//! gather), touching contacts (the contact law), and mesh-wall triangles
+//! times the spheres near them (each neighbour rebuild tests every triangle
+//! of a mesh against each sphere within reach of the mesh's bounding box). The coefficients are fitted by
 //! `ballast bench --cost` on the scenes it names, in seconds of the machine
 //! that ran the fit; a probe rescales them to the machine an estimate is
 //! made on (`probe.rs`).
+
+use glam::DVec3;
 
 use super::probe::Machine;
 use crate::dem::{Wall, World};
@@ -25,16 +25,10 @@ pub struct Load {
     pub contacts: f64,
     /// Triangles of the mesh walls present.
     pub triangles: f64,
-    /// Sphere–triangle pairs in the mesh walls' candidate lists.
+    /// Over the mesh walls present, their triangles times the spheres
+    /// within reach of their bounding box.
     pub mesh_pairs: f64,
-    /// Pairs of spheres in the neighbour lists.
-    pub pairs: f64,
-    /// Sphere–wall pairs in the walls' candidate lists.
-    pub near_walls: f64,
 }
-
-/// How many terms the cost model has.
-pub const TERMS: usize = 8;
 
 impl Load {
     /// What `world` works on at its last step.
@@ -43,30 +37,34 @@ impl Load {
             .map(|c| world.clumps.members(c).len())
             .sum::<usize>();
         let present = || world.walls.iter().filter(|w| !w.is_withdrawn());
+        let largest = world.spheres.radius.iter().copied().fold(0.0, f64::max);
+        let reach = DVec3::splat(largest + world.config.skin);
+        let mesh_pairs = present()
+            .filter_map(|w| Some((w.triangle_count(), w.mesh_bounds()?)))
+            .map(|(triangles, (lo, hi))| {
+                let (lo, hi) = (lo - reach, hi + reach);
+                let near = world
+                    .spheres
+                    .position
+                    .iter()
+                    .filter(|p| p.cmpge(lo).all() && p.cmple(hi).all())
+                    .count();
+                (triangles * near) as f64
+            })
+            .sum();
         Load {
             spheres: (world.spheres.len() - members) as f64,
             members: members as f64,
             clumps: world.clumps.len() as f64,
             contacts: world.contact_count() as f64,
             triangles: present().map(Wall::triangle_count).sum::<usize>() as f64,
-            mesh_pairs: world.wall_candidate_triangles() as f64,
-            pairs: world.neighbour_pairs() as f64,
-            near_walls: world.wall_candidates() as f64,
+            mesh_pairs,
         }
-    }
-
-    /// Takes `now`'s contacts and lists, for a world already under way
-    /// (what a bed of it would hold is for the stages still to come).
-    pub fn lists_of(&mut self, now: &Load) {
-        self.contacts = now.contacts;
-        self.mesh_pairs = now.mesh_pairs;
-        self.pairs = now.pairs;
-        self.near_walls = now.near_walls;
     }
 
     /// The terms of the cost model, in the order of [`CostModel::terms`]
     /// (the first is each step's fixed cost).
-    pub fn terms(&self) -> [f64; TERMS] {
+    pub fn terms(&self) -> [f64; 6] {
         [
             1.0,
             self.spheres,
@@ -74,8 +72,6 @@ impl Load {
             self.clumps,
             self.contacts,
             self.mesh_pairs,
-            self.pairs,
-            self.near_walls,
         ]
     }
 }
@@ -94,12 +90,8 @@ pub struct CostModel {
     pub per_clump: f64,
     /// Per touching contact.
     pub per_contact: f64,
-    /// Per mesh-wall triangle listed near a sphere.
+    /// Per mesh-wall triangle and sphere.
     pub per_triangle: f64,
-    /// Per pair of the neighbour lists.
-    pub per_pair: f64,
-    /// Per sphere listed near a wall.
-    pub per_near_wall: f64,
     /// Seconds per step of the large probe world on one thread on that machine.
     pub probe: f64,
     /// Seconds per step of the one-sphere probe world on one thread there.
@@ -107,20 +99,18 @@ pub struct CostModel {
 }
 
 /// Names of the terms, as the estimate says what dominates.
-pub const TERM_NAMES: [&str; TERMS] = [
+pub const TERM_NAMES: [&str; 6] = [
     "the step itself",
     "free spheres",
     "clump members",
     "clumps",
     "contacts",
-    "mesh triangles near spheres",
-    "neighbour pairs",
-    "spheres near walls",
+    "mesh triangles x spheres near them",
 ];
 
 impl CostModel {
     /// The coefficients in the order of [`Load::terms`].
-    pub fn terms(&self) -> [f64; TERMS] {
+    pub fn terms(&self) -> [f64; 6] {
         [
             self.per_step,
             self.per_sphere,
@@ -128,14 +118,12 @@ impl CostModel {
             self.per_clump,
             self.per_contact,
             self.per_triangle,
-            self.per_pair,
-            self.per_near_wall,
         ]
     }
 
     /// A model from coefficients in the order of [`Load::terms`], fitted
     /// on a machine that timed the probes `probe` and `overhead`.
-    pub fn from_terms(c: [f64; TERMS], probe: f64, overhead: f64) -> CostModel {
+    pub fn from_terms(c: [f64; 6], probe: f64, overhead: f64) -> CostModel {
         CostModel {
             per_step: c[0],
             per_sphere: c[1],
@@ -143,8 +131,6 @@ impl CostModel {
             per_clump: c[3],
             per_contact: c[4],
             per_triangle: c[5],
-            per_pair: c[6],
-            per_near_wall: c[7],
             probe,
             overhead,
         }
@@ -152,7 +138,7 @@ impl CostModel {
 
     /// Seconds each term of `load` costs per step, on one thread of the
     /// fitting machine.
-    pub fn parts(&self, load: &Load) -> [f64; TERMS] {
+    pub fn parts(&self, load: &Load) -> [f64; 6] {
         let (c, x) = (self.terms(), load.terms());
         std::array::from_fn(|i| c[i] * x[i])
     }
@@ -165,7 +151,7 @@ impl CostModel {
     /// Seconds each term of `load` costs per step on one thread of
     /// `machine`: the step's own cost scaled by the one-sphere probe, the
     /// rest by the large one.
-    pub fn parts_on(&self, load: &Load, machine: &Machine) -> [f64; TERMS] {
+    pub fn parts_on(&self, load: &Load, machine: &Machine) -> [f64; 6] {
         let mut parts = self.parts(load);
         parts[0] *= machine.overhead / self.overhead;
         for p in &mut parts[1..] {
@@ -179,14 +165,12 @@ impl CostModel {
 /// machine, ci profile (README, "What a run costs": the scenes, the fit's
 /// errors and the held-out scenes).
 pub const FITTED: CostModel = CostModel {
-    per_step: 9.803e-7,
-    per_sphere: 8.979e-9,
-    per_member: 1.334e-8,
-    per_clump: 2.481e-7,
-    per_contact: 2.750e-8,
-    per_triangle: 1.968e-8,
-    per_pair: 1.143e-8,
-    per_near_wall: 3.920e-8,
-    probe: 4.246e-4,
-    overhead: 6.947e-7,
+    per_step: 7.514e-7,
+    per_sphere: 1.376e-8,
+    per_member: 1.487e-8,
+    per_clump: 1.822e-7,
+    per_contact: 5.616e-8,
+    per_triangle: 4.867e-10,
+    probe: 4.437e-4,
+    overhead: 6.111e-7,
 };
