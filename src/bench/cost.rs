@@ -77,7 +77,7 @@ pub struct Sample {
 /// Samples a run and stops it once it has run its time.
 struct Sampler<'a> {
     samples: Vec<Sample>,
-    last: Option<(Instant, u64)>,
+    windows: Windows,
     started: Instant,
     budget: f64,
     stop: &'a AtomicBool,
@@ -85,15 +85,12 @@ struct Sampler<'a> {
 
 impl Progress for Sampler<'_> {
     fn update(&mut self, world: &World, _: &Marks, _: Option<u64>, _: &str) {
-        let (then, step) = *self.last.get_or_insert((Instant::now(), world.steps()));
-        let seconds = then.elapsed().as_secs_f64();
-        if seconds >= WINDOW && world.steps() > step {
+        if let Some((steps, seconds)) = self.windows.close(Instant::now(), world.steps()) {
             self.samples.push(Sample {
                 load: Load::of(world),
-                steps: world.steps() - step,
+                steps,
                 seconds,
             });
-            self.last = Some((Instant::now(), world.steps()));
         }
         if self.started.elapsed().as_secs_f64() > self.budget {
             self.stop.store(true, Ordering::Relaxed);
@@ -101,6 +98,35 @@ impl Progress for Sampler<'_> {
     }
 
     fn finish(&mut self) {}
+}
+
+/// The windows of [`WINDOW`] seconds a run is sampled in, from its reports.
+/// The first window opens at the first report after stepping began: the
+/// report before the first step comes before the first stage's setup (a
+/// fill's templates packed, a tamping scene's tines built), which is no
+/// step's cost.
+#[derive(Debug, Default)]
+struct Windows {
+    first_report: Option<u64>,
+    open: Option<(Instant, u64)>,
+}
+
+impl Windows {
+    /// The steps and seconds of the window a report at `now` of a world at
+    /// step `steps` closes, if it closes one.
+    fn close(&mut self, now: Instant, steps: u64) -> Option<(u64, f64)> {
+        let first = *self.first_report.get_or_insert(steps);
+        if steps <= first {
+            return None;
+        }
+        let (then, from) = *self.open.get_or_insert((now, steps));
+        let seconds = (now - then).as_secs_f64();
+        if seconds < WINDOW || steps <= from {
+            return None;
+        }
+        self.open = Some((now, steps));
+        Some((steps - from, seconds))
+    }
 }
 
 /// The embedded example `name` with `sets` applied.
@@ -123,7 +149,7 @@ pub fn sample(loaded: &LoadedScene, budget: f64) -> Result<Vec<Sample>, String> 
     let stop = AtomicBool::new(false);
     let mut sampler = Sampler {
         samples: Vec::new(),
-        last: None,
+        windows: Windows::default(),
         started: Instant::now(),
         budget,
         stop: &stop,
@@ -396,6 +422,22 @@ mod tests {
             load(200.0, 0.0, 0.0, 100.0, 90_000.0),
             load(1.0, 0.0, 0.0, 0.0, 0.0),
         ]
+    }
+
+    #[test]
+    fn the_windows_leave_out_the_setup_before_the_first_step() {
+        let start = Instant::now();
+        let at = |ms: u64| start + std::time::Duration::from_millis(ms);
+        let mut windows = Windows::default();
+        // the report before the first step, then 5 s of setup and a chunk
+        assert_eq!(windows.close(at(0), 0), None);
+        assert_eq!(windows.close(at(5000), 200), None, "the setup is left out");
+        assert_eq!(windows.close(at(5100), 400), None, "shorter than a window");
+        let (steps, seconds) = windows.close(at(5300), 600).expect("a window");
+        assert_eq!(steps, 400);
+        assert!((seconds - 0.3).abs() < 1e-9, "{seconds}");
+        assert_eq!(windows.close(at(5400), 800), None);
+        assert_eq!(windows.close(at(5600), 1000).map(|w| w.0), Some(400));
     }
 
     #[test]

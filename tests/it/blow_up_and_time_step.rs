@@ -189,11 +189,19 @@ fn non_finite_clump_stops_with_its_member_and_step() {
     w.run(10).unwrap();
     w.clumps.motion.momentum[0].y = f64::NAN;
     let before = w.clumps.motion.clone();
+    // one step at a time, and in a run, which leaves members' velocities
+    // to the next step unless their clump's are not finite
+    let mut in_run = w.clone();
     let e = w.step().unwrap_err();
     assert_eq!(blow_up(&e), (11, 1, 10), "{e}");
-    assert_eq!(w.steps(), 10, "the failed step is not committed");
-    assert!(
-        w.clumps.motion.position == before.position && w.clumps.motion.velocity == before.velocity,
-        "the clump stays at its last good state"
-    );
+    let e = in_run.run(5).unwrap_err();
+    assert_eq!(blow_up(&e), (11, 1, 10), "in a run: {e}");
+    for w in [w, in_run] {
+        assert_eq!(w.steps(), 10, "the failed step is not committed");
+        assert!(
+            w.clumps.motion.position == before.position
+                && w.clumps.motion.velocity == before.velocity,
+            "the clump stays at its last good state"
+        );
+    }
 }

@@ -362,3 +362,36 @@ fn clumps_stay_rigid_across_periodic_boundaries_and_are_deterministic() {
         );
     }
 }
+
+/// A run of steps leaves the clump members' velocities to each next step
+/// and writes them once at its end: the world it leaves is, to the last
+/// bit, the one the same steps taken one call at a time leave, through
+/// contacts with the floor and between rods across the periodic faces.
+#[test]
+fn a_run_of_steps_leaves_the_world_single_steps_leave() {
+    let (mut run, mut stepped) = (rods_world(), rods_world());
+    let mut touched = 0;
+    for _ in 0..40 {
+        run.run(997).unwrap();
+        for _ in 0..997 {
+            stepped.step().unwrap();
+        }
+        touched = touched.max(run.contact_count());
+        let (a, b) = (&run.spheres, &stepped.spheres);
+        assert!(
+            a.position == b.position
+                && a.velocity == b.velocity
+                && a.angular_velocity == b.angular_velocity
+                && a.force == b.force
+                && a.torque == b.torque,
+            "the spheres differ at step {}",
+            run.steps()
+        );
+        assert!(
+            run.clumps.motion == stepped.clumps.motion,
+            "the clumps differ at step {}",
+            run.steps()
+        );
+    }
+    assert!(touched >= 6, "the rods touch ({touched} contacts at most)");
+}

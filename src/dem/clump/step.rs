@@ -5,9 +5,13 @@
 //!
 //! The members are placed and spun here, a run of consecutive clumps and
 //! their members to a work item, not in the spheres' kick passes: each
-//! member is then written once per half step from its clump's state in
-//! registers, where a member kicked among the spheres looked up its owner,
-//! its arm and its clump's state, each from memory, twice a step.
+//! member is then written from its clump's state in registers, where a
+//! member kicked among the spheres looked up its owner, its arm and its
+//! clump's state, each from memory, twice a step. The passes are memory
+//! bound (a bed of stones is tens of member spheres per stone), so a
+//! member's arm is turned again from its offset wherever it is needed
+//! rather than kept, and inside a run of steps its velocity is written
+//! only in the first half, the one the contacts read.
 
 use std::ops::Range;
 
@@ -33,11 +37,9 @@ pub struct ClumpScratch {
     pub motion: ClumpMotion,
     /// Per clump: world angular velocity.
     spin: Vec<DVec3>,
-    /// Per sphere: a member's offset turned by its clump's orientation
-    /// after this step's first half, its arm from the clump's centre (zero
-    /// for a free sphere). The placement, the spin and the member sums all
-    /// use it, so it is turned once a step rather than three times.
-    arm: Vec<DVec3>,
+    /// The work items of this step's member passes, made in the first half
+    /// and used again in the second.
+    runs: Vec<MemberRun>,
 }
 
 /// What the members' placement reads besides the clumps: where the members
@@ -66,42 +68,35 @@ impl ClumpScratch {
         frame: &MemberFrame,
     ) -> DriftCheck {
         self.kick_and_turn(clumps, loads, dt);
-        self.arm.resize(clumps.owner.len(), DVec3::ZERO);
-        let runs = member_runs(clumps);
+        self.runs = member_runs(clumps);
+        let runs = &self.runs;
         let motion = &self.motion;
         let spin = &self.spin;
         let size = frame.domain.size();
         let periodic = frame.domain.periodic;
         runs.par_iter()
-            .zip(split_by_runs(&mut self.arm, &runs))
-            .zip(split_by_runs(members.position, &runs))
-            .zip(split_by_runs(members.velocity, &runs))
-            .zip(split_by_runs(members.angular_velocity, &runs))
-            .map(|((((run, arm), x), v), w)| {
+            .zip(split_by_runs(members.position, runs))
+            .zip(split_by_runs(members.velocity, runs))
+            .zip(split_by_runs(members.angular_velocity, runs))
+            .map(|(((run, x), v), w)| {
                 let mut found = DriftCheck::NOTHING;
                 for c in run.clumps.clone() {
-                    // a matrix turns a stone's dozens of offsets in fewer
-                    // operations than its quaternion does
-                    let turn = DMat3::from_quat(motion.orientation[c]);
+                    let turn = arm_turn(motion.orientation[c]);
                     let (centre, velocity) = (motion.position[c], motion.velocity[c]);
                     let omega = spin[c];
                     let members = clumps.members(c);
                     let first = members.start;
                     let local = local_range(members.clone(), run.spheres.start);
                     let from = (&clumps.offset[members.clone()], &frame.position[members]);
-                    let to = arm[local.clone()]
+                    let to = x[local.clone()]
                         .iter_mut()
-                        .zip(&mut x[local.clone()])
                         .zip(&mut v[local.clone()])
                         .zip(&mut w[local.clone()]);
-                    for ((((arm, x), v), w), (&offset, &before)) in
-                        to.zip(from.0.iter().zip(from.1))
-                    {
-                        let a = turn * offset;
-                        let rigid = centre + a;
-                        *arm = a;
+                    for (((x, v), w), (&offset, &before)) in to.zip(from.0.iter().zip(from.1)) {
+                        let arm = turn * offset;
+                        let rigid = centre + arm;
                         *x = rigid + image(before - rigid, size, periodic);
-                        *v = velocity + omega.cross(a);
+                        *v = velocity + omega.cross(arm);
                         *w = omega;
                     }
                     found = found.and(DriftCheck {
@@ -150,73 +145,143 @@ impl ClumpScratch {
     /// Second half of a step for the clumps and their members: each clump
     /// sums its members' new forces and torques and takes its second half
     /// kick, then its members take its new velocity and spin, written into
-    /// `velocities` (the spheres' scratch arrays). Returns whether every
+    /// `velocities` (the spheres' scratch arrays) in the same work item,
+    /// while the clump's members are still in cache. Returns whether every
     /// member's new velocity is certainly finite.
+    ///
+    /// Unless `members_read`, only the members of a clump whose new motion
+    /// is not finite are written (so that the step's guard finds them): the
+    /// next step's first half writes every member again before anything
+    /// reads them, and [`place_member_velocities`] writes them where a run
+    /// of steps ends.
     pub fn second_half(
         &mut self,
         clumps: &Clumps,
         (loads, dt): (&KickInputs, f64),
         (force, torque): (&[DVec3], &[DVec3]),
         (velocity, angular_velocity): (&mut [DVec3], &mut [DVec3]),
+        members_read: bool,
     ) -> bool {
-        self.sum_and_kick(clumps, loads, dt, (force, torque));
-        let runs = member_runs(clumps);
-        let (motion, spin, arm) = (&self.motion, &self.spin, &self.arm);
-        runs.par_iter()
-            .zip(split_by_runs(velocity, &runs))
-            .zip(split_by_runs(angular_velocity, &runs))
-            .map(|((run, v), w)| {
-                let mut finite = true;
-                for c in run.clumps.clone() {
-                    let (centre_velocity, omega) = (motion.velocity[c], spin[c]);
-                    let local = local_range(clumps.members(c), run.spheres.start);
-                    for (k, p) in local.clone().zip(clumps.members(c)) {
-                        v[k] = centre_velocity + omega.cross(arm[p]);
-                        w[k] = omega;
-                    }
-                    finite &= sum_is_finite(&v[local.clone()]) & sum_is_finite(&w[local]);
-                }
-                finite
-            })
-            .reduce(|| true, |a, b| a & b)
-    }
-
-    /// Each clump's sum of its members' forces and torques, and its second
-    /// half kick under them.
-    fn sum_and_kick(
-        &mut self,
-        clumps: &Clumps,
-        loads: &KickInputs,
-        dt: f64,
-        (force, torque): (&[DVec3], &[DVec3]),
-    ) {
+        let runs = &self.runs;
         let ClumpMotion {
-            velocity,
+            velocity: centre,
             orientation,
             momentum,
             force: clump_force,
             torque: clump_torque,
             ..
         } = &mut self.motion;
-        let arm = &self.arm;
         let n = clumps.len();
         clump_force.resize(n, DVec3::ZERO);
         clump_torque.resize(n, DVec3::ZERO);
-        velocity
-            .par_iter_mut()
-            .zip(momentum.par_iter_mut())
-            .zip(clump_force.par_iter_mut())
-            .zip(clump_torque.par_iter_mut())
-            .zip(self.spin.par_iter_mut())
-            .enumerate()
-            .with_min_len(CLUMPS_PER_TASK)
-            .for_each(|(c, ((((v, l), f), t), w))| {
-                let q = orientation[c];
-                (*f, *t) = clumps.member_sum(c, |p| arm[p], force, torque);
-                (*v, *l) = clumps.half_kick(c, (*f, *t), (*v, *l, q), loads, dt);
-                *w = spin(q, *l, clumps.inertia[c]);
-            });
+        let kicked = KickedRun::split([centre, momentum, clump_force, clump_torque]);
+        runs.par_iter()
+            .zip(kicked)
+            .zip(split_by_runs(velocity, runs))
+            .zip(split_by_runs(angular_velocity, runs))
+            .map(|(((run, kicked), v), w)| {
+                let mut finite = true;
+                for (k, c) in run.clumps.clone().enumerate() {
+                    let q = orientation[c];
+                    let turn = arm_turn(q);
+                    let arm = |p: usize| turn * clumps.offset[p];
+                    let (f, t) = clumps.member_sum(c, arm, force, torque);
+                    let before = (kicked.velocity[k], kicked.momentum[k], q);
+                    let (centre_velocity, l) = clumps.half_kick(c, (f, t), before, loads, dt);
+                    let omega = spin(q, l, clumps.inertia[c]);
+                    (kicked.force[k], kicked.torque[k]) = (f, t);
+                    (kicked.velocity[k], kicked.momentum[k]) = (centre_velocity, l);
+                    let moving = centre_velocity.is_finite() && omega.is_finite();
+                    if members_read || !moving {
+                        let local = local_range(clumps.members(c), run.spheres.start);
+                        let members = (&mut v[local.clone()], &mut w[local.clone()]);
+                        move_members(clumps, c, (turn, centre_velocity, omega), members);
+                        // every member spins as its clump does
+                        finite &= sum_is_finite(&v[local]) & omega.is_finite();
+                    }
+                }
+                finite
+            })
+            .reduce(|| true, |a, b| a & b)
     }
+}
+
+/// Writes every clump member's velocity and spin from its clump's motion as
+/// it stands, as a step's second half writes them: what a run of steps
+/// that left them to the next step's first half does where it ends.
+pub fn place_member_velocities(
+    clumps: &Clumps,
+    (velocity, angular_velocity): (&mut [DVec3], &mut [DVec3]),
+) {
+    let runs = member_runs(clumps);
+    let motion = &clumps.motion;
+    runs.par_iter()
+        .zip(split_by_runs(velocity, &runs))
+        .zip(split_by_runs(angular_velocity, &runs))
+        .for_each(|((run, v), w)| {
+            for c in run.clumps.clone() {
+                let q = motion.orientation[c];
+                let omega = spin(q, motion.momentum[c], clumps.inertia[c]);
+                let local = local_range(clumps.members(c), run.spheres.start);
+                let clump = (arm_turn(q), motion.velocity[c], omega);
+                move_members(clumps, c, clump, (&mut v[local.clone()], &mut w[local]));
+            }
+        });
+}
+
+/// Clump `c`'s members' velocities and spins, into `v` and `w` (the
+/// members' own parts of the spheres' arrays), from the clump's `turn`
+/// (see [`arm_turn`]), centre velocity and world spin.
+#[inline(always)]
+fn move_members(
+    clumps: &Clumps,
+    c: usize,
+    (turn, centre_velocity, omega): (DMat3, DVec3, DVec3),
+    (v, w): (&mut [DVec3], &mut [DVec3]),
+) {
+    let offsets = &clumps.offset[clumps.members(c)];
+    for ((v, w), &offset) in v.iter_mut().zip(w.iter_mut()).zip(offsets) {
+        *v = centre_velocity + omega.cross(turn * offset);
+        *w = omega;
+    }
+}
+
+/// What the second half writes of one member run's clumps, a slice per
+/// quantity over the run's clumps.
+struct KickedRun<'a> {
+    velocity: &'a mut [DVec3],
+    momentum: &'a mut [DVec3],
+    force: &'a mut [DVec3],
+    torque: &'a mut [DVec3],
+}
+
+impl<'a> KickedRun<'a> {
+    /// The parts of the clumps' velocity, momentum, force and torque that
+    /// each member run's clumps own ([`member_runs`] makes runs of
+    /// [`CLUMPS_PER_RUN`] clumps in order).
+    fn split([velocity, momentum, force, torque]: [&'a mut [DVec3]; 4]) -> Vec<Self> {
+        let chunks = |values: &'a mut [DVec3]| values.chunks_mut(CLUMPS_PER_RUN);
+        chunks(velocity)
+            .zip(chunks(momentum))
+            .zip(chunks(force))
+            .zip(chunks(torque))
+            .map(|(((velocity, momentum), force), torque)| KickedRun {
+                velocity,
+                momentum,
+                force,
+                torque,
+            })
+            .collect()
+    }
+}
+
+/// The matrix that turns a clump's member offsets into arms from its
+/// centre: it turns a stone's dozens of offsets in fewer operations than its
+/// quaternion does, and both halves of a step take it from the same
+/// orientation, so the arms they make are the same bits.
+#[inline(always)]
+fn arm_turn(orientation: DQuat) -> DMat3 {
+    DMat3::from_quat(orientation)
 }
 
 /// The periods to add to a member placed at `rigid` by its clump so that it
@@ -227,14 +292,13 @@ fn image(offset: DVec3, size: DVec3, periodic: [bool; 3]) -> DVec3 {
     let mut image = DVec3::ZERO;
     for a in 0..3 {
         if periodic[a] {
-            let periods = offset[a] / size[a];
-            // nearly every member is in its clump's period: the same bits
-            // as `round`, the sign of zero kept
-            image[a] = size[a]
-                * match periods.abs() < 0.5 {
-                    true => 0.0f64.copysign(periods),
-                    false => whole_periods(periods),
-                };
+            // nearly every member is in its clump's period, which a
+            // comparison finds without the division: `round(offset / size)`
+            // is then a zero of the offset's sign
+            image[a] = match offset[a].abs() < 0.5 * size[a] {
+                true => 0.0f64.copysign(offset[a]),
+                false => size[a] * whole_periods(offset[a] / size[a]),
+            };
         }
     }
     image

@@ -141,6 +141,7 @@ impl WorldBuilder {
             wall_store: WallStore::default(),
             position_at_build: Vec::new(),
             needs_rebuild: true,
+            members_behind: false,
             scratch: Scratch::default(),
             timers: StepTimers::default(),
         };

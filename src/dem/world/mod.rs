@@ -58,6 +58,14 @@ use timestep::Critical;
 /// waking another thread costs more than the work.
 const PAR_MIN: usize = 4096;
 
+/// Whether a step writes its clump members' new velocities and spins, or
+/// leaves them to the next step's first half, which writes them anyway.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum MemberVelocities {
+    Written,
+    LeftForNextStep,
+}
+
 /// Working copies for one step; never part of the saved state.
 #[derive(Debug, Clone, Default, PartialEq)]
 struct Scratch {
@@ -99,6 +107,12 @@ pub struct World {
     wall_store: WallStore,
     position_at_build: Vec<DVec3>,
     needs_rebuild: bool,
+    /// True while the clump members' velocities and spins in `spheres` are
+    /// those of the last step's first half, left to the next step: only
+    /// inside [`World::run`] and [`World::run_driven`], which write them
+    /// before they return.
+    #[serde(skip)]
+    members_behind: bool,
     #[serde(skip)]
     scratch: Scratch,
     /// Stage timers (not saved).
@@ -127,41 +141,53 @@ impl World {
         self.steps
     }
 
-    /// Runs `n` steps, stopping at the first error.
+    /// Runs `n` steps, stopping at the first error; the world it leaves is
+    /// the one `n` calls of [`World::step`] leave, to the last bit.
     ///
     /// The loop runs on a rayon worker, so the parallel stages inside each step
     /// fork from there instead of being injected into the pool from outside
-    /// (which costs a sleep and a wake-up per stage).
+    /// (which costs a sleep and a wake-up per stage). Between its steps the
+    /// clump members' velocities are left to the next step's first half,
+    /// which writes them before anything reads them, and written once at the
+    /// end: a stone's members cost one write a step instead of two.
     pub fn run(&mut self, n: u64) -> Result<(), DemError> {
-        rayon::scope(|_| {
-            for _ in 0..n {
-                self.step()?;
-            }
-            Ok(())
-        })
+        self.run_driven(n, |_| true).map(|_| ())
     }
 
     /// Runs up to `n` steps, calling `before` ahead of each (how `tamping`
     /// sets its walls' motions); stops early, without stepping, when `before`
     /// returns false. Returns the steps run.
+    ///
+    /// As in [`World::run`], the clump members' velocities and spins that
+    /// `before` sees are those of the last step's first half (the walls,
+    /// the clumps themselves and every position are the step's end); they
+    /// are the step's end again when this returns.
     pub fn run_driven(
         &mut self,
         n: u64,
         mut before: impl FnMut(&mut World) -> bool + Send,
     ) -> Result<u64, DemError> {
-        rayon::scope(|_| {
+        let result = rayon::scope(|_| {
             for k in 0..n {
                 if !before(self) {
                     return Ok(k);
                 }
-                self.step()?;
+                self.advance(MemberVelocities::LeftForNextStep)?;
             }
             Ok(n)
-        })
+        });
+        self.catch_up_members();
+        result
     }
 
     /// Advances one time step. On error the world keeps its last good state.
     pub fn step(&mut self) -> Result<(), DemError> {
+        self.advance(MemberVelocities::Written)
+    }
+
+    /// One step, its clump members' new velocities written or left to the
+    /// next step as `members` says.
+    fn advance(&mut self, members: MemberVelocities) -> Result<(), DemError> {
         self.timers.begin_step();
         let dt = self.dt;
         let drift = self.kick_and_drift(dt);
@@ -170,11 +196,11 @@ impl World {
         let result = self
             .contact_stage(dt, Some(drift.moved))
             .and_then(|forces_finite| {
-                self.kick_second_half(dt, forces_finite, drift.positions_finite)
+                self.kick_second_half(dt, forces_finite, drift.positions_finite, members)
             });
         match result {
             Ok(()) => {
-                self.commit(t_new);
+                self.commit(t_new, members);
                 Ok(())
             }
             Err(e) => {

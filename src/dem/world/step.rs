@@ -4,8 +4,8 @@
 use glam::DVec3;
 
 use super::guards::non_finite_unless;
-use super::{World, WorldConfig};
-use crate::dem::clump::step::{free_runs, MemberFrame};
+use super::{MemberVelocities, World, WorldConfig};
+use crate::dem::clump::step::{free_runs, place_member_velocities, MemberFrame};
 use crate::dem::contact::active::ActiveEffects;
 use crate::dem::error::DemError;
 use crate::dem::integrate::{
@@ -90,12 +90,14 @@ impl World {
 
     /// Checks the new forces, applies the second half kick and checks the result;
     /// the flags say which arrays the passes that wrote them found certainly
-    /// finite, so that only the others are searched.
+    /// finite, so that only the others are searched. The clump members'
+    /// new velocities are left to the next step where `members` says so.
     pub(super) fn kick_second_half(
         &mut self,
         dt: f64,
         forces_finite: bool,
         positions_finite: bool,
+        members: MemberVelocities,
     ) -> Result<(), DemError> {
         let step = self.steps + 1;
         let s = &mut self.scratch;
@@ -115,6 +117,7 @@ impl World {
                     (&kick_inputs, dt),
                     (&s.force, &s.torque),
                     (&mut s.velocity, &mut s.angular_velocity),
+                    members == MemberVelocities::Written,
                 )
             });
         }
@@ -137,7 +140,7 @@ impl World {
     }
 
     /// Makes the scratch state the world's: the step at `t_new` is done.
-    pub(super) fn commit(&mut self, t_new: f64) {
+    pub(super) fn commit(&mut self, t_new: f64, members: MemberVelocities) {
         let s = &mut self.scratch;
         let b = &mut self.spheres;
         std::mem::swap(&mut b.position, &mut s.position);
@@ -150,6 +153,19 @@ impl World {
         std::mem::swap(&mut self.clumps.motion, &mut s.clumps.motion);
         self.time = t_new;
         self.steps += 1;
+        self.members_behind =
+            members == MemberVelocities::LeftForNextStep && !self.clumps.is_empty();
+    }
+
+    /// Writes the clump members' velocities where the steps since the last
+    /// write left them to the next step.
+    pub(super) fn catch_up_members(&mut self) {
+        if std::mem::take(&mut self.members_behind) {
+            let b = &mut self.spheres;
+            self.timers.time(StepPart::Clumps, || {
+                place_member_velocities(&self.clumps, (&mut b.velocity, &mut b.angular_velocity))
+            });
+        }
     }
 
     /// Keeps the world's state after a failed step: the walls go back to
