@@ -69,11 +69,33 @@ impl ClumpScratch {
     ) -> DriftCheck {
         self.kick_and_turn(clumps, loads, dt);
         self.runs = member_runs(clumps);
+        let domain = frame.domain;
+        match domain.any_periodic() {
+            true => {
+                let image = KeptImage {
+                    before: frame.position,
+                    size: domain.size(),
+                    periodic: domain.periodic,
+                };
+                self.place_members(clumps, members, frame.verlet, image)
+            }
+            // nothing wraps: the members' last positions need not be read
+            false => self.place_members(clumps, members, frame.verlet, Unwrapped),
+        }
+    }
+
+    /// Each member placed where its clump puts it (as `image` says, for a
+    /// member that may sit periods from its clump), moving and spinning with
+    /// it, into `members`; the new positions checked against `verlet`.
+    fn place_members(
+        &self,
+        clumps: &Clumps,
+        members: Drifted,
+        verlet: &VerletCheck,
+        image: impl Image,
+    ) -> DriftCheck {
         let runs = &self.runs;
-        let motion = &self.motion;
-        let spin = &self.spin;
-        let size = frame.domain.size();
-        let periodic = frame.domain.periodic;
+        let (motion, spin) = (&self.motion, &self.spin);
         runs.par_iter()
             .zip(split_by_runs(members.position, runs))
             .zip(split_by_runs(members.velocity, runs))
@@ -87,21 +109,20 @@ impl ClumpScratch {
                     let members = clumps.members(c);
                     let first = members.start;
                     let local = local_range(members.clone(), run.spheres.start);
-                    let from = (&clumps.offset[members.clone()], &frame.position[members]);
                     let to = x[local.clone()]
                         .iter_mut()
                         .zip(&mut v[local.clone()])
                         .zip(&mut w[local.clone()]);
-                    for (((x, v), w), (&offset, &before)) in to.zip(from.0.iter().zip(from.1)) {
+                    let from = members.clone().zip(&clumps.offset[members]);
+                    for (((x, v), w), (p, &offset)) in to.zip(from) {
                         let arm = turn * offset;
-                        let rigid = centre + arm;
-                        *x = rigid + image(before - rigid, size, periodic);
+                        *x = image.place(p, centre + arm);
                         *v = velocity + omega.cross(arm);
                         *w = omega;
                     }
                     found = found.and(DriftCheck {
                         positions_finite: sum_is_finite(&x[local.clone()]),
-                        moved: frame.verlet.moved(&x[local], first),
+                        moved: verlet.moved(&x[local], first),
                     });
                 }
                 found
@@ -282,6 +303,39 @@ impl<'a> KickedRun<'a> {
 #[inline(always)]
 fn arm_turn(orientation: DQuat) -> DMat3 {
     DMat3::from_quat(orientation)
+}
+
+/// Where a member goes, from where its clump puts it.
+trait Image: Sync {
+    /// Member sphere `p`'s position, placed at `rigid` by its clump.
+    fn place(&self, p: usize, rigid: DVec3) -> DVec3;
+}
+
+/// A domain without periodic axes: a member is where its clump puts it.
+struct Unwrapped;
+
+impl Image for Unwrapped {
+    #[inline(always)]
+    fn place(&self, _: usize, rigid: DVec3) -> DVec3 {
+        // the zero image the periodic form adds on no axis, so that a
+        // coordinate of −0.0 reads as it always has
+        rigid + DVec3::ZERO
+    }
+}
+
+/// A domain with periodic axes: a member stays the image it was at the
+/// step's start (`before`), whole periods from where its clump puts it.
+struct KeptImage<'a> {
+    before: &'a [DVec3],
+    size: DVec3,
+    periodic: [bool; 3],
+}
+
+impl Image for KeptImage<'_> {
+    #[inline(always)]
+    fn place(&self, p: usize, rigid: DVec3) -> DVec3 {
+        rigid + image(self.before[p] - rigid, self.size, self.periodic)
+    }
 }
 
 /// The periods to add to a member placed at `rigid` by its clump so that it
