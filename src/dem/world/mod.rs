@@ -158,10 +158,10 @@ impl World {
     /// sets its walls' motions); stops early, without stepping, when `before`
     /// returns false. Returns the steps run.
     ///
-    /// As in [`World::run`], the clump members' velocities and spins that
-    /// `before` sees are those of the last step's first half (the walls,
-    /// the clumps themselves and every position are the step's end); they
-    /// are the step's end again when this returns.
+    /// As in [`World::run`], from its second call on the clump members'
+    /// velocities and spins that `before` sees are those of the last step's
+    /// first half (the walls, the clumps themselves and every position are
+    /// the step's end); they are the step's end again when this returns.
     pub fn run_driven(
         &mut self,
         n: u64,
